@@ -1,0 +1,65 @@
+// A skeleton as SB bone data (boneID, name, parent, rest transform fields, rotationOrder)
+// plus the motion that animates it, and forward kinematics. DESIGN.md §3.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bonestream/codec/bba_values.hpp"
+#include "bonestream/codec/status.hpp"
+#include "bonestream/scene/transform.hpp"
+
+namespace bonestream::scene {
+
+// BVH channel kinds, kept so that a decoded stream can be written back as the same BVH.
+enum class BvhChannel : uint8_t { kXposition = 0, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
+
+struct Bone {
+  int id = 0;                 // SBBone.boneID, 0..1023, unique in the skeleton
+  std::string name;
+  int parent = -1;            // index into Skeleton::bones, -1 for a root; parents come first
+  TransformFields rest;       // initial registration (BVH: translation = OFFSET)
+  int rotation_order = 0;     // 0..23, see rotation.hpp
+  bool end_site = false;      // a BVH End Site (never animated)
+  std::vector<BvhChannel> channels;  // BVH channel layout, in file order (may be empty)
+  codec::BoneMask animated = 0;      // components the source animates (the encoder's mask)
+};
+
+struct Skeleton {
+  std::vector<Bone> bones;
+
+  // Index of the bone with this boneID, or -1.
+  int IndexOfId(int id) const;
+  int IndexOfName(const std::string& name) const;
+  // Checks parents-before-children, unique IDs in 0..1023, orders in 0..23.
+  Status Validate() const;
+  // The largest extent of the bounding box of the rest-pose joint positions (model units):
+  // the "height" that error percentages refer to.
+  double Height() const;
+};
+
+// One pose: the 16 animated values of every bone (Skeleton::bones order), relative to the
+// rest registration as a BBA stream carries them (codec/bba_values.hpp). All zero = rest.
+using Pose = std::vector<codec::BoneValues>;
+
+struct Motion {
+  double frame_time = 1.0 / 30.0;  // seconds per frame
+  std::vector<Pose> frames;
+  double fps() const { return frame_time > 0 ? 1.0 / frame_time : 0.0; }
+};
+
+// The local transform fields of bone `b` in pose `values`:
+// translation = rest + d, rotation = rest * Euler(d_rot, order), scale = rest + d,
+// scaleOrientation = rest axis-angle + d (axis renormalized), center = rest + d.
+TransformFields AnimatedFields(const Bone& b, const codec::BoneValues& values);
+// World matrices of every bone (world = parent world * local).
+std::vector<glm::dmat4> WorldTransforms(const Skeleton& s, const Pose& pose);
+// World position of every joint (the origin of each bone's frame, i.e. world * (0,0,0,1)).
+std::vector<glm::dvec3> JointPositions(const Skeleton& s, const Pose& pose);
+// A pose with every value zero (the rest registration).
+Pose RestPose(const Skeleton& s);
+
+}  // namespace bonestream::scene

@@ -1,0 +1,15 @@
+# tools/: the command-line programs. tools/lib/*.cpp holds the jobs they share; every
+# tools/*.cpp is one program named after its file.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+file(GLOB TOOLS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
+add_library(bonestream_tools STATIC ${TOOLS_LIB_SOURCES})
+target_include_directories(bonestream_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
+target_link_libraries(bonestream_tools PUBLIC bonestream::scene bonestream::codec
+                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${TOOL_MAINS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE bonestream_tools)
+endforeach()
