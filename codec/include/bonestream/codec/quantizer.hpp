@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace bonestream::codec {
@@ -22,6 +23,6 @@ int64_t FbaQuantize(int64_t x, int64_t q);
 inline int64_t FbaDequantize(int64_t level, int64_t q) { return q == 0 ? level : level * q; }
 
 // The scale used for range arithmetic: bap_pred_scale[Q], or 1 when Q = 0.
-inline int32_t RangeScaler(int quant) { return quant == 0 ? 1 : kBapPredScale[static_cast<size_t>(quant)]; }
+inline int32_t RangeScaler(int quant) { return quant == 0 ? 1 : kBapPredScale[static_cast<std::size_t>(quant)]; }
 
 }  // namespace bonestream::codec
