@@ -20,7 +20,9 @@ enum BoneComponent : int {
   kRa, kRb, kRc,                  // rotation: 3 Euler angles (rad) in the bone's rotationOrder,
                                   // composed after the rest rotation: R = R_rest * R_euler
   kSx, kSy, kSz,                  // scale delta, added to the rest scale
-  kSoX, kSoY, kSoZ, kSoAngle,     // scaleOrientation delta (axis x, y, z, angle rad)
+  kSoX, kSoY, kSoZ, kSoAngle,     // scaleOrientation: a rotation (axis x, y, z, angle rad)
+                                  // composed after the rest one: SO = SO_rest * AA(d); a
+                                  // zero axis or zero angle is the identity
   kCx, kCy, kCz,                  // center delta (model units)
   kBoneComponents                 // = 16
 };

@@ -53,7 +53,8 @@ struct Motion {
 
 // The local transform fields of bone `b` in pose `values`:
 // translation = rest + d, rotation = rest * Euler(d_rot, order), scale = rest + d,
-// scaleOrientation = rest axis-angle + d (axis renormalized), center = rest + d.
+// scaleOrientation = rest * AxisAngle(d_so) (d_so = axis x y z, angle; a zero axis or a zero
+// angle is the identity), center = rest + d.
 TransformFields AnimatedFields(const Bone& b, const codec::BoneValues& values);
 // World matrices of every bone (world = parent world * local).
 std::vector<glm::dmat4> WorldTransforms(const Skeleton& s, const Pose& pose);
