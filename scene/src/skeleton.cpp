@@ -73,9 +73,9 @@ TransformFields AnimatedFields(const Bone& b, const codec::BoneValues& v) {
     t.rotation = b.rest.rotation * EulerToQuat(glm::dvec3(v[kRa], v[kRb], v[kRc]), b.rotation_order);
   }
   t.scale += glm::dvec3(v[kSx], v[kSy], v[kSz]);
-  if (v[kSoX] != 0.0 || v[kSoY] != 0.0 || v[kSoZ] != 0.0 || v[kSoAngle] != 0.0) {
-    const glm::dvec4 so = QuatToAxisAngle(b.rest.scale_orientation) + glm::dvec4(v[kSoX], v[kSoY], v[kSoZ], v[kSoAngle]);
-    t.scale_orientation = AxisAngleToQuat(so);
+  // scaleOrientation = rest * AxisAngle(d); a zero axis or a zero angle is the identity.
+  if (v[kSoAngle] != 0.0 && (v[kSoX] != 0.0 || v[kSoY] != 0.0 || v[kSoZ] != 0.0)) {
+    t.scale_orientation = b.rest.scale_orientation * AxisAngleToQuat(glm::dvec4(v[kSoX], v[kSoY], v[kSoZ], v[kSoAngle]));
   }
   t.center += glm::dvec3(v[kCx], v[kCy], v[kCz]);
   return t;
