@@ -32,49 +32,89 @@ TEST(DctSegment, HandComputedBits) {
   DctLevels l{};
   l[0] = 3;
   l[2] = -1;
+  const DctTrackContext fresh;  // dc 0, last 15, every Rice parameter 0
   BitWriter w;
-  WriteDctSegment(&w, l, 0);
-  // DC se(3) = ue(5) = 00110; AC event: run 1 -> ue(2) = 011, |L|-1 = 0 -> 1, sign 1; EOB ue(0) = 1.
-  EXPECT_EQ(Bits(w), "00110" "011" "1" "1" "1");
-  EXPECT_EQ(DctSegmentBits(l, 0), 11u);
-  // The same levels predicted from DC 4: se(-1) = ue(2) = 011.
+  WriteDctSegment(&w, l, fresh);
+  // DC se(3) = ue(5) = 00110; last 2: se(2 - 15) = ue(26) = 000011011; AC1 0 -> ue(0) = 1;
+  // AC2 -1 -> se = ue(2) = 011.
+  EXPECT_EQ(Bits(w), "00110" "000011011" "1" "011");
+  EXPECT_EQ(DctSegmentBits(l, fresh), 18u);
+  // Predicted from DC 4 and last 2: se(-1) = ue(2) = 011; se(0) = 1.
+  DctTrackContext ctx;
+  ctx.dc = 4;
+  ctx.last = 2;
   BitWriter w2;
-  WriteDctSegment(&w2, l, 4);
-  EXPECT_EQ(Bits(w2), "011" "011" "1" "1" "1");
+  WriteDctSegment(&w2, l, ctx);
+  EXPECT_EQ(Bits(w2), "011" "1" "1" "011");
+  // A Rice parameter of 3 (mean 80 / 16 = 5 -> the smallest r with 2^r >= 5): the DC code
+  // 5 becomes ue(5 >> 3) = 1, then the 3 low bits 101.
+  DctTrackContext rice;
+  rice.mean[0] = 80;
+  EXPECT_EQ(rice.RiceParameter(0), 3);
+  BitWriter w3;
+  WriteDctSegment(&w3, l, rice);
+  EXPECT_EQ(Bits(w3).substr(0, 4), "1101");
 }
 
-TEST(DctSegment, AllZeroAcCostsOneBit) {
+TEST(DctSegment, ContextUpdate) {
   DctLevels l{};
-  l[0] = 0;
+  l[0] = 3;
+  l[2] = -1;
+  DctTrackContext ctx;
+  ctx.Update(l);
+  EXPECT_EQ(ctx.dc, 3);
+  EXPECT_EQ(ctx.last, 2);
+  EXPECT_EQ(ctx.mean[0], 20u);  // (3 * 0 + 16 * 5) >> 2
+  EXPECT_EQ(ctx.mean[1], 0u);
+  EXPECT_EQ(ctx.mean[2], 8u);   // (16 * 2) >> 2
+  EXPECT_EQ(ctx.RiceParameter(0), 1);  // 16 * 2^1 >= 20
+  EXPECT_EQ(ctx.RiceParameter(2), 0);
+  l[0] = 1;  // the DC code is the difference to the previous DC: se(1 - 3) = 4
+  ctx.Update(l);
+  EXPECT_EQ(ctx.mean[0], (3u * 20u + 16u * 4u) >> 2);
+  ctx.Reset();
+  EXPECT_EQ(ctx.dc, 0);
+  EXPECT_EQ(ctx.last, 15);
+  EXPECT_EQ(ctx.mean[0], 0u);
+}
+
+TEST(DctSegment, AllZeroAcCostsOneBitOnceTheContextKnowsIt) {
+  DctLevels l{};
+  DctTrackContext ctx;
+  BitWriter first;
+  WriteDctSegment(&first, l, ctx);
+  EXPECT_EQ(Bits(first), "1" "000011111");  // DC 0, last se(0 - 15) = ue(30)
+  ctx.Update(l);
   BitWriter w;
-  WriteDctSegment(&w, l, 0);
-  EXPECT_EQ(Bits(w), "1" "1");  // DC 0, end of block
+  WriteDctSegment(&w, l, ctx);
+  EXPECT_EQ(Bits(w), "1" "1");  // DC difference 0, last unchanged (0): nothing else
   BitReader r(w.bytes().data(), w.bytes().size());
-  auto back = ReadDctSegment(&r, 0);
+  auto back = ReadDctSegment(&r, ctx);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(*back, l);
   EXPECT_EQ(r.position(), 2u);
 }
 
-TEST(DctSegment, LastCoefficientNonzeroHasNoEndOfBlock) {
+TEST(DctSegment, LastCoefficientNonzero) {
   DctLevels l{};
   l[15] = 2;
+  const DctTrackContext fresh;
   BitWriter w;
-  WriteDctSegment(&w, l, 0);
-  // DC 0 -> 1; run 14 -> ue(15) = 0001 0000; |L|-1 = 1 -> 010; sign 0.
-  EXPECT_EQ(Bits(w), "1" "000010000" "010" "0");
+  WriteDctSegment(&w, l, fresh);
+  // DC 0 -> 1; last 15 = predicted -> 1; AC 1..14 zero -> 14 x 1; AC 15: se(2) = ue(3) = 00100.
+  EXPECT_EQ(Bits(w), "1" "1" "11111111111111" "00100");
   BitReader r(w.bytes().data(), w.bytes().size());
-  auto back = ReadDctSegment(&r, 0);
+  auto back = ReadDctSegment(&r, fresh);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(*back, l);
   EXPECT_EQ(r.position(), w.bit_count());
 }
 
-TEST(DctSegment, RandomLevelsRoundTrip) {
+TEST(DctSegment, RandomLevelsRoundTripThroughTheAdaptiveContext) {
   std::mt19937_64 rng(21);
   BitWriter w;
   std::vector<DctLevels> all;
-  std::vector<int32_t> preds;
+  DctTrackContext enc;
   uint64_t expected_bits = 0;
   for (int t = 0; t < 3000; ++t) {
     DctLevels l{};
@@ -84,18 +124,21 @@ TEST(DctSegment, RandomLevelsRoundTrip) {
       const int shift = static_cast<int>(rng() % 31);
       l[k] = static_cast<int32_t>(static_cast<int64_t>(rng() % (uint64_t{1} << shift)) * ((rng() & 1) ? 1 : -1));
     }
-    const int32_t pred = static_cast<int32_t>(rng() % 2001) - 1000;
-    WriteDctSegment(&w, l, pred);
-    expected_bits += DctSegmentBits(l, pred);
+    if (t % 7 == 0) enc.Reset();
+    WriteDctSegment(&w, l, enc);
+    expected_bits += DctSegmentBits(l, enc);
+    enc.Update(l);
     all.push_back(l);
-    preds.push_back(pred);
   }
   EXPECT_EQ(w.bit_count(), expected_bits);
   BitReader r(w.bytes().data(), w.bytes().size());
+  DctTrackContext dec;
   for (size_t i = 0; i < all.size(); ++i) {
-    auto back = ReadDctSegment(&r, preds[i]);
+    if (i % 7 == 0) dec.Reset();
+    auto back = ReadDctSegment(&r, dec);
     ASSERT_TRUE(back.ok()) << back.error().ToString();
     ASSERT_EQ(*back, all[i]) << "segment " << i;
+    dec.Update(*back);
   }
   EXPECT_EQ(r.position(), w.bit_count());
 }
@@ -229,26 +272,39 @@ TEST(DctTrack, BadLengthAndOutOfRangeSamplesAreErrors) {
   EXPECT_EQ(enc.Encode(big, 16, true, &w).status().error().code, ErrorCode::kOutOfRange);
 }
 
-TEST(DctCorrupt, RunPastTheLastCoefficient) {
+TEST(DctCorrupt, EndOfBlockOutsideTheSegment) {
   BitWriter w;
-  w.WriteUe(0);   // DC 0
-  w.WriteUe(10);  // run 9 from AC 1 -> coefficient 10
+  w.WriteUe(0);  // DC 0
+  w.WriteUe(1);  // last = 15 + se^-1(1) = 16: past coefficient 15
   w.WriteUe(0);
-  w.WriteBit(false);
-  w.WriteUe(7);  // run 6 from AC 11 -> coefficient 17: past 15
-  w.WriteUe(0);
-  w.WriteBit(false);
   BitReader r(w.bytes().data(), w.bytes().size());
-  auto l = ReadDctSegment(&r, 0);
+  auto l = ReadDctSegment(&r, DctTrackContext{});
   ASSERT_FALSE(l.ok());
   EXPECT_EQ(l.error().code, ErrorCode::kCorrupt);
-  EXPECT_NE(l.error().message.find("bit "), std::string::npos) << l.error().message;
+  EXPECT_NE(l.error().message.find("bit 1: "), std::string::npos) << l.error().message;
+  BitWriter neg;
+  neg.WriteUe(0);
+  neg.WriteUe(32);  // last = 15 - 16 = -1
+  BitReader rn(neg.bytes().data(), neg.bytes().size());
+  EXPECT_EQ(ReadDctSegment(&rn, DctTrackContext{}).status().error().code, ErrorCode::kCorrupt);
+}
+
+TEST(DctCorrupt, ZeroLevelAtTheEndOfBlockPosition) {
+  BitWriter w;
+  w.WriteUe(0);   // DC 0
+  w.WriteUe(25);  // last = 15 - 13 = 2
+  w.WriteUe(1);   // AC1 = +1
+  w.WriteUe(0);   // AC2 = 0 at the end-of-block position
+  BitReader r(w.bytes().data(), w.bytes().size());
+  auto l = ReadDctSegment(&r, DctTrackContext{});
+  ASSERT_FALSE(l.ok());
+  EXPECT_EQ(l.error().code, ErrorCode::kCorrupt);
 }
 
 TEST(DctCorrupt, HugeLevelIsAnErrorNotAnOverflow) {
   BitWriter w;
   w.WriteUe(0xfffffffe);  // DC level -2^31 + 1: in 32 bits, but * step 16 > 2^31
-  w.WriteUe(0);
+  w.WriteUe(30);  // last 0
   DctTrackDecoder dec(*DctStepsForQuant(1));
   BitReader r(w.bytes().data(), w.bytes().size());
   auto s = dec.Decode(&r, true);
@@ -257,9 +313,11 @@ TEST(DctCorrupt, HugeLevelIsAnErrorNotAnOverflow) {
   // The DC prediction cannot push the level past 32 bits either.
   BitWriter w2;
   w2.WriteUe(0xfffffffd);  // +2^31 - 1
-  w2.WriteUe(0);
+  w2.WriteUe(30);
   BitReader r2(w2.bytes().data(), w2.bytes().size());
-  auto l = ReadDctSegment(&r2, 5);
+  DctTrackContext ctx;
+  ctx.dc = 5;
+  auto l = ReadDctSegment(&r2, ctx);
   ASSERT_FALSE(l.ok());
   EXPECT_EQ(l.error().code, ErrorCode::kCorrupt);
 }

@@ -7,20 +7,45 @@
 namespace bonestream::codec {
 namespace {
 
-uint32_t UeBits(uint32_t v) {
+constexpr uint64_t kMaxCode = 0xfffffffeull;  // the largest code value: |value| <= 2^31 - 1
+
+int64_t Abs64(int64_t v) { return v < 0 ? -v : v; }
+
+uint64_t UeBits(uint64_t v) {
   // ue(v) of v takes 2 * floor(log2(v + 1)) + 1 bits.
-  uint64_t x = uint64_t{v} + 1;
-  int lg = 0;
+  uint64_t x = v + 1;
+  uint64_t lg = 0;
   while (x > 1) {
     x >>= 1;
     ++lg;
   }
-  return static_cast<uint32_t>(2 * lg + 1);
+  return 2 * lg + 1;
 }
 
-uint32_t SeCode(int64_t v) { return static_cast<uint32_t>(v > 0 ? 2 * v - 1 : -2 * v); }
+// ueg(r): ue(u >> r), then the r low bits of u.
+void WriteUeg(BitWriter* out, uint64_t u, int r) {
+  out->WriteUe(static_cast<uint32_t>(u >> r));
+  if (r > 0) out->WriteBits(static_cast<uint32_t>(u & ((uint64_t{1} << r) - 1)), r);
+}
+uint64_t UegBits(uint64_t u, int r) { return UeBits(u >> r) + static_cast<uint64_t>(r); }
 
-int64_t Abs64(int64_t v) { return v < 0 ? -v : v; }
+Result<uint64_t> ReadUeg(BitReader* in, int r, const char* what) {
+  const std::string at = in->Where();
+  auto high = in->ReadUe();
+  if (!high.ok()) return high.error();
+  uint64_t low = 0;
+  if (r > 0) {
+    auto bits = in->ReadBits(r);
+    if (!bits.ok()) return bits.error();
+    low = *bits;
+  }
+  const uint64_t u = (uint64_t{*high} << r) | low;
+  if (u > kMaxCode) {
+    return MakeError(ErrorCode::kCorrupt, at + "DCT segment: " + std::string(what) + " code " + std::to_string(u) +
+                                              " exceeds 2^32 - 2 (a value outside 32 bits)");
+  }
+  return u;
+}
 
 }  // namespace
 
@@ -57,82 +82,71 @@ Result<DctCoefficients> DequantizeDct(const DctLevels& levels, const DctSteps& s
   return out;
 }
 
-void WriteDctSegment(BitWriter* out, const DctLevels& levels, int32_t dc_prediction) {
-  out->WriteUe(SeCode(int64_t{levels[0]} - dc_prediction));
-  int last = 0;  // index of the last nonzero AC coefficient (0: none)
-  for (int k = 1; k < kDctSegmentLength; ++k) {
-    if (levels[static_cast<size_t>(k)] != 0) last = k;
-  }
-  int run = 0;
-  for (int k = 1; k <= last; ++k) {
-    const int32_t l = levels[static_cast<size_t>(k)];
-    if (l == 0) {
-      ++run;
-      continue;
-    }
-    out->WriteUe(static_cast<uint32_t>(run + 1));
-    out->WriteUe(static_cast<uint32_t>(Abs64(l) - 1));
-    out->WriteBit(l < 0);
-    run = 0;
-  }
-  if (last != kDctSegmentLength - 1) out->WriteUe(0);  // end of block
+int DctTrackContext::RiceParameter(int k) const {
+  const uint64_t m = mean[static_cast<size_t>(k)];
+  int r = 0;
+  while (r < 31 && (uint64_t{16} << r) < m) ++r;
+  return r;
 }
 
-uint64_t DctSegmentBits(const DctLevels& levels, int32_t dc_prediction) {
-  uint64_t bits = UeBits(SeCode(int64_t{levels[0]} - dc_prediction));
-  int last = 0;
-  for (int k = 1; k < kDctSegmentLength; ++k) {
-    if (levels[static_cast<size_t>(k)] != 0) last = k;
+void DctTrackContext::Update(const DctLevels& levels) {
+  for (size_t k = 0; k < kDctSegmentLength; ++k) {
+    const uint64_t u = DctSignedCode(k == 0 ? int64_t{levels[0]} - dc : int64_t{levels[k]});
+    mean[k] = (3 * mean[k] + 16 * u) >> 2;
   }
-  int run = 0;
+  dc = levels[0];
+  last = DctLastNonzero(levels);
+}
+
+int DctLastNonzero(const DctLevels& levels) {
+  for (int k = kDctSegmentLength - 1; k >= 1; --k) {
+    if (levels[static_cast<size_t>(k)] != 0) return k;
+  }
+  return 0;
+}
+
+void WriteDctSegment(BitWriter* out, const DctLevels& levels, const DctTrackContext& context) {
+  WriteUeg(out, DctSignedCode(int64_t{levels[0]} - context.dc), context.RiceParameter(0));
+  const int last = DctLastNonzero(levels);
+  out->WriteUe(static_cast<uint32_t>(DctSignedCode(last - context.last)));
   for (int k = 1; k <= last; ++k) {
-    const int32_t l = levels[static_cast<size_t>(k)];
-    if (l == 0) {
-      ++run;
-      continue;
-    }
-    bits += UeBits(static_cast<uint32_t>(run + 1)) + UeBits(static_cast<uint32_t>(Abs64(l) - 1)) + 1;
-    run = 0;
+    WriteUeg(out, DctSignedCode(levels[static_cast<size_t>(k)]), context.RiceParameter(k));
   }
-  if (last != kDctSegmentLength - 1) bits += 1;
+}
+
+uint64_t DctSegmentBits(const DctLevels& levels, const DctTrackContext& context) {
+  uint64_t bits = UegBits(DctSignedCode(int64_t{levels[0]} - context.dc), context.RiceParameter(0));
+  const int last = DctLastNonzero(levels);
+  bits += UeBits(DctSignedCode(last - context.last));
+  for (int k = 1; k <= last; ++k) bits += UegBits(DctSignedCode(levels[static_cast<size_t>(k)]), context.RiceParameter(k));
   return bits;
 }
 
-Result<DctLevels> ReadDctSegment(BitReader* in, int32_t dc_prediction) {
+Result<DctLevels> ReadDctSegment(BitReader* in, const DctTrackContext& context) {
   DctLevels levels{};
   const std::string at = in->Where();
-  auto dc_code = in->ReadUe();
-  if (!dc_code.ok()) return dc_code.error();
-  const int64_t k = *dc_code;
-  const int64_t diff = (k & 1) ? (k + 1) / 2 : -(k / 2);
-  const int64_t dc = diff + dc_prediction;
+  BS_ASSIGN_OR_RETURN(const uint64_t dc_code, ReadUeg(in, context.RiceParameter(0), "DC"));
+  const int64_t dc = DctSignedValue(dc_code) + context.dc;
   if (dc > INT32_MAX || dc < -int64_t{INT32_MAX}) {
     return MakeError(ErrorCode::kCorrupt, at + "DCT segment: DC level " + std::to_string(dc) + " outside 32 bits");
   }
   levels[0] = static_cast<int32_t>(dc);
-  int pos = 1;
-  while (pos < kDctSegmentLength) {
-    const std::string event_at = in->Where();
-    auto run_code = in->ReadUe();
-    if (!run_code.ok()) return run_code.error();
-    if (*run_code == 0) break;  // end of block
-    const uint32_t run = *run_code - 1;
-    if (run > static_cast<uint32_t>(kDctSegmentLength - 1 - pos)) {
-      return MakeError(ErrorCode::kCorrupt, event_at + "DCT segment: a run of " + std::to_string(run) +
-                                                " zeros from AC coefficient " + std::to_string(pos) +
-                                                " passes coefficient 15");
+  const std::string last_at = in->Where();
+  auto last_code = in->ReadUe();
+  if (!last_code.ok()) return last_code.error();
+  const int64_t last = DctSignedValue(*last_code) + context.last;
+  if (last < 0 || last > kDctSegmentLength - 1) {
+    return MakeError(ErrorCode::kCorrupt, last_at + "DCT segment: end-of-block position " + std::to_string(last) +
+                                              ", expected 0..15");
+  }
+  for (int k = 1; k <= last; ++k) {
+    const std::string ac_at = in->Where();
+    BS_ASSIGN_OR_RETURN(const uint64_t code, ReadUeg(in, context.RiceParameter(k), "AC"));
+    if (k == last && code == 0) {
+      return MakeError(ErrorCode::kCorrupt, ac_at + "DCT segment: AC level " + std::to_string(k) +
+                                                " at the end-of-block position must not be 0");
     }
-    pos += static_cast<int>(run);
-    auto mag = in->ReadUe();
-    if (!mag.ok()) return mag.error();
-    if (*mag >= static_cast<uint32_t>(INT32_MAX)) {
-      return MakeError(ErrorCode::kCorrupt, event_at + "DCT segment: AC level outside 32 bits");
-    }
-    auto sign = in->ReadBit();
-    if (!sign.ok()) return sign.error();
-    const int32_t level = static_cast<int32_t>(*mag) + 1;
-    levels[static_cast<size_t>(pos)] = *sign ? -level : level;
-    ++pos;
+    levels[static_cast<size_t>(k)] = static_cast<int32_t>(DctSignedValue(code));
   }
   return levels;
 }
@@ -144,19 +158,20 @@ Result<DctSamples> DctTrackEncoder::Encode(const int32_t* samples, int length, b
   }
   BS_ASSIGN_OR_RETURN(const DctCoefficients coefficients, ForwardDct(PadDctSegment(samples, length)));
   const DctLevels levels = QuantizeDct(coefficients, steps_);
-  const int32_t prediction = intra ? 0 : prev_dc_;
-  WriteDctSegment(out, levels, prediction);
-  prev_dc_ = levels[0];
+  if (intra) context_.Reset();
+  WriteDctSegment(out, levels, context_);
+  context_.Update(levels);
   BS_ASSIGN_OR_RETURN(const DctCoefficients dequantized, DequantizeDct(levels, steps_));
   return InverseDct(dequantized);
 }
 
 Result<DctSamples> DctTrackDecoder::Decode(BitReader* in, bool intra) {
   const std::string at = in->Where();
-  BS_ASSIGN_OR_RETURN(const DctLevels levels, ReadDctSegment(in, intra ? 0 : prev_dc_));
+  if (intra) context_.Reset();
+  BS_ASSIGN_OR_RETURN(const DctLevels levels, ReadDctSegment(in, context_));
   auto coefficients = DequantizeDct(levels, steps_);
   if (!coefficients.ok()) return MakeError(coefficients.error().code, at + coefficients.error().message);
-  prev_dc_ = levels[0];
+  context_.Update(levels);
   return InverseDct(*coefficients);
 }
 
