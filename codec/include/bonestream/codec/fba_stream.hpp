@@ -1,0 +1,89 @@
+// The MPEG-4 FBA object bitstream, BAP part (fba_object with BAP-only planes), laid out as
+// the fact sheet ../shared/reference/fba-bitstream-facts.md describes the Visage|SDK codec:
+// fba_object start code, bit-contiguous planes (header + BAP data: masks, min/max arrays,
+// one arithmetic-coded segment), stuffing and the end code. The syntax, the decoding
+// process and every decision taken where the sheet is silent are in conformance/SPEC-FBA.md.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "bonestream/codec/bap_frame.hpp"
+#include "bonestream/codec/bap_table.hpp"
+#include "bonestream/codec/status.hpp"
+
+namespace bonestream::codec {
+
+inline constexpr uint32_t kFbaObjectStartCode = 0x000001BA;
+inline constexpr uint32_t kFbaObjectStartCodeOld = 0x00000101;
+inline constexpr uint32_t kFbaPlaneStartCode = 0x000001BB;
+inline constexpr uint32_t kFbaPlaneStartCodeOld = 0x00000103;
+inline constexpr uint32_t kFbaEndCode = 0x000001B1;
+inline constexpr int kFbaRangeDelta = 60;  // min/max fields are in units of 60
+inline constexpr int kFbaMaxRangeField = 31;
+
+struct FbaEncodeOptions {
+  int quant = 1;                      // bap_quant 0..31 (0: lossless, values must be within ±1860)
+  BqpTable bqp = BqpTable::kActive;
+  int intra_period = 0;               // > 0: an intra frame at least every N coded frames
+  double frame_rate = 0;              // 0: the sequence's fps; sent as 8-bit rate + 4-bit sixteenths
+};
+
+struct FbaEncodeStats {
+  int planes = 0;                 // coded frames (incl. a placeholder frame 0)
+  int intra_frames = 0;
+  int intra_first = 0;            // why intra frames were coded (a frame counts once, first reason)
+  int intra_mask_change = 0;
+  int intra_forced_range = 0;     // a P difference beyond the widest P range (no escape)
+  int intra_period = 0;
+  int intra_rewind_guard = 0;     // to keep the 14-bit rewind away from a zero run (SPEC-FBA §5.4)
+  int placeholder_frames = 0;     // 0 or 1: frame 0 sent to carry a gap before the first frame
+  int plane_start_codes = 0;      // written against start-code emulation
+  int explicit_last_skip = 0;     // 1 when the last frame carries '1 0000' so it is not lost
+  int rewind_hazards_left = 0;    // zero runs across a segment end that remain (decodable here)
+  uint64_t bits = 0;
+};
+
+struct FbaEncoded {
+  std::vector<uint8_t> bytes;
+  // What a decoder outputs, frame by frame (the placeholder frame 0 included).
+  std::vector<BapFrame> recon;
+  FbaEncodeStats stats;
+};
+
+class FbaEncoder {
+ public:
+  explicit FbaEncoder(FbaEncodeOptions options = {}) : options_(options) {}
+  // Frames must have increasing numbers; missing numbers become skip_frames. Errors: no
+  // frames, bad options, a value that the syntax cannot carry at this quant (kOutOfRange).
+  Result<FbaEncoded> Encode(const BapSequence& sequence) const;
+
+ private:
+  FbaEncodeOptions options_;
+};
+
+struct FbaDecodeOptions {
+  BqpTable bqp = BqpTable::kActive;
+  size_t max_frames = 10'000'000;  // kLimit beyond this many planes
+};
+
+struct FbaDecoded {
+  double fps = 30.0;               // from the last intra frame's frame_rate fields
+  std::vector<BapFrame> frames;    // numbered by the skip_frames fields
+  int planes = 0;
+  int intra_frames = 0;
+  int quant = 0;                   // bap_quant of the last intra frame
+};
+
+class FbaDecoder {
+ public:
+  explicit FbaDecoder(FbaDecodeOptions options = {}) : options_(options) {}
+  Result<FbaDecoded> Decode(const uint8_t* data, size_t size) const;
+  Result<FbaDecoded> Decode(const std::vector<uint8_t>& bytes) const { return Decode(bytes.data(), bytes.size()); }
+
+ private:
+  FbaDecodeOptions options_;
+};
+
+}  // namespace bonestream::codec

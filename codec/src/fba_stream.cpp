@@ -1,0 +1,612 @@
+#include "bonestream/codec/fba_stream.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "bonestream/codec/arith_coder.hpp"
+#include "bonestream/codec/bit_reader.hpp"
+#include "bonestream/codec/bit_writer.hpp"
+#include "bonestream/codec/quantizer.hpp"
+
+namespace bonestream::codec {
+namespace {
+
+constexpr int kMaskIntra = 2;   // fba_object_mask value for "BAP only"
+constexpr int kLookAheadBits = 14;
+constexpr int kZeroRunLimit = 22;
+
+using Bits = std::vector<uint8_t>;  // one element per bit
+
+void Put(Bits* out, uint32_t value, int count) {
+  for (int i = count - 1; i >= 0; --i) out->push_back(static_cast<uint8_t>((value >> i) & 1u));
+}
+
+void Append(Bits* out, const BitWriter& w) {
+  const auto& bytes = w.bytes();
+  for (uint64_t i = 0; i < w.bit_count(); ++i) out->push_back(static_cast<uint8_t>((bytes[i >> 3] >> (7 - (i & 7))) & 1u));
+}
+
+// The position where a byte-aligned look-ahead starts (fact sheet §3): one whole byte
+// further when aligned, else the next byte boundary. It is also where next_start_code
+// stuffing written at `p` ends.
+size_t Slot(size_t p) { return (p % 8 == 0) ? p + 8 : (p + 7) / 8 * 8; }
+
+void Stuff(Bits* out) {
+  const size_t k = 8 - out->size() % 8;  // bits left in the byte (8 when aligned)
+  if (k == 8) {
+    Put(out, 0x7F, 8);
+  } else {
+    out->push_back(0);
+    for (size_t i = 1; i < k; ++i) out->push_back(1);
+  }
+}
+
+bool Peek32(const Bits& b, size_t pos, uint32_t* v) {
+  if (pos + 32 > b.size()) return false;
+  uint32_t x = 0;
+  for (size_t i = 0; i < 32; ++i) x = (x << 1) | b[pos + i];
+  *v = x;
+  return true;
+}
+
+bool IsBoundaryCode(uint32_t v) { return v == kFbaEndCode || v == kFbaPlaneStartCode || v == kFbaPlaneStartCodeOld; }
+
+int64_t RangeLevels(int field, int scaler) { return static_cast<int64_t>(field) * kFbaRangeDelta / scaler; }
+
+// The smallest 5-bit field whose range covers `levels` (>= 0), or -1.
+int RangeField(int64_t levels, int scaler) {
+  for (int v = 0; v <= kFbaMaxRangeField; ++v) {
+    if (RangeLevels(v, scaler) >= levels) return v;
+  }
+  return -1;
+}
+
+std::string BapLabel(int b) { return "BAP " + std::to_string(b) + " (" + std::string(Bap(b).name) + ")"; }
+
+enum class Reason { kNone, kFirst, kMask, kRange, kPeriod, kRewind };
+
+struct Plane {
+  bool intra = false;
+  int number = 0;
+  int skip = 0;
+  Reason reason = Reason::kNone;
+  Bits data;             // everything after the plane header
+  size_t seg_start = 0;  // where the arithmetic-coded segment starts in `data`
+};
+
+struct Ranges {
+  std::array<int, kNumBaps> imax{}, imin{}, pmax{}, pmin{};  // 5-bit fields
+};
+
+void WriteMaskAndArrays(Bits* d, const std::array<uint8_t, kNumBaps>& mask, const Ranges& r) {
+  for (int g = 1; g <= kNumBapGroups; ++g) {
+    auto grp = BapGroup(g);
+    size_t set = 0;
+    for (int b : grp) set += mask[static_cast<size_t>(b - 1)] ? 1 : 0;
+    const uint32_t type = set == 0 ? 0 : set == grp.size() ? 3 : 1;
+    Put(d, 1, 1);  // marker
+    Put(d, type, 2);
+    if (type == 1) {
+      for (int b : grp) Put(d, mask[static_cast<size_t>(b - 1)] ? 1 : 0, 1);
+    }
+  }
+  Put(d, 0, 1);    // suggested_gender
+  Put(d, 0, 1);    // coding_type 0: predictive
+  Put(d, 0xF, 4);  // is_i_new_max, is_i_new_min, is_p_new_max, is_p_new_min
+  for (const auto* arr : {&r.imax, &r.imin, &r.pmax, &r.pmin}) {
+    for (int g = 1; g <= kNumBapGroups; ++g) {
+      auto grp = BapGroup(g);
+      for (size_t j = 0; j < grp.size(); ++j) {
+        if (j % 4 == 0) Put(d, 1, 1);  // marker bit, whatever the mask
+        const int b = grp[j];
+        if (mask[static_cast<size_t>(b - 1)]) Put(d, static_cast<uint32_t>((*arr)[static_cast<size_t>(b - 1)]), 5);
+      }
+    }
+  }
+}
+
+class PlanEncoder {
+ public:
+  PlanEncoder(const FbaEncodeOptions& o, const std::vector<BapFrame>& frames) : o_(o), frames_(frames) {
+    scaler_ = RangeScaler(o.quant);
+    for (int b = 1; b <= kNumBaps; ++b) {
+      step_[static_cast<size_t>(b - 1)] = static_cast<int64_t>(BapStep(b, o.bqp)) * kBapPredScale[static_cast<size_t>(o.quant)];
+    }
+    max_levels_ = RangeLevels(kFbaMaxRangeField, scaler_);
+  }
+
+  // Codes every frame; `force` marks frames that must be intra.
+  Status Run(const std::vector<bool>& force, std::vector<Plane>* planes, std::vector<BapFrame>* recon) {
+    planes->clear();
+    recon->clear();
+    const size_t n = frames_.size();
+    size_t i = 0;
+    while (i < n) {
+      const BapFrame& f0 = frames_[i];
+      const auto& mask = f0.mask;
+      // intra levels
+      std::array<int64_t, kNumBaps> rec{};
+      std::array<int64_t, kNumBaps> level{};
+      for (int b = 1; b <= kNumBaps; ++b) {
+        const size_t k = static_cast<size_t>(b - 1);
+        if (!mask[k]) continue;
+        const int64_t L = FbaQuantize(f0.value[k], step_[k]);
+        if (L > max_levels_ || L < -max_levels_) {
+          std::string msg = "frame " + std::to_string(f0.number) + ": " + BapLabel(b) + " value " + std::to_string(f0.value[k]) +
+                            " needs " + std::to_string(L) + " quantization levels; the FBA syntax carries at most ±" +
+                            std::to_string(max_levels_) + " at bap_quant " + std::to_string(o_.quant);
+          if (o_.quant == 0) msg += " (bap_quant 0 is lossless and limited to ±1860 raw units: use --q 1 or higher)";
+          return MakeError(ErrorCode::kOutOfRange, msg);
+        }
+        level[k] = L;
+        rec[k] = FbaDequantize(L, step_[k]);
+      }
+      // the P frames that follow under this intra frame
+      std::vector<std::array<int64_t, kNumBaps>> diffs;
+      std::vector<std::array<int64_t, kNumBaps>> recs{rec};
+      size_t j = i + 1;
+      Reason next_reason = Reason::kNone;
+      std::array<int64_t, kNumBaps> cur = rec;
+      while (j < n) {
+        if (force[j]) { next_reason = Reason::kRewind; break; }
+        if (frames_[j].mask != mask) { next_reason = Reason::kMask; break; }
+        if (o_.intra_period > 0 && j - i >= static_cast<size_t>(o_.intra_period)) { next_reason = Reason::kPeriod; break; }
+        std::array<int64_t, kNumBaps> d{};
+        bool fits = true;
+        for (size_t k = 0; k < static_cast<size_t>(kNumBaps) && fits; ++k) {
+          if (!mask[k]) continue;
+          d[k] = FbaQuantize(static_cast<int64_t>(frames_[j].value[k]) - cur[k], step_[k]);
+          fits = d[k] <= max_levels_ && d[k] >= -max_levels_;
+        }
+        if (!fits) { next_reason = Reason::kRange; break; }
+        for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+          if (mask[k]) cur[k] += FbaDequantize(d[k], step_[k]);
+        }
+        diffs.push_back(d);
+        recs.push_back(cur);
+        ++j;
+      }
+      // ranges: intra from this frame, P from the whole run
+      Ranges r;
+      for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+        if (!mask[k]) continue;
+        r.imax[k] = RangeField(std::max<int64_t>(level[k], 0), scaler_);
+        r.imin[k] = RangeField(std::max<int64_t>(-level[k], 0), scaler_);
+        int64_t hi = 0, lo = 0;
+        for (const auto& d : diffs) {
+          hi = std::max(hi, d[k]);
+          lo = std::min(lo, d[k]);
+        }
+        r.pmax[k] = RangeField(hi, scaler_);
+        r.pmin[k] = RangeField(-lo, scaler_);
+      }
+      // intra plane
+      Plane ip;
+      ip.intra = true;
+      ip.number = f0.number;
+      ip.reason = reason_;
+      Put(&ip.data, static_cast<uint32_t>(o_.quant), 5);
+      WriteMaskAndArrays(&ip.data, mask, r);
+      ip.seg_start = ip.data.size();
+      {
+        BitWriter w;
+        ArithEncoder enc(&w);
+        ForMasked(mask, [&](size_t k) {
+          const int64_t lo = -RangeLevels(r.imin[k], scaler_);
+          const int64_t hi = RangeLevels(r.imax[k], scaler_);
+          enc.EncodeUniform(static_cast<uint32_t>(level[k] - lo), static_cast<uint32_t>(hi - lo + 1));
+        });
+        enc.Flush();
+        Append(&ip.data, w);
+      }
+      planes->push_back(std::move(ip));
+      // P planes
+      std::array<FrequencyModel, kNumBaps> models;
+      std::array<int64_t, kNumBaps> pmin_levels{};
+      for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+        if (!mask[k]) continue;
+        pmin_levels[k] = -RangeLevels(r.pmin[k], scaler_);
+        models[k].Reset(static_cast<int>(RangeLevels(r.pmax[k], scaler_) - pmin_levels[k] + 1));
+      }
+      for (size_t p = 0; p < diffs.size(); ++p) {
+        Plane pp;
+        pp.number = frames_[i + 1 + p].number;
+        BitWriter w;
+        ArithEncoder enc(&w);
+        ForMasked(mask, [&](size_t k) {
+          const int s = static_cast<int>(diffs[p][k] - pmin_levels[k]);
+          enc.EncodeSymbol(s, models[k]);
+          models[k].Update(s);
+        });
+        enc.Flush();
+        Append(&pp.data, w);
+        planes->push_back(std::move(pp));
+      }
+      for (size_t p = 0; p < recs.size(); ++p) {
+        BapFrame out;
+        out.number = frames_[i + p].number;
+        out.mask = mask;
+        for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+          if (!mask[k]) continue;
+          if (recs[p][k] > INT32_MAX || recs[p][k] < INT32_MIN) {
+            return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(out.number) + ": " +
+                                                         BapLabel(static_cast<int>(k) + 1) + " reconstruction leaves the 32-bit range");
+          }
+          out.value[k] = static_cast<int32_t>(recs[p][k]);
+        }
+        recon->push_back(out);
+      }
+      reason_ = next_reason;
+      i = j;
+    }
+    return Status::Ok();
+  }
+
+ private:
+  template <typename Fn>
+  static void ForMasked(const std::array<uint8_t, kNumBaps>& mask, Fn fn) {
+    for (int g = 1; g <= kNumBapGroups; ++g) {
+      for (int b : BapGroup(g)) {
+        if (mask[static_cast<size_t>(b - 1)]) fn(static_cast<size_t>(b - 1));
+      }
+    }
+  }
+
+  const FbaEncodeOptions& o_;
+  const std::vector<BapFrame>& frames_;
+  int scaler_ = 1;
+  int64_t max_levels_ = 0;
+  std::array<int64_t, kNumBaps> step_{};
+  Reason reason_ = Reason::kFirst;
+};
+
+struct Assembly {
+  Bits bits;
+  std::vector<size_t> seg_begin, frame_end;
+};
+
+void WriteHeader(Bits* out, const Plane& p, bool explicit_skip, uint32_t rate, uint32_t sixteenths) {
+  Put(out, p.intra ? 1 : 0, 1);
+  Put(out, kMaskIntra, 2);
+  if (p.intra) {
+    Put(out, 1, 1);  // is_frame_rate
+    Put(out, rate, 8);
+    Put(out, sixteenths, 4);
+    Put(out, 0, 1);  // frequency_offset
+    Put(out, 0, 1);  // is_time_code
+  }
+  if (p.skip > 0 || explicit_skip) {
+    Put(out, 1, 1);
+    int s = p.skip;
+    while (s >= 15) {
+      Put(out, 15, 4);
+      s -= 15;
+    }
+    Put(out, static_cast<uint32_t>(s), 4);
+  } else {
+    Put(out, 0, 1);
+  }
+}
+
+Assembly Assemble(const std::vector<Plane>& planes, const std::vector<bool>& psc, bool explicit_last, uint32_t rate,
+                  uint32_t sixteenths) {
+  Assembly a;
+  Put(&a.bits, kFbaObjectStartCode, 32);
+  for (size_t k = 0; k < planes.size(); ++k) {
+    if (psc[k]) {
+      Stuff(&a.bits);
+      Put(&a.bits, kFbaPlaneStartCode, 32);
+    }
+    WriteHeader(&a.bits, planes[k], explicit_last && k + 1 == planes.size(), rate, sixteenths);
+    a.seg_begin.push_back(a.bits.size() + planes[k].seg_start);
+    a.bits.insert(a.bits.end(), planes[k].data.begin(), planes[k].data.end());
+    a.frame_end.push_back(a.bits.size());
+  }
+  Stuff(&a.bits);
+  Put(&a.bits, kFbaEndCode, 32);
+  return a;
+}
+
+// True when the decoder's zero-run counter, continued from the end of the segment
+// [begin, end) into the 14 look-ahead bits, reaches 22 inside them (then the bit after the
+// run is taken as a stuffing bit, fact sheet §10.6 / §21.6).
+bool RewindHazard(const Bits& bits, size_t begin, size_t end) {
+  int run = 0;
+  for (size_t i = end; i > begin && bits[i - 1] == 0; --i) ++run;
+  for (size_t i = 0; i < static_cast<size_t>(kLookAheadBits); ++i) {
+    if (run == kZeroRunLimit) return true;
+    const uint8_t bit = end + i < bits.size() ? bits[end + i] : 0;
+    run = bit ? 0 : run + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
+  const FbaEncodeOptions& o = options_;
+  if (o.quant < 0 || o.quant > kMaxQuant) {
+    return MakeError(ErrorCode::kInvalidArgument, "bap_quant " + std::to_string(o.quant) + " is outside 0..31");
+  }
+  if (o.intra_period < 0) return MakeError(ErrorCode::kInvalidArgument, "the intra period must be >= 0");
+  if (sequence.frames.empty()) return MakeError(ErrorCode::kInvalidArgument, "no frames to encode");
+  const double fps = o.frame_rate > 0 ? o.frame_rate : sequence.fps;
+  if (!(fps > 0) || fps >= 256) {
+    return MakeError(ErrorCode::kInvalidArgument, "frame rate " + std::to_string(fps) + " is outside (0, 256) frames/s");
+  }
+  uint32_t rate = static_cast<uint32_t>(std::floor(fps));
+  uint32_t sixteenths = static_cast<uint32_t>(std::lround((fps - rate) * 16));
+  if (sixteenths == 16) {
+    ++rate;
+    sixteenths = 0;
+  }
+  if (rate > 255) {
+    rate = 255;
+    sixteenths = 15;
+  }
+  std::vector<BapFrame> frames;
+  FbaEncodeStats stats;
+  if (sequence.frames.front().number < 0) return MakeError(ErrorCode::kInvalidArgument, "negative frame number");
+  if (sequence.frames.front().number > 0) {
+    BapFrame placeholder;  // SPEC-FBA §5.1: frame 0 with no BAP carries the gap
+    frames.push_back(placeholder);
+    stats.placeholder_frames = 1;
+  }
+  for (size_t i = 0; i < sequence.frames.size(); ++i) {
+    if (i > 0 && sequence.frames[i].number <= sequence.frames[i - 1].number) {
+      return MakeError(ErrorCode::kInvalidArgument, "frame numbers must increase: frame " +
+                                                        std::to_string(sequence.frames[i].number) + " follows frame " +
+                                                        std::to_string(sequence.frames[i - 1].number));
+    }
+    frames.push_back(sequence.frames[i]);
+  }
+  const size_t n = frames.size();
+  std::vector<bool> force(n, false);
+  std::vector<Plane> planes;
+  FbaEncoded out;
+  for (int round = 0;; ++round) {
+    PlanEncoder enc(o, frames);
+    BS_RETURN_IF_ERROR(enc.Run(force, &planes, &out.recon));
+    for (size_t k = 0; k < n; ++k) planes[k].skip = k + 1 < n ? frames[k + 1].number - frames[k].number - 1 : 0;
+    // start-code emulation and the lost last frame: fixed point over the assembled stream
+    std::vector<bool> psc(n, false);
+    bool explicit_last = false;
+    Assembly a;
+    for (int it = 0; it < 4 * static_cast<int>(n) + 8; ++it) {
+      a = Assemble(planes, psc, explicit_last, rate, sixteenths);
+      bool changed = false;
+      uint32_t v = 0;
+      if (!psc[0] && Peek32(a.bits, Slot(32), &v) && (v == kFbaPlaneStartCode || v == kFbaPlaneStartCodeOld)) {
+        psc[0] = changed = true;
+      }
+      for (size_t k = 0; k + 1 < n && !changed; ++k) {
+        const size_t s = Slot(a.frame_end[k]);
+        if (psc[k + 1] || !Peek32(a.bits, s, &v) || !IsBoundaryCode(v)) continue;
+        if (k + 2 == n && v == kFbaEndCode && s == Slot(a.frame_end[k + 1]) && !explicit_last) {
+          explicit_last = true;  // §21.4: the real end code, reached too early
+        } else {
+          psc[k + 1] = true;     // §21.5: emulation inside the next frame
+        }
+        changed = true;
+      }
+      if (!changed) break;
+    }
+    // the 14-bit rewind edge (§21.6): a zero run that crosses a segment end
+    bool reencode = false;
+    int hazards = 0;
+    for (size_t k = 0; k < n; ++k) {
+      if (!RewindHazard(a.bits, a.seg_begin[k], a.frame_end[k])) continue;
+      if (k + 1 < n && !planes[k + 1].intra && round < 8) {
+        force[k + 1] = true;
+        reencode = true;
+      } else {
+        ++hazards;
+      }
+    }
+    if (reencode) continue;
+    stats.planes = static_cast<int>(n);
+    for (const Plane& p : planes) {
+      if (!p.intra) continue;
+      ++stats.intra_frames;
+      switch (p.reason) {
+        case Reason::kFirst: ++stats.intra_first; break;
+        case Reason::kMask: ++stats.intra_mask_change; break;
+        case Reason::kRange: ++stats.intra_forced_range; break;
+        case Reason::kPeriod: ++stats.intra_period; break;
+        case Reason::kRewind: ++stats.intra_rewind_guard; break;
+        case Reason::kNone: break;
+      }
+    }
+    for (bool b : psc) stats.plane_start_codes += b ? 1 : 0;
+    stats.explicit_last_skip = explicit_last ? 1 : 0;
+    stats.rewind_hazards_left = hazards;
+    stats.bits = a.bits.size();
+    out.bytes.assign(a.bits.size() / 8, 0);
+    for (size_t i = 0; i < a.bits.size(); ++i) out.bytes[i / 8] = static_cast<uint8_t>(out.bytes[i / 8] | (a.bits[i] << (7 - i % 8)));
+    out.stats = stats;
+    return out;
+  }
+}
+
+// ---- decoder ---------------------------------------------------------------------------
+
+namespace {
+
+// The byte-aligned look-ahead of fact sheet §3: the 32 bits at Slot(position), or false.
+bool PeekAligned(const BitReader& r, uint32_t* v) {
+  const uint64_t p = r.position();
+  const uint64_t s = (p % 8 == 0) ? p + 8 : (p + 7) / 8 * 8;
+  if (s + 32 > r.size_bits()) return false;
+  BitReader copy = r;
+  if (!copy.Skip(s - p).ok()) return false;
+  auto x = copy.ReadBits(32);
+  if (!x.ok()) return false;
+  *v = *x;
+  return true;
+}
+
+std::string Hex(uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08X", v);
+  return buf;
+}
+
+}  // namespace
+
+Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
+  BitReader r(data, size);
+  FbaDecoded out;
+  auto where = [&](const std::string& what) { return r.Where() + "frame " + std::to_string(out.planes) + ": " + what; };
+  auto bits = [&](int n) -> Result<uint32_t> {
+    auto v = r.ReadBits(n);
+    if (!v.ok()) return MakeError(v.error().code, v.error().message + " (frame " + std::to_string(out.planes) + ")");
+    return *v;
+  };
+  BS_ASSIGN_OR_RETURN(uint32_t start, bits(32));
+  if (start != kFbaObjectStartCode && start != kFbaObjectStartCodeOld) {
+    return MakeError(ErrorCode::kCorrupt, "bit 0: expected the fba_object start code 0x000001BA, found " + Hex(start));
+  }
+  std::array<uint8_t, kNumBaps> mask{};
+  std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
+  std::array<FrequencyModel, kNumBaps> models;
+  bool have_intra = false;
+  int64_t number = 0;
+  int quant = 0;
+  for (;;) {
+    if (static_cast<size_t>(out.planes) >= options_.max_frames) {
+      return MakeError(ErrorCode::kLimit, where("more than " + std::to_string(options_.max_frames) + " frames"));
+    }
+    uint32_t code = 0;
+    if (PeekAligned(r, &code) && (code == kFbaPlaneStartCode || code == kFbaPlaneStartCodeOld)) {
+      if (r.byte_aligned()) {
+        BS_RETURN_IF_ERROR(r.Skip(8));
+      } else {
+        r.AlignToByte();
+      }
+      BS_RETURN_IF_ERROR(r.Skip(32));
+    }
+    BS_ASSIGN_OR_RETURN(uint32_t is_intra, bits(1));
+    BS_ASSIGN_OR_RETURN(uint32_t m, bits(2));
+    if (m & 1u) return MakeError(ErrorCode::kUnsupported, where("the plane carries FAPs (fba_object_mask " + std::to_string(m) + "); this decoder reads BAP-only streams"));
+    if (m == 0) return MakeError(ErrorCode::kCorrupt, where("fba_object_mask 0 (neither FAPs nor BAPs)"));
+    if (is_intra) {
+      BS_ASSIGN_OR_RETURN(uint32_t is_rate, bits(1));
+      if (is_rate) {
+        BS_ASSIGN_OR_RETURN(uint32_t rate, bits(8));
+        BS_ASSIGN_OR_RETURN(uint32_t sec, bits(4));
+        BS_ASSIGN_OR_RETURN(uint32_t off, bits(1));
+        double fps = rate + sec / 16.0;
+        if (off) fps = fps * 1000.0 / 1001.0;
+        if (fps > 0) out.fps = fps;
+      }
+      BS_ASSIGN_OR_RETURN(uint32_t is_tc, bits(1));
+      if (is_tc) {
+        BS_RETURN_IF_ERROR(bits(11).status());
+        BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
+        if (!marker) return MakeError(ErrorCode::kCorrupt, where("time code marker bit is 0, expected 1"));
+        BS_RETURN_IF_ERROR(bits(6).status());
+      }
+    }
+    int64_t skip = 0;
+    BS_ASSIGN_OR_RETURN(uint32_t has_skip, bits(1));
+    if (has_skip) {
+      for (;;) {
+        BS_ASSIGN_OR_RETURN(uint32_t chunk, bits(4));
+        skip += chunk;
+        if (chunk < 15) break;
+        if (skip > 100000000) return MakeError(ErrorCode::kLimit, where("number_of_frames_to_skip over 10^8"));
+      }
+    }
+    ArithDecoder dec(&r);
+    if (is_intra) {
+      BS_ASSIGN_OR_RETURN(uint32_t q, bits(5));
+      quant = static_cast<int>(q);
+      for (int g = 1; g <= kNumBapGroups; ++g) {
+        BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
+        if (!marker) return MakeError(ErrorCode::kCorrupt, where("marker bit before the mask type of BAP group " + std::to_string(g) + " is 0, expected 1"));
+        BS_ASSIGN_OR_RETURN(uint32_t type, bits(2));
+        if (type == 2) return MakeError(ErrorCode::kCorrupt, where("BAP group " + std::to_string(g) + " has mask type 2, expected 0, 1 or 3"));
+        for (int b : BapGroup(g)) {
+          uint32_t bit = type == 3 ? 1 : 0;
+          if (type == 1) {
+            BS_ASSIGN_OR_RETURN(bit, bits(1));
+          }
+          mask[static_cast<size_t>(b - 1)] = static_cast<uint8_t>(bit);
+        }
+      }
+      BS_RETURN_IF_ERROR(bits(1).status());  // suggested_gender
+      BS_ASSIGN_OR_RETURN(uint32_t coding_type, bits(1));
+      if (coding_type != 0) return MakeError(ErrorCode::kUnsupported, where("coding_type 1 (DCT) is not supported by this decoder"));
+      BS_ASSIGN_OR_RETURN(uint32_t flags, bits(4));
+      const int scaler = RangeScaler(quant);
+      std::array<int64_t, kNumBaps>* arrays[4] = {&imax, &imin, &pmax, &pmin};
+      for (int a = 0; a < 4; ++a) {
+        if (!(flags & (8u >> a))) continue;
+        for (int g = 1; g <= kNumBapGroups; ++g) {
+          auto grp = BapGroup(g);
+          for (size_t j = 0; j < grp.size(); ++j) {
+            if (j % 4 == 0) {
+              BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
+              if (!marker) return MakeError(ErrorCode::kCorrupt, where("marker bit in a min/max array is 0, expected 1"));
+            }
+            const size_t k = static_cast<size_t>(grp[j] - 1);
+            if (!mask[k]) continue;
+            BS_ASSIGN_OR_RETURN(uint32_t v, bits(5));
+            const int64_t levels = RangeLevels(static_cast<int>(v), scaler);
+            (*arrays[a])[k] = (a % 2 == 0) ? levels : -levels;
+          }
+        }
+      }
+      for (int b = 1; b <= kNumBaps; ++b) {
+        const size_t k = static_cast<size_t>(b - 1);
+        step[k] = static_cast<int64_t>(BapStep(b, options_.bqp)) * kBapPredScale[static_cast<size_t>(quant)];
+        if (mask[k]) models[k].Reset(static_cast<int>(pmax[k] - pmin[k] + 1));
+      }
+      BS_RETURN_IF_ERROR(dec.StartSegment());
+      for (int g = 1; g <= kNumBapGroups; ++g) {
+        for (int b : BapGroup(g)) {
+          const size_t k = static_cast<size_t>(b - 1);
+          if (!mask[k]) continue;
+          BS_ASSIGN_OR_RETURN(uint32_t s, dec.DecodeUniform(static_cast<uint32_t>(imax[k] - imin[k] + 1)));
+          prev[k] = FbaDequantize(static_cast<int64_t>(s) + imin[k], step[k]);
+        }
+      }
+      BS_RETURN_IF_ERROR(dec.EndSegment());
+      have_intra = true;
+      ++out.intra_frames;
+      out.quant = quant;
+    } else {
+      if (!have_intra) return MakeError(ErrorCode::kCorrupt, where("a predictive frame before the first intra frame"));
+      BS_RETURN_IF_ERROR(dec.StartSegment());
+      for (int g = 1; g <= kNumBapGroups; ++g) {
+        for (int b : BapGroup(g)) {
+          const size_t k = static_cast<size_t>(b - 1);
+          if (!mask[k]) continue;
+          BS_ASSIGN_OR_RETURN(int s, dec.DecodeSymbol(models[k]));
+          models[k].Update(s);
+          prev[k] += FbaDequantize(static_cast<int64_t>(s) + pmin[k], step[k]);
+          if (prev[k] > INT32_MAX || prev[k] < INT32_MIN) {
+            return MakeError(ErrorCode::kCorrupt, where("BAP " + std::to_string(b) + " leaves the 32-bit range"));
+          }
+        }
+      }
+      BS_RETURN_IF_ERROR(dec.EndSegment());
+    }
+    BapFrame f;
+    f.number = static_cast<int>(number);
+    f.mask = mask;
+    for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+      if (mask[k]) f.value[k] = static_cast<int32_t>(prev[k]);
+    }
+    out.frames.push_back(f);
+    ++out.planes;
+    number += 1 + skip;
+    if (number > INT32_MAX) return MakeError(ErrorCode::kLimit, where("frame numbers beyond 2^31"));
+    if (PeekAligned(r, &code) && code == kFbaEndCode) break;
+  }
+  return out;
+}
+
+}  // namespace bonestream::codec
