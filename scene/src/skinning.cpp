@@ -173,10 +173,10 @@ void SkinLbs(const SkinBinding& b, const float* palette, SkinOutput& out) {
       const float c22 = m[0] * m[5] - m[1] * m[4];
       const float det = m[0] * c00 + m[1] * c01 + m[2] * c02;
       const float nxv = b.nx[v], nyv = b.ny[v], nzv = b.nz[v];
-      // (inverse transpose) n = cofactor n / det; row i of the cofactor matrix is c_i.
-      float rx = c00 * nxv + c10 * nyv + c20 * nzv;
-      float ry = c01 * nxv + c11 * nyv + c21 * nzv;
-      float rz = c02 * nxv + c12 * nyv + c22 * nzv;
+      // inverse transpose * n = (cofactor matrix C) n / det, C_ij = cofactor of element (i, j)
+      const float rx = c00 * nxv + c01 * nyv + c02 * nzv;
+      const float ry = c10 * nxv + c11 * nyv + c12 * nzv;
+      const float rz = c20 * nxv + c21 * nyv + c22 * nzv;
       const float len = std::sqrt(rx * rx + ry * ry + rz * rz);
       const float s = len > 0.0f ? (det < 0.0f ? -1.0f : 1.0f) / len : 0.0f;
       out.nx[v] = rx * s;
