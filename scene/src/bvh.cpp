@@ -259,7 +259,8 @@ class Parser {
                              ": expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation");
       }
       const unsigned bit = 1u << static_cast<unsigned>(*c);
-      if (seen & bit) return Err(line, std::string("channel ") + ChannelName(*c) + " appears twice");
+      // A rotation axis may come back (YXY is an Euler order); a position may not.
+      if ((seen & bit) && !IsRotation(*c)) return Err(line, std::string("channel ") + ChannelName(*c) + " appears twice");
       seen |= bit;
       bone.channels.push_back(*c);
       if (IsRotation(*c)) {
@@ -446,11 +447,12 @@ void AppendFixed(std::string* out, double v, int decimals) {
   }
 }
 
-// The channels FormatBvh writes for `b`: its own, or (a bone that did not come from a BVH)
-// translation channels when it animates translation plus the three rotation channels of its
-// order (a static order "ABCs" is written as the rotating "CBAr").
-std::vector<BvhChannel> ChannelsToWrite(const Bone& b, bool root) {
-  if (!b.channels.empty()) return b.channels;
+// The channels FormatBvh writes for `b`: its own when the skeleton has a BVH layout (some
+// bone has channels; an empty list is then "CHANNELS 0"), else translation channels for a
+// root or a bone that animates translation, plus the three rotation channels of its order
+// (a static order "ABCs" is written as the rotating "CBAr").
+std::vector<BvhChannel> ChannelsToWrite(const Bone& b, bool root, bool has_layout) {
+  if (has_layout) return b.channels;
   std::vector<BvhChannel> ch;
   const bool translates = (b.animated & 0x7) != 0 || root;
   if (translates) ch = {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition};
@@ -474,6 +476,7 @@ class Writer {
  public:
   Writer(const Skeleton& s, const Motion& m, int decimals) : s_(s), m_(m), decimals_(std::clamp(decimals, 0, 17)) {
     children_.resize(s.bones.size());
+    for (const Bone& b : s.bones) has_layout_ = has_layout_ || !b.channels.empty();
     for (size_t i = 0; i < s.bones.size(); ++i) {
       const int p = s.bones[i].parent;
       if (p >= 0 && p < static_cast<int>(i)) children_[static_cast<size_t>(p)].push_back(static_cast<int>(i));
@@ -554,7 +557,7 @@ class Writer {
     Offset(b, depth + 1);
     WriteJoint j;
     j.bone = index;
-    j.channels = ChannelsToWrite(b, root);
+    j.channels = ChannelsToWrite(b, root, has_layout_);
     std::vector<int> rot_axes;
     for (BvhChannel c : j.channels) {
       if (IsRotation(c)) rot_axes.push_back(AxisOf(c));
@@ -580,6 +583,7 @@ class Writer {
   const Skeleton& s_;
   const Motion& m_;
   int decimals_;
+  bool has_layout_ = false;
   std::vector<std::vector<int>> children_;
   std::vector<WriteJoint> joints_;
   std::string out_;

@@ -32,7 +32,11 @@ Result<BvhData> ReadBvh(const std::string& path);
 
 // Writes HIERARCHY + MOTION with each joint's original channel layout (Bone::channels),
 // offsets from rest.translation, End Sites, and "Frame Time" from motion.frame_time.
-// Values are printed with `decimals` decimals.
+// Values are printed with `decimals` decimals. A skeleton in which no bone has channels (not
+// read from a BVH) gets "Xposition Yposition Zposition" on roots and on bones that animate
+// translation, and three rotation channels spelling each bone's order (a static "ABCs" is
+// written as "C B A" rotations); rotations are converted when the rest rotation is not the
+// identity or the order differs from the channels'.
 std::string FormatBvh(const Skeleton& skeleton, const Motion& motion, int decimals = 6);
 
 }  // namespace bonestream::scene
