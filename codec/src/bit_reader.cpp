@@ -35,9 +35,13 @@ Result<bool> BitReader::ReadBit() {
 Result<uint32_t> BitReader::ReadUe() {
   const uint64_t start = pos_;
   int zeros = 0;
+  // A code that runs past the end is not consumed: the position stays where it was.
   for (;;) {
     auto b = ReadBit();
-    if (!b.ok()) return b.error();
+    if (!b.ok()) {
+      pos_ = start;
+      return b.error();
+    }
     if (*b) break;
     if (++zeros > 32) {
       pos_ = start;
@@ -47,11 +51,17 @@ Result<uint32_t> BitReader::ReadUe() {
   uint64_t v = 1;
   for (int i = 0; i < zeros; ++i) {
     auto b = ReadBit();
-    if (!b.ok()) return b.error();
+    if (!b.ok()) {
+      pos_ = start;
+      return b.error();
+    }
     v = (v << 1) | (*b ? 1u : 0u);
   }
   v -= 1;
-  if (v > 0xfffffffeull) return MakeError(ErrorCode::kCorrupt, Where() + "Exp-Golomb value over 2^32-2");
+  if (v > 0xfffffffeull) {
+    pos_ = start;
+    return MakeError(ErrorCode::kCorrupt, Where() + "Exp-Golomb value over 2^32-2");
+  }
   return static_cast<uint32_t>(v);
 }
 

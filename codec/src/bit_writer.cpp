@@ -1,6 +1,7 @@
 #include "bonestream/codec/bit_writer.hpp"
 
 #include <cassert>
+#include <cstdint>
 
 namespace bonestream::codec {
 
@@ -31,6 +32,7 @@ void BitWriter::WriteUe(uint32_t value) {
 
 void BitWriter::WriteSe(int32_t value) {
   // 0, 1, -1, 2, -2, ... -> 0, 1, 2, 3, 4, ...
+  assert(value != INT32_MIN);
   const int64_t v = value;
   WriteUe(static_cast<uint32_t>(v > 0 ? 2 * v - 1 : -2 * v));
 }

@@ -12,7 +12,8 @@ class BitWriter {
   // Writes the low `count` bits of `value` (0 <= count <= 32), most significant first.
   void WriteBits(uint32_t value, int count);
   void WriteBit(bool bit) { WriteBits(bit ? 1u : 0u, 1); }
-  // Unsigned / signed Exp-Golomb (H.264 ue(v) / se(v)); values up to 2^32 - 2.
+  // Unsigned / signed Exp-Golomb (H.264 ue(v) / se(v)); ue values up to 2^32 - 2, se values
+  // -(2^31 - 1) .. 2^31 - 1 (INT32_MIN would need ue(2^32), which has no 32-bit code).
   void WriteUe(uint32_t value);
   void WriteSe(int32_t value);
   // Pads with zero bits up to the next byte boundary.
