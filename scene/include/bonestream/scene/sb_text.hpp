@@ -1,0 +1,53 @@
+// The text scene format: SBSkinnedModel and its nodes in MPEG-4 BT / VRML97 syntax, with the
+// field names and types of ../shared/reference/sb-nodes.md. scene/README.md "Text scene format".
+//
+// Reading: VRML97 lexical rules (# comments, commas are white space, DEF/USE, "strings",
+// TRUE/FALSE/NULL, decimal and 0x hexadecimal integers). The first SBSkinnedModel found in
+// the file (at top level or inside any other node, e.g. a BT OrderedGroup) is the model;
+// other top-level nodes, BT "AT t { ... }" commands and ROUTE statements are skipped. Inside
+// the SB nodes every field name must be one of the node's fields (an unknown field is an
+// error); inside the standard geometry nodes (Shape, Appearance, Material, ImageTexture,
+// IndexedFaceSet, Coordinate, Normal, TextureCoordinate) unknown fields are ignored.
+// * SBBone.scale 0 0 0 (the table default, also when the field is missing) reads as 1 1 1.
+// * NurbsCurve.controlPoint is x y z w; the paper's form (x y z triples plus a `weight`
+//   MFFloat, one per point) is accepted and converted.
+// * Faces: IndexedFaceSet.coordIndex polygons (-1 separated) are split into triangle fans.
+//   normalIndex / texCoordIndex must be empty (per-vertex data indexed like the coordinates).
+// * Skin shapes must use the skinCoord node (USE, or a Coordinate with the same points).
+// * "#@inverseRegistration m00 m10 ... m33" (16 numbers, column-major) inside an SBBone gives
+//   SBBone::inverse_registration; other tools see a comment.
+// Errors name the file, line and column: "model.bt:12:7: SBBone.boneID: expected ...".
+//
+// Writing: an SBSkinnedModel node with every non-default field (SBBone.scale always), the
+// skeleton as a tree of DEF'd bones (children in `bones` order), the `bones`, `muscles`,
+// `segments` and `sites` fields in array order with USE, doubles printed as the shortest text
+// that reads back to the same double, so read -> write -> read gives an equal model.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bonestream/codec/status.hpp"
+#include "bonestream/scene/sb_nodes.hpp"
+
+namespace bonestream::scene {
+
+// `name` is used in messages ("name:LINE:COL: ...").
+Result<SBSkinnedModel> ParseSBText(std::string_view text, const std::string& name);
+Result<SBSkinnedModel> ReadSBText(const std::string& path);
+
+struct SBTextOptions {
+  bool vrml_header = false;  // start with "#VRML V2.0 utf8" (for .wrl)
+  // Leave out what MPEG-4 BIFS tools reject: weighsComputationSkinCoord (typed SF3DNode in
+  // the node tables; a warning is added when it is dropped).
+  bool mpeg4_strict = false;
+};
+
+std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& options = {},
+                         std::vector<std::string>* warnings = nullptr);
+// Writes atomically; ".wrl" gets the VRML header.
+Status WriteSBText(const std::string& path, const SBSkinnedModel& model, const SBTextOptions& options = {},
+                   std::vector<std::string>* warnings = nullptr);
+
+}  // namespace bonestream::scene
