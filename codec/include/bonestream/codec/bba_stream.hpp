@@ -1,0 +1,210 @@
+// The BBA (AFX bone-based animation) elementary stream: header, frames (KeyFrameIndex,
+// frame mask with the mask-repeat flag, bone masks, muscle masks), values coded
+// predictively with the FBA arithmetic coder or (coding mode 1) by DCT over 16-frame
+// segments. Normative text: conformance/SPEC.md §4–§6. DESIGN.md §4.
+//
+// Values are quantized to integer *levels*: level = round(value / qstep), qstep =
+// step[class] * RangeScaler(Q); the decoder reconstructs value = level * qstep. Prediction
+// runs on levels (closed loop: the encoder predicts from exactly what the decoder holds), so
+// encoder and decoder reconstructions are identical.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bonestream/codec/bba_values.hpp"
+#include "bonestream/codec/status.hpp"
+
+namespace bonestream::codec {
+
+enum class BbaCodingMode : uint8_t { kPredictive = 0, kDct = 1 };
+
+// Quantization classes: one base step (and one default range) per class.
+enum BbaClass : int {
+  kClassTranslation = 0,
+  kClassRotation,
+  kClassScale,
+  kClassScaleOrientationAxis,
+  kClassScaleOrientationAngle,
+  kClassCenter,
+  kClassMuscleControlPoint,
+  kClassMuscleWeight,
+  kClassMuscleKnot,
+  kBbaClasses  // = 9
+};
+int ClassOfBoneComponent(int component);
+
+// A range of levels [min, max] (min <= 0 <= max is not required).
+struct LevelRange {
+  int64_t min = 0;
+  int64_t max = 0;
+  uint64_t span() const { return static_cast<uint64_t>(max - min) + 1; }
+  bool Contains(int64_t v) const { return v >= min && v <= max; }
+};
+
+struct BbaClassRanges {
+  LevelRange intra;      // intra levels
+  LevelRange predicted;  // predicted residuals
+};
+
+inline constexpr uint32_t kBbaStreamVersion = 1;
+
+struct BbaBoneInfo {
+  uint16_t id = 0;             // boneID 0..1023
+  uint8_t rotation_order = 0;  // 0..23: how the 3 rotation values compose (interpolation)
+};
+
+struct BbaMuscleInfo {
+  uint16_t id = 0;  // muscleID 0..1023
+};
+
+struct BbaHeader {
+  uint32_t version = kBbaStreamVersion;
+  double frame_rate = 30.0;  // frames per second, > 0
+  BbaCodingMode mode = BbaCodingMode::kPredictive;
+  int quant = 1;              // global Q, 0..31 (0 = lossless: steps are the source precision)
+  uint32_t intra_period = 30; // an intra frame at least every N frames (0 = first frame only)
+  int prediction_order = 1;   // 1: predict from the previous frame; 2: linear extrapolation
+  std::array<double, kBbaClasses> step{};          // base step per class, > 0
+  std::array<BbaClassRanges, kBbaClasses> ranges{};  // default ranges ("range estimates")
+  std::vector<BbaBoneInfo> bones;      // the bone ID set, <= 1024 entries, unique IDs
+  std::vector<BbaMuscleInfo> muscles;  // the muscle ID set, <= 1024 entries, unique IDs
+
+  double QStep(int cls) const;  // step[cls] * RangeScaler(quant)
+  // The step of one level: QStep in predictive mode; step[cls] in DCT mode (there Q
+  // quantizes the transform coefficients, not the samples).
+  double LevelStep(int cls) const;
+  Status Validate() const;
+};
+
+// One entry of a frame mask for a bone: which of its 16 components the frame carries.
+struct BoneMaskEntry {
+  uint16_t bone = 0;  // index into BbaHeader::bones (the 10-bit boneID is what is coded)
+  BoneMask mask = 0;
+};
+struct MuscleMaskEntry {
+  uint16_t muscle = 0;  // index into BbaHeader::muscles
+  MuscleMask mask;
+};
+struct BbaFrameMask {
+  std::vector<BoneMaskEntry> bones;      // in coding order
+  std::vector<MuscleMaskEntry> muscles;  // in coding order
+  bool operator==(const BbaFrameMask& o) const;
+  // Number of values the mask carries.
+  size_t ValueCount() const;
+};
+
+// A frame as the caller gives it to the encoder: the complete state of every bone and
+// muscle of the ID sets (dense), plus the mask of what this frame should carry.
+struct BbaSourceFrame {
+  uint32_t frame_number = 0;            // strictly increasing; a gap of g frames before this
+                                        // one is sent as KeyFrameIndex = g
+  BbaFrameMask mask;                    // what to carry (the encoder may carry more in intra)
+  std::vector<BoneValues> bones;        // one per BbaHeader::bones
+  std::vector<MuscleValues> muscles;    // one per BbaHeader::muscles (sizes = mask counts)
+  bool force_intra = false;
+};
+
+// The quantized form of one key frame, shared by both coding modes: its mask and one
+// integer level per carried value, in mask order (bones: components in index order;
+// muscles: control points x y z..., then weights, then knots). Levels are absolute (not
+// residuals); value = level * header.LevelStep(class).
+struct BbaLevelFrame {
+  uint32_t frame_number = 0;
+  uint32_t key_frame_index = 0;  // frames dropped before this one (interpolated by the decoder)
+  bool intra = false;
+  BbaFrameMask mask;
+  std::vector<int64_t> levels;
+};
+// The class of every value a mask carries, in mask order.
+std::vector<int> ValueClasses(const BbaFrameMask& mask);
+
+// One coded access unit: the bytes of one frame (predictive mode) or one segment (DCT mode).
+struct BbaAccessUnit {
+  uint32_t frame_number = 0;  // of the (last) key frame it carries
+  bool intra = false;         // a random-access point
+  std::vector<uint8_t> bytes;
+};
+
+// A decoded output frame: the complete state (dense, like BbaSourceFrame) of every bone
+// and muscle. Components never sent are 0 (the rest registration).
+struct BbaDecodedFrame {
+  uint32_t frame_number = 0;
+  bool interpolated = false;           // emitted for a KeyFrameIndex gap
+  std::vector<BoneValues> bones;
+  std::vector<MuscleValues> muscles;
+};
+
+struct BbaEncoderOptions {
+  // Bits-vs-rate choices the encoder makes on its own are documented in SPEC.md §7.
+  bool header_ranges_only = false;  // never send per-component ranges (tests the default path)
+  // Send the masks exactly as given. Otherwise (default) the encoder drops, per intra
+  // period, the values that do not change: from predicted frames those equal to their
+  // intra level, and from the intra frame those that stay 0 (the intra default).
+  bool keep_masks = false;
+};
+
+struct BbaEncodeStats {
+  size_t intra_frames = 0;
+  size_t predicted_frames = 0;
+  size_t escapes = 0;
+  uint64_t bits = 0;
+};
+
+// Encodes frames into access units. The header's steps, Q, period, mode and ID sets are the
+// caller's; the encoder fills header->ranges from the data. Decoding the units with the
+// same header gives exactly Reconstruct(...) of the encoder (no drift).
+class BbaEncoder {
+ public:
+  explicit BbaEncoder(BbaEncoderOptions options = {}) : options_(options) {}
+  Result<std::vector<BbaAccessUnit>> Encode(BbaHeader* header, const std::vector<BbaSourceFrame>& frames);
+  const BbaEncodeStats& stats() const { return stats_; }
+
+ private:
+  BbaEncoderOptions options_;
+  BbaEncodeStats stats_;
+};
+
+// Streaming decoder: feed access units in order; each call appends the frames it completes
+// (interpolated frames of a KeyFrameIndex gap first, then the key frame). After Reset() (a
+// seek or a lost unit) units are skipped until the next intra unit.
+class BbaDecoder {
+ public:
+  Status Init(const BbaHeader& header);
+  Status Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame>* out);
+  void Reset();
+  const BbaHeader& header() const { return header_; }
+
+ private:
+  struct State;
+  BbaHeader header_;
+  std::shared_ptr<State> state_;
+};
+
+// What the fixed-length part of an access unit says (bba_info): no arithmetic decoding.
+struct BbaUnitSummary {
+  bool intra = false;
+  uint32_t key_frame_index = 0;
+  bool mask_repeat = false;   // P frames: the mask of the previous frame
+  bool has_mask = false;      // a mask was sent (intra, or P without repeat)
+  BbaFrameMask mask;          // when has_mask
+  uint32_t value_coding = 0;  // intra: 0 class ranges, 1 per-value ranges, 2 magnitude classes
+  uint64_t bits = 0;          // the unit's size in bits (byte aligned)
+};
+Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaAccessUnit& unit);
+
+// Key-frame interpolation as the decoder performs it (SPEC.md §6): linear for translation,
+// scale and center; slerp (shortest arc) of the rotation in the bone's rotationOrder and of
+// the scaleOrientation rotation. t in [0, 1].
+BoneValues InterpolateBoneValues(const BoneValues& a, const BoneValues& b, double t, int rotation_order);
+
+// Header (de)serialization (SPEC.md §4): a byte-aligned bit string.
+std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& header);
+Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size);
+
+}  // namespace bonestream::codec
+// BBA-API-READY: BbaEncoder / BbaDecoder / BbaLevelFrame are stable; the DCT mode plugs in at the lines marked DCT-HOOK in codec/src/bba_encoder.cpp and bba_decoder.cpp.

@@ -1,0 +1,221 @@
+#include "bonestream/codec/bba_container.hpp"
+
+#include <cstring>
+
+#include "bonestream/codec/crc32.hpp"
+#include "bonestream/codec/file_io.hpp"
+
+namespace bonestream::codec {
+namespace {
+
+constexpr uint8_t kMagic[8] = {0x89, 'B', 'B', 'A', '\r', '\n', 0x1A, '\n'};
+constexpr size_t kPreamble = 12;  // magic, version, 3 reserved bytes
+
+void PutU32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<uint8_t>(v >> s));
+}
+
+uint32_t GetU32(const uint8_t* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+}
+
+void PutChunk(std::vector<uint8_t>& out, const char tag[4], const std::vector<uint8_t>& payload) {
+  out.insert(out.end(), tag, tag + 4);
+  PutU32(out, static_cast<uint32_t>(payload.size()));
+  out.insert(out.end(), payload.begin(), payload.end());
+  uint32_t crc = Crc32(reinterpret_cast<const uint8_t*>(tag), 4);
+  crc = Crc32(payload.data(), payload.size(), crc);
+  PutU32(out, crc);
+}
+
+// Reads fixed-size fields from a chunk payload, never past its end.
+class Cursor {
+ public:
+  Cursor(const uint8_t* p, size_t n, std::string where) : p_(p), n_(n), where_(std::move(where)) {}
+  Result<uint32_t> U32() {
+    if (n_ - pos_ < 4) return Short(4);
+    const uint32_t v = GetU32(p_ + pos_);
+    pos_ += 4;
+    return v;
+  }
+  Result<uint8_t> U8() {
+    if (n_ - pos_ < 1) return Short(1);
+    return p_[pos_++];
+  }
+  Result<std::vector<uint8_t>> Bytes(uint32_t count) {
+    if (n_ - pos_ < count) return Short(count);
+    std::vector<uint8_t> v(p_ + pos_, p_ + pos_ + count);
+    pos_ += count;
+    return v;
+  }
+  size_t left() const { return n_ - pos_; }
+  std::string Where() const { return where_ + " byte " + std::to_string(pos_) + ": "; }
+
+ private:
+  Error Short(size_t wanted) const {
+    return MakeError(ErrorCode::kTruncated, Where() + std::to_string(wanted) + " more byte(s) expected, " + std::to_string(left()) + " left");
+  }
+  const uint8_t* p_;
+  size_t n_;
+  size_t pos_ = 0;
+  std::string where_;
+};
+
+}  // namespace
+
+std::vector<BbaIndexEntry> BbaFile::IntraIndex() const {
+  std::vector<BbaIndexEntry> index;
+  for (size_t i = 0; i < units.size(); ++i) {
+    if (units[i].intra) index.push_back({units[i].frame_number, static_cast<uint32_t>(i)});
+  }
+  return index;
+}
+
+uint32_t BbaFile::SeekUnit(uint32_t frame_number) const {
+  uint32_t best = 0;
+  for (const auto& e : IntraIndex()) {
+    if (e.frame_number <= frame_number) best = e.unit;
+  }
+  return best;
+}
+
+std::vector<uint8_t> SerializeBbaFile(const BbaFile& file) {
+  std::vector<uint8_t> out(kMagic, kMagic + 8);
+  out.push_back(kBbaFileVersion);
+  out.insert(out.end(), 3, 0);
+  PutChunk(out, "HEAD", SerializeBbaHeader(file.header));
+  if (file.model.type != BbaModelType::kNone) {
+    std::vector<uint8_t> model{static_cast<uint8_t>(file.model.type)};
+    model.insert(model.end(), file.model.bytes.begin(), file.model.bytes.end());
+    PutChunk(out, "MODL", model);
+  }
+  std::vector<uint8_t> units;
+  PutU32(units, static_cast<uint32_t>(file.units.size()));
+  for (const auto& u : file.units) {
+    PutU32(units, u.frame_number);
+    units.push_back(u.intra ? 1 : 0);
+    PutU32(units, static_cast<uint32_t>(u.bytes.size()));
+    units.insert(units.end(), u.bytes.begin(), u.bytes.end());
+  }
+  PutChunk(out, "UNIT", units);
+  std::vector<uint8_t> index;
+  const auto entries = file.IntraIndex();
+  PutU32(index, static_cast<uint32_t>(entries.size()));
+  for (const auto& e : entries) {
+    PutU32(index, e.frame_number);
+    PutU32(index, e.unit);
+  }
+  PutChunk(out, "INDX", index);
+  PutChunk(out, "END ", {});
+  return out;
+}
+
+Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string& name) {
+  if (size < kPreamble || std::memcmp(data, kMagic, 8) != 0) {
+    return MakeError(ErrorCode::kCorrupt, name + ": not a .bba file (bad magic)");
+  }
+  if (data[8] != kBbaFileVersion) {
+    return MakeError(ErrorCode::kUnsupported, name + ": .bba file version " + std::to_string(data[8]) + " (this reader reads version " +
+                                                  std::to_string(kBbaFileVersion) + ")");
+  }
+  BbaFile file;
+  bool have_head = false, have_units = false, have_index = false, have_end = false;
+  std::vector<BbaIndexEntry> index;
+  size_t pos = kPreamble;
+  while (pos < size && !have_end) {
+    const std::string at = name + ": byte " + std::to_string(pos) + ": ";
+    if (size - pos < 12) return MakeError(ErrorCode::kTruncated, at + "a chunk header needs 12 bytes, " + std::to_string(size - pos) + " left");
+    const std::string tag(reinterpret_cast<const char*>(data + pos), 4);
+    const uint32_t length = GetU32(data + pos + 4);
+    if (length > size - pos - 12) {
+      return MakeError(ErrorCode::kTruncated, at + "chunk " + tag + " claims " + std::to_string(length) + " bytes, " +
+                                                  std::to_string(size - pos - 12) + " left");
+    }
+    const uint8_t* payload = data + pos + 8;
+    const uint32_t crc = GetU32(payload + length);
+    if (Crc32(payload, length, Crc32(data + pos, 4)) != crc) {
+      return MakeError(ErrorCode::kCorrupt, at + "chunk " + tag + " fails its CRC-32 check");
+    }
+    const std::string where = name + ": chunk " + tag + " at byte " + std::to_string(pos);
+    Cursor c(payload, length, where);
+    if (tag == "HEAD") {
+      auto h = ParseBbaHeader(payload, length);
+      if (!h.ok()) return MakeError(h.error().code, where + ": " + h.error().message);
+      file.header = std::move(*h);
+      have_head = true;
+    } else if (tag == "MODL") {
+      BS_ASSIGN_OR_RETURN(uint8_t type, c.U8());
+      if (type > static_cast<uint8_t>(BbaModelType::kSbm)) {
+        return MakeError(ErrorCode::kUnsupported, where + ": unknown model type " + std::to_string(type));
+      }
+      file.model.type = static_cast<BbaModelType>(type);
+      BS_ASSIGN_OR_RETURN(file.model.bytes, c.Bytes(static_cast<uint32_t>(c.left())));
+    } else if (tag == "UNIT") {
+      BS_ASSIGN_OR_RETURN(uint32_t count, c.U32());
+      if (count > c.left() / 9) {
+        return MakeError(ErrorCode::kLimit, c.Where() + "claims " + std::to_string(count) + " access units, more than the chunk can hold");
+      }
+      file.units.resize(count);
+      for (uint32_t i = 0; i < count; ++i) {
+        BbaAccessUnit& u = file.units[i];
+        BS_ASSIGN_OR_RETURN(u.frame_number, c.U32());
+        BS_ASSIGN_OR_RETURN(uint8_t flags, c.U8());
+        if (flags > 1) return MakeError(ErrorCode::kCorrupt, c.Where() + "unknown access-unit flags " + std::to_string(flags));
+        u.intra = flags & 1;
+        BS_ASSIGN_OR_RETURN(uint32_t bytes, c.U32());
+        BS_ASSIGN_OR_RETURN(u.bytes, c.Bytes(bytes));
+        if (i > 0 && u.frame_number <= file.units[i - 1].frame_number) {
+          return MakeError(ErrorCode::kCorrupt, c.Where() + "access unit " + std::to_string(i) + " has frame number " +
+                                                    std::to_string(u.frame_number) + ", not after " +
+                                                    std::to_string(file.units[i - 1].frame_number));
+        }
+      }
+      if (c.left() != 0) return MakeError(ErrorCode::kCorrupt, c.Where() + std::to_string(c.left()) + " bytes after the last access unit");
+      if (count > 0 && !file.units[0].intra) return MakeError(ErrorCode::kCorrupt, where + ": the first access unit is not intra");
+      have_units = true;
+    } else if (tag == "INDX") {
+      BS_ASSIGN_OR_RETURN(uint32_t count, c.U32());
+      if (count > c.left() / 8) return MakeError(ErrorCode::kLimit, c.Where() + "claims " + std::to_string(count) + " index entries, more than the chunk holds");
+      index.resize(count);
+      for (auto& e : index) {
+        BS_ASSIGN_OR_RETURN(e.frame_number, c.U32());
+        BS_ASSIGN_OR_RETURN(e.unit, c.U32());
+      }
+      have_index = true;
+    } else if (tag == "END ") {
+      have_end = true;
+    }  // other chunks: skipped (room for later versions)
+    pos += 12 + static_cast<size_t>(length);
+  }
+  if (!have_head) return MakeError(ErrorCode::kCorrupt, name + ": no HEAD chunk");
+  if (!have_units) return MakeError(ErrorCode::kTruncated, name + ": no UNIT chunk");
+  if (!have_end) return MakeError(ErrorCode::kTruncated, name + ": the file ends before its END chunk");
+  if (have_index) {
+    const auto expected = file.IntraIndex();
+    bool same = expected.size() == index.size();
+    for (size_t i = 0; same && i < index.size(); ++i) {
+      same = expected[i].frame_number == index[i].frame_number && expected[i].unit == index[i].unit;
+    }
+    if (!same) return MakeError(ErrorCode::kCorrupt, name + ": the INDX chunk does not list the intra access units");
+  }
+  return file;
+}
+
+Result<BbaFile> ReadBbaFile(const std::string& path) {
+  BS_ASSIGN_OR_RETURN(auto bytes, ReadFileBytes(path));
+  return ParseBbaFile(bytes.data(), bytes.size(), path);
+}
+
+Status WriteBbaFile(const std::string& path, const BbaFile& file) { return WriteFileAtomic(path, SerializeBbaFile(file)); }
+
+Result<std::vector<BbaDecodedFrame>> DecodeBbaUnits(const BbaFile& file, size_t first_unit) {
+  BbaDecoder decoder;
+  BS_RETURN_IF_ERROR(decoder.Init(file.header));
+  std::vector<BbaDecodedFrame> frames;
+  for (size_t i = first_unit; i < file.units.size(); ++i) {
+    BS_RETURN_IF_ERROR(decoder.Decode(file.units[i], &frames));
+  }
+  return frames;
+}
+
+}  // namespace bonestream::codec

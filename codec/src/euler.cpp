@@ -1,0 +1,207 @@
+#include "bonestream/codec/euler.hpp"
+
+#include <cfloat>
+#include <cmath>
+
+namespace bonestream::codec {
+namespace {
+
+// Shoemake's order decomposition: inner axis i, parity n, repetition s, frame f, and the
+// other two axes j, k.
+struct OrderParts {
+  int i, j, k, n, s, f;
+};
+
+OrderParts Parts(int order) {
+  static constexpr int kSafe[4] = {0, 1, 2, 0};
+  static constexpr int kNext[4] = {1, 2, 0, 1};
+  OrderParts p{};
+  int o = order;
+  p.f = o & 1;
+  o >>= 1;
+  p.s = o & 1;
+  o >>= 1;
+  p.n = o & 1;
+  o >>= 1;
+  p.i = kSafe[o & 3];
+  p.j = kNext[p.i + p.n];
+  p.k = kNext[p.i + 1 - p.n];
+  return p;
+}
+
+constexpr double kGimbal = 16 * DBL_EPSILON;
+
+}  // namespace
+
+std::string EulerOrderName(int order) {
+  if (order < 0 || order >= kEulerOrders) return "";
+  const OrderParts p = Parts(order);
+  static constexpr char kAxis[3] = {'X', 'Y', 'Z'};
+  std::string name{kAxis[p.i], kAxis[p.j], kAxis[p.s ? p.i : p.k]};
+  if (p.f) name = std::string{name[2], name[1], name[0]};
+  return name + (p.f ? "r" : "s");
+}
+
+int EulerOrderFromName(const std::string& name) {
+  for (int o = 0; o < kEulerOrders; ++o) {
+    if (EulerOrderName(o) == name) return o;
+  }
+  return -1;
+}
+
+Mat3 EulerToMat3(const Euler& angles, int order) {
+  const OrderParts p = Parts(order);
+  double ti = angles[0], tj = angles[1], th = angles[2];
+  if (p.f) std::swap(ti, th);
+  if (p.n) {
+    ti = -ti;
+    tj = -tj;
+    th = -th;
+  }
+  const double ci = std::cos(ti), cj = std::cos(tj), ch = std::cos(th);
+  const double si = std::sin(ti), sj = std::sin(tj), sh = std::sin(th);
+  const double cc = ci * ch, cs = ci * sh, sc = si * ch, ss = si * sh;
+  Mat3 m{};
+  const int i = p.i, j = p.j, k = p.k;
+  if (p.s) {
+    m[i][i] = cj;       m[i][j] = sj * si;       m[i][k] = sj * ci;
+    m[j][i] = sj * sh;  m[j][j] = -cj * ss + cc; m[j][k] = -cj * cs - sc;
+    m[k][i] = -sj * ch; m[k][j] = cj * sc + cs;  m[k][k] = cj * cc - ss;
+  } else {
+    m[i][i] = cj * ch; m[i][j] = sj * sc - cs; m[i][k] = sj * cc + ss;
+    m[j][i] = cj * sh; m[j][j] = sj * ss + cc; m[j][k] = sj * cs - sc;
+    m[k][i] = -sj;     m[k][j] = cj * si;      m[k][k] = cj * ci;
+  }
+  return m;
+}
+
+Euler Mat3ToEuler(const Mat3& m, int order) {
+  const OrderParts p = Parts(order);
+  const int i = p.i, j = p.j, k = p.k;
+  Euler e{};
+  if (p.s) {
+    const double sy = std::sqrt(m[i][j] * m[i][j] + m[i][k] * m[i][k]);
+    if (sy > kGimbal) {
+      e[0] = std::atan2(m[i][j], m[i][k]);
+      e[1] = std::atan2(sy, m[i][i]);
+      e[2] = std::atan2(m[j][i], -m[k][i]);
+    } else {
+      e[0] = std::atan2(-m[j][k], m[j][j]);
+      e[1] = std::atan2(sy, m[i][i]);
+      e[2] = 0;
+    }
+  } else {
+    const double cy = std::sqrt(m[i][i] * m[i][i] + m[j][i] * m[j][i]);
+    if (cy > kGimbal) {
+      e[0] = std::atan2(m[k][j], m[k][k]);
+      e[1] = std::atan2(-m[k][i], cy);
+      e[2] = std::atan2(m[j][i], m[i][i]);
+    } else {
+      e[0] = std::atan2(-m[j][k], m[j][j]);
+      e[1] = std::atan2(-m[k][i], cy);
+      e[2] = 0;
+    }
+  }
+  if (p.n) {
+    e[0] = -e[0];
+    e[1] = -e[1];
+    e[2] = -e[2];
+  }
+  if (p.f) std::swap(e[0], e[2]);
+  return e;
+}
+
+Quat EulerToQuat(const Euler& angles, int order) {
+  const OrderParts p = Parts(order);
+  double ti = angles[0], tj = angles[1], th = angles[2];
+  if (p.f) std::swap(ti, th);
+  if (p.n) tj = -tj;
+  ti *= 0.5;
+  tj *= 0.5;
+  th *= 0.5;
+  const double ci = std::cos(ti), cj = std::cos(tj), ch = std::cos(th);
+  const double si = std::sin(ti), sj = std::sin(tj), sh = std::sin(th);
+  const double cc = ci * ch, cs = ci * sh, sc = si * ch, ss = si * sh;
+  double a[3];
+  double w;
+  if (p.s) {
+    a[p.i] = cj * (cs + sc);
+    a[p.j] = sj * (cc + ss);
+    a[p.k] = sj * (cs - sc);
+    w = cj * (cc - ss);
+  } else {
+    a[p.i] = cj * sc - sj * cs;
+    a[p.j] = cj * ss + sj * cc;
+    a[p.k] = cj * cs - sj * sc;
+    w = cj * cc + sj * ss;
+  }
+  if (p.n) a[p.j] = -a[p.j];
+  return {w, a[0], a[1], a[2]};
+}
+
+Mat3 QuatToMat3(const Quat& q) {
+  const double n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  const double s = n > 0 ? 2.0 / n : 0.0;
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double xs = x * s, ys = y * s, zs = z * s;
+  const double wx = w * xs, wy = w * ys, wz = w * zs;
+  const double xx = x * xs, xy = x * ys, xz = x * zs;
+  const double yy = y * ys, yz = y * zs, zz = z * zs;
+  Mat3 m{};
+  m[0] = {1.0 - (yy + zz), xy - wz, xz + wy};
+  m[1] = {xy + wz, 1.0 - (xx + zz), yz - wx};
+  m[2] = {xz - wy, yz + wx, 1.0 - (xx + yy)};
+  return m;
+}
+
+Euler QuatToEuler(const Quat& q, int order) { return Mat3ToEuler(QuatToMat3(q), order); }
+
+Quat Slerp(const Quat& a, const Quat& b0, double t) {
+  Quat b = b0;
+  double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+  if (d < 0) {  // shortest arc
+    for (double& c : b) c = -c;
+    d = -d;
+  }
+  double wa, wb;
+  if (d > 1.0 - 1e-12) {
+    wa = 1.0 - t;
+    wb = t;
+  } else {
+    const double theta = std::acos(d > 1.0 ? 1.0 : d);
+    const double st = std::sin(theta);
+    wa = std::sin((1.0 - t) * theta) / st;
+    wb = std::sin(t * theta) / st;
+  }
+  Quat r{};
+  double n = 0;
+  for (int c = 0; c < 4; ++c) {
+    r[c] = wa * a[c] + wb * b[c];
+    n += r[c] * r[c];
+  }
+  n = std::sqrt(n);
+  if (n > 0) {
+    for (double& c : r) c /= n;
+  }
+  return r;
+}
+
+Quat AxisAngleToQuat(double x, double y, double z, double angle) {
+  const double len = std::sqrt(x * x + y * y + z * z);
+  if (len == 0.0) return {1.0, 0.0, 0.0, 0.0};
+  const double s = std::sin(angle * 0.5) / len;
+  return {std::cos(angle * 0.5), x * s, y * s, z * s};
+}
+
+std::array<double, 4> QuatToAxisAngle(const Quat& q0) {
+  Quat q = q0;
+  if (q[0] < 0) {
+    for (double& c : q) c = -c;
+  }
+  const double s = std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (s < 1e-15) return {0.0, 0.0, 1.0, 0.0};
+  const double angle = 2.0 * std::atan2(s, q[0]);
+  return {q[1] / s, q[2] / s, q[3] / s, angle};
+}
+
+}  // namespace bonestream::codec
