@@ -479,7 +479,10 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
       return MakeError(ErrorCode::kLimit, where("more than " + std::to_string(options_.max_frames) + " frames"));
     }
     uint32_t code = 0;
+    FbaPlaneInfo info;
+    const uint64_t plane_start = r.position();
     if (PeekAligned(r, &code) && (code == kFbaPlaneStartCode || code == kFbaPlaneStartCodeOld)) {
+      info.start_code = true;
       if (r.byte_aligned()) {
         BS_RETURN_IF_ERROR(r.Skip(8));
       } else {
@@ -597,6 +600,12 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
     BapFrame f;
     f.number = static_cast<int>(number);
     f.mask = mask;
+    info.number = f.number;
+    info.intra = is_intra != 0;
+    info.skip = static_cast<int>(skip);
+    info.baps = f.CountSet();
+    info.bits = r.position() - plane_start;
+    out.plane_info.push_back(info);
     for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
       if (mask[k]) f.value[k] = static_cast<int32_t>(prev[k]);
     }

@@ -68,12 +68,22 @@ struct FbaDecodeOptions {
   size_t max_frames = 10'000'000;  // kLimit beyond this many planes
 };
 
+struct FbaPlaneInfo {
+  int number = 0;            // frame number
+  bool intra = false;
+  bool start_code = false;   // a plane start code preceded it
+  int skip = 0;              // number_of_frames_to_skip after it
+  int baps = 0;              // BAPs coded
+  uint64_t bits = 0;         // from the end of the previous plane to the end of this one
+};
+
 struct FbaDecoded {
   double fps = 30.0;               // from the last intra frame's frame_rate fields
   std::vector<BapFrame> frames;    // numbered by the skip_frames fields
   int planes = 0;
   int intra_frames = 0;
   int quant = 0;                   // bap_quant of the last intra frame
+  std::vector<FbaPlaneInfo> plane_info;
 };
 
 class FbaDecoder {

@@ -1,0 +1,289 @@
+#include "fba_jobs.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/file_io.hpp"
+#include "bonestream/scene/bvh.hpp"
+#include "bonestream/scene/hanim_body.hpp"
+#include "tool_common.hpp"
+
+namespace bonestream::tools {
+namespace {
+
+double Duration(const std::vector<codec::BapFrame>& frames, double fps) {
+  if (frames.empty() || fps <= 0) return 0;
+  return static_cast<double>(frames.back().number + 1) / fps;
+}
+
+std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+codec::BapText ToText(const std::vector<codec::BapFrame>& frames, double fps, const std::string& name) {
+  codec::BapText t;
+  t.header.version = "3.1";
+  t.header.name = name;
+  t.header.fps = fps;
+  t.frames = frames;
+  return t;
+}
+
+Result<codec::BapText> ReadSource(const std::string& path, bool strict, std::vector<std::string>* warnings) {
+  BS_ASSIGN_OR_RETURN(codec::BapText t, codec::ReadBapFile(path, {.strict = strict}, warnings));
+  if (t.frames.empty()) return MakeError(ErrorCode::kParse, path + ": no frame left to encode");
+  return t;
+}
+
+}  // namespace
+
+BapError CompareBaps(const std::vector<codec::BapFrame>& source, const std::vector<codec::BapFrame>& recon) {
+  BapError e;
+  size_t j = 0;
+  double sum = 0, sum2 = 0;
+  for (const codec::BapFrame& f : source) {
+    while (j < recon.size() && recon[j].number < f.number) ++j;
+    if (j >= recon.size() || recon[j].number != f.number) continue;
+    for (int b = 1; b <= codec::kNumBaps; ++b) {
+      if (!f.has(b)) continue;
+      const double d = std::fabs(static_cast<double>(recon[j].at(b)) - f.at(b));
+      e.max_err = std::max(e.max_err, d);
+      sum += d;
+      sum2 += d * d;
+      ++e.values;
+    }
+  }
+  if (e.values > 0) {
+    e.mean_err = sum / static_cast<double>(e.values);
+    e.mse = sum2 / static_cast<double>(e.values);
+  }
+  return e;
+}
+
+Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
+  FbaEncodeResult r;
+  BS_ASSIGN_OR_RETURN(r.source, ReadSource(o.input, o.strict, &r.warnings));
+  codec::FbaEncodeOptions eo;
+  eo.quant = o.quant;
+  eo.intra_period = o.intra_period;
+  eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
+  auto enc = codec::FbaEncoder(eo).Encode(r.source.ToSequence());
+  if (!enc.ok()) return MakeError(enc.error().code, o.input + ": " + enc.error().message);
+  r.encoded = std::move(enc).value();
+  r.error = CompareBaps(r.source.frames, r.encoded.recon);
+  r.duration_s = Duration(r.source.frames, r.source.header.fps);
+  const size_t bytes = r.encoded.bytes.size();
+  r.kbps = r.duration_s > 0 ? static_cast<double>(bytes) * 8.0 / r.duration_s / 1000.0 : 0.0;
+  const codec::FbaEncodeStats& s = r.encoded.stats;
+  r.stats = {{"frames", r.source.frames.size()},
+             {"fps", r.source.header.fps},
+             {"duration_s", r.duration_s},
+             {"bytes", bytes},
+             {"kbps", r.kbps},
+             {"max_err", r.error.max_err},
+             {"mean_err", r.error.mean_err},
+             {"mse", r.error.mse},
+             {"error_unit", "BAP units (1e-5 rad; 1e-3 model unit for BAPs 181-183)"},
+             {"q", o.quant},
+             {"bqp_table", o.standard_bqp ? "standard" : "active"},
+             {"dropped_frames", static_cast<int>(r.warnings.size())},
+             {"planes", s.planes},
+             {"intra_frames", s.intra_frames},
+             {"intra_mask_change", s.intra_mask_change},
+             {"intra_forced_range", s.intra_forced_range},
+             {"intra_rewind_guard", s.intra_rewind_guard},
+             {"placeholder_frames", s.placeholder_frames},
+             {"plane_start_codes", s.plane_start_codes},
+             {"explicit_last_skip", s.explicit_last_skip},
+             {"rewind_hazards_left", s.rewind_hazards_left},
+             {"bits", s.bits}};
+  return r;
+}
+
+int RunBapToFba(const FbaEncodeOptions& o) {
+  const char* tool = o.tool.c_str();
+  auto r = EncodeBapToFba(o);
+  if (!r.ok()) return ReportError(tool, r.error());
+  for (const std::string& w : r->warnings) Warn(tool, w);
+  Status st = WriteFileAtomic(o.output, r->encoded.bytes);
+  if (!st.ok()) return ReportError(tool, st.error());
+  if (!o.recon.empty()) {
+    st = WriteFileAtomic(o.recon, codec::FormatBapText(ToText(r->encoded.recon, r->source.header.fps, Stem(o.recon))));
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  if (!o.stats.empty()) {
+    st = WriteJson(o.stats, r->stats);
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps, %d intra; max error %.0f, mean %.2f (BAP units)\n",
+               tool, r->source.frames.size(), o.output.c_str(), r->encoded.bytes.size(), r->kbps, r->source.header.fps,
+               r->encoded.stats.intra_frames, r->error.max_err, r->error.mean_err);
+  return kExitOk;
+}
+
+Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings) {
+  BS_ASSIGN_OR_RETURN(codec::BapText t, ReadSource(path, strict, warnings));
+  const scene::HanimBody body = scene::MakeDefaultHanimBody();
+  SkeletalClip clip;
+  clip.source = path;
+  clip.skeleton = body.skeleton;
+  clip.motion = scene::BapSequenceToMotion(body, t.ToSequence());
+  clip.decimals = 5;  // 1e-5 rad
+  if (warnings) clip.warnings = *warnings;
+  return clip;
+}
+
+int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
+  const char* tool = o.tool.c_str();
+  std::vector<std::string> warnings;
+  auto clip = LoadBapClip(o.input, o.strict, &warnings);
+  if (!clip.ok()) return ReportError(tool, clip.error());
+  for (const std::string& w : warnings) Warn(tool, w);
+  auto report = EncodeClipToBba(*clip, settings);
+  if (!report.ok()) return ReportError(tool, MakeError(report.error().code, o.input + ": " + report.error().message));
+  Status st = codec::WriteBbaFile(o.output, report->file);
+  if (!st.ok()) return ReportError(tool, st.error());
+  if (!o.recon.empty()) {
+    auto decoded = DecodeBbaToClip(report->file);
+    if (!decoded.ok()) return ReportError(tool, decoded.error());
+    const scene::HanimBody body = scene::MakeDefaultHanimBody();
+    std::vector<codec::BapFrame> frames;
+    for (size_t i = 0; i < decoded->motion.frames.size(); ++i) {
+      frames.push_back(scene::PoseToBapFrame(body, decoded->motion.frames[i], static_cast<int>(i)));
+    }
+    st = WriteFileAtomic(o.recon, codec::FormatBapText(ToText(frames, decoded->motion.fps(), Stem(o.recon))));
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  if (!o.stats.empty()) {
+    st = WriteJson(o.stats, {{"frames", report->frames},
+                             {"fps", report->fps},
+                             {"duration_s", report->duration_s},
+                             {"bytes", report->bytes},
+                             {"kbps", report->kbps},
+                             {"max_err", report->error.max_err},
+                             {"mean_err", report->error.mean_err},
+                             {"err_pct_height", report->error.err_pct_height},
+                             {"mse", report->error.mse},
+                             {"error_unit", "model units (joint positions, metres)"},
+                             {"q", settings.quant}});
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max joint error %.4g m, mean %.4g m\n", tool,
+               report->frames, o.output.c_str(), report->bytes, report->kbps, report->fps, report->error.max_err,
+               report->error.mean_err);
+  return kExitOk;
+}
+
+nlohmann::json FbaFramesJson(const codec::FbaDecoded& d) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (const codec::BapFrame& f : d.frames) {
+    nlohmann::json baps = nlohmann::json::object();
+    for (int b = 1; b <= codec::kNumBaps; ++b) {
+      if (f.has(b)) baps[std::to_string(b)] = f.at(b);
+    }
+    frames.push_back({{"frame", f.number}, {"baps", baps}});
+  }
+  return {{"fps", d.fps}, {"unit", "1e-5 rad; 1e-3 model unit for BAPs 181-183"}, {"frames", frames}};
+}
+
+int RunFbaDecode(const FbaDecodeOptions& o) {
+  const char* tool = o.tool.c_str();
+  auto bytes = ReadFileBytes(o.input);
+  if (!bytes.ok()) return ReportError(tool, bytes.error());
+  codec::FbaDecodeOptions dopt;
+  dopt.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
+  auto d = codec::FbaDecoder(dopt).Decode(*bytes);
+  if (!d.ok()) return ReportError(tool, MakeError(d.error().code, o.input + ": " + d.error().message));
+  const std::string ext = Extension(o.output);
+  Status st;
+  if (ext == "bap") {
+    st = WriteFileAtomic(o.output, codec::FormatBapText(ToText(d->frames, d->fps, Stem(o.output))));
+  } else if (ext == "json") {
+    st = WriteFileAtomic(o.output, FbaFramesJson(*d).dump() + "\n");
+  } else if (ext == "bvh") {
+    const scene::HanimBody body = scene::MakeDefaultHanimBody();
+    const scene::Motion m = scene::BapSequenceToMotion(body, codec::BapSequence{d->fps, d->frames});
+    st = WriteFileAtomic(o.output, scene::FormatBvh(body.skeleton, m, o.decimals));
+  } else {
+    return ReportError(tool, MakeError(ErrorCode::kInvalidArgument, o.output + ": the output of an .fba stream must be .bap, .bvh or .json"));
+  }
+  if (!st.ok()) return ReportError(tool, st.error());
+  const double duration = Duration(d->frames, d->fps);
+  if (!o.stats.empty()) {
+    st = WriteJson(o.stats, {{"frames", d->frames.size()},
+                             {"fps", d->fps},
+                             {"duration_s", duration},
+                             {"bytes", bytes->size()},
+                             {"kbps", duration > 0 ? static_cast<double>(bytes->size()) * 8.0 / duration / 1000.0 : 0.0},
+                             {"intra_frames", d->intra_frames}});
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", tool, o.input.c_str(), o.output.c_str(), d->frames.size(), d->fps);
+  return kExitOk;
+}
+
+Result<nlohmann::json> DescribeFba(const std::string& path) {
+  BS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, ReadFileBytes(path));
+  auto d = codec::FbaDecoder().Decode(bytes);
+  if (!d.ok()) return MakeError(d.error().code, path + ": " + d.error().message);
+  nlohmann::json planes = nlohmann::json::array();
+  uint64_t intra_bits = 0;
+  int start_codes = 0;
+  std::vector<int> baps_used(codec::kNumBaps + 1, 0);
+  for (const auto& p : d->plane_info) {
+    planes.push_back({{"frame", p.number}, {"intra", p.intra}, {"bits", p.bits}, {"baps", p.baps}, {"skip", p.skip},
+                      {"start_code", p.start_code}});
+    if (p.intra) intra_bits += p.bits;
+    start_codes += p.start_code ? 1 : 0;
+  }
+  for (const auto& f : d->frames) {
+    for (int b = 1; b <= codec::kNumBaps; ++b) baps_used[static_cast<size_t>(b)] |= f.has(b) ? 1 : 0;
+  }
+  nlohmann::json used = nlohmann::json::array();
+  for (int b = 1; b <= codec::kNumBaps; ++b) {
+    if (baps_used[static_cast<size_t>(b)]) used.push_back({{"bap", b}, {"name", std::string(codec::Bap(b).name)}});
+  }
+  const double duration = Duration(d->frames, d->fps);
+  return nlohmann::json{{"file", path},
+                        {"format", "MPEG-4 FBA (BAP)"},
+                        {"bytes", bytes.size()},
+                        {"fps", d->fps},
+                        {"q", d->quant},
+                        {"frames", d->frames.size()},
+                        {"duration_s", duration},
+                        {"kbps", duration > 0 ? static_cast<double>(bytes.size()) * 8.0 / duration / 1000.0 : 0.0},
+                        {"intra_frames", d->intra_frames},
+                        {"intra_bits", intra_bits},
+                        {"plane_start_codes", start_codes},
+                        {"baps", used},
+                        {"planes", planes}};
+}
+
+int RunFbaInfo(const FbaInfoOptions& o) {
+  const char* tool = o.tool.c_str();
+  auto doc = DescribeFba(o.input);
+  if (!doc.ok()) return ReportError(tool, doc.error());
+  const nlohmann::json& j = *doc;
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+  std::printf("%s: %zu bytes, %s\n", o.input.c_str(), j["bytes"].get<size_t>(), j["format"].get<std::string>().c_str());
+  std::printf("  bap_quant %d, %.6g fps, %zu frames (%.3f s), %d intra (%llu bits), %.2f kbit/s\n", j["q"].get<int>(),
+              j["fps"].get<double>(), j["frames"].get<size_t>(), j["duration_s"].get<double>(), j["intra_frames"].get<int>(),
+              static_cast<unsigned long long>(j["intra_bits"].get<uint64_t>()), j["kbps"].get<double>());
+  std::string names;
+  for (const auto& b : j["baps"]) names += " " + std::to_string(b["bap"].get<int>());
+  std::printf("  %zu BAPs used:%s\n", j["baps"].size(), names.c_str());
+  if (o.frames) {
+    for (const auto& p : j["planes"]) {
+      std::printf("  frame %6d %s %3d BAPs %6llu bits%s%s\n", p["frame"].get<int>(), p["intra"].get<bool>() ? "I" : "P",
+                  p["baps"].get<int>(), static_cast<unsigned long long>(p["bits"].get<uint64_t>()),
+                  p["skip"].get<int>() ? (" skip " + std::to_string(p["skip"].get<int>())).c_str() : "",
+                  p["start_code"].get<bool>() ? " (start code)" : "");
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace bonestream::tools

@@ -1,0 +1,81 @@
+// The FBA (MPEG-4 body animation) jobs of bap_encode, bba_decode and bba_info: .bap ->
+// .fba, .bap -> .bba (through the default H-Anim body), .fba -> .bap/.bvh/.json, and the
+// description of an .fba stream. The Run* entry points do everything (read, encode or
+// decode, write atomically, stats JSON) and print errors and warnings themselves, returning
+// the exit code; the other functions return errors for tests and benchmarks.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bba_jobs.hpp"
+#include "bonestream/codec/bap_text.hpp"
+#include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/codec/status.hpp"
+
+namespace bonestream::tools {
+
+struct FbaEncodeOptions {
+  std::string tool = "bap_encode";  // prefix of messages
+  std::string input;                // .bap
+  std::string output;               // .fba or .bba
+  std::string stats;                // JSON file ("" = none)
+  std::string recon;                // .bap file with the encoder's reconstruction ("" = none)
+  int quant = 1;                    // bap_quant 0..31
+  int intra_period = 0;             // FBA: 0 = intra frames only when needed
+  bool strict = false;              // reject .bap frames with a malformed mask
+  bool standard_bqp = false;        // quantize with the "standard" BQP table (default: active)
+};
+
+// Error measures of a reconstruction against the source, over every BAP each source frame
+// sets, in BAP units (1e-5 rad, 1e-3 model unit for 181..183).
+struct BapError {
+  double max_err = 0;
+  double mean_err = 0;
+  double mse = 0;  // mean squared error over the parameter values (paper eq. 5)
+  long values = 0;
+};
+BapError CompareBaps(const std::vector<codec::BapFrame>& source, const std::vector<codec::BapFrame>& recon);
+
+struct FbaEncodeResult {
+  codec::BapText source;
+  std::vector<std::string> warnings;
+  codec::FbaEncoded encoded;
+  BapError error;
+  double duration_s = 0;  // (last frame number + 1) / fps
+  double kbps = 0;        // bytes * 8 / duration / 1000
+  nlohmann::json stats;   // frames, fps, duration_s, bytes, kbps, max_err, mean_err, ...
+};
+Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& options);
+
+// The .bap source as a skeletal clip of the default H-Anim body (what .bap -> .bba encodes).
+Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings);
+
+int RunBapToFba(const FbaEncodeOptions& options);
+// Uses `settings` for the BBA encoder (quant etc. are taken from there).
+int RunBapToBba(const FbaEncodeOptions& options, const BbaEncodeSettings& settings);
+
+struct FbaDecodeOptions {
+  std::string tool = "bba_decode";
+  std::string input;   // .fba
+  std::string output;  // .bap, .bvh or .json
+  std::string stats;
+  int decimals = 6;    // BVH
+  bool standard_bqp = false;
+};
+// The decoded frames as JSON: {"fps", "frames": [{"frame", "baps": {"38": -1234, ...}}]}.
+nlohmann::json FbaFramesJson(const codec::FbaDecoded& decoded);
+int RunFbaDecode(const FbaDecodeOptions& options);
+
+struct FbaInfoOptions {
+  std::string tool = "bba_info";
+  std::string input;
+  bool json = false;
+  bool frames = false;
+};
+Result<nlohmann::json> DescribeFba(const std::string& path);
+int RunFbaInfo(const FbaInfoOptions& options);
+
+}  // namespace bonestream::tools
