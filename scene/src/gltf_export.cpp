@@ -309,6 +309,40 @@ Result<std::vector<uint8_t>> EncodeGltf(const SBSkinnedModel& model, const Motio
     if (dropped_cso) warn("glTF export: center / scaleOrientation animation is not representable in glTF; dropped");
     if (!anim.channels.empty()) g.animations.push_back(anim);
   }
+  if (options.animations) {
+    for (const GltfAnimation& a : *options.animations) {
+      tinygltf::Animation anim;
+      anim.name = a.name;
+      bool dropped = false;
+      for (const GltfTrack& t : a.tracks) {
+        if (t.bone < 0 || static_cast<size_t>(t.bone) >= nb)
+          return MakeError(ErrorCode::kInvalidArgument, "glTF export: animation \"" + a.name + "\" names bone " +
+                                                            std::to_string(t.bone) + " of " + std::to_string(nb));
+        if (uses_matrix[static_cast<size_t>(t.bone)]) {
+          dropped = true;
+          continue;
+        }
+        const int comps = t.path == GltfPath::kRotation ? 4 : 3;
+        const size_t per_key = t.interpolation == GltfInterpolation::kCubicSpline ? 3 : 1;
+        if (t.times.empty() || t.values.size() != t.times.size() * per_key * static_cast<size_t>(comps))
+          return MakeError(ErrorCode::kInvalidArgument, "glTF export: animation \"" + a.name + "\": malformed track");
+        tinygltf::AnimationSampler s;
+        s.input = bb.AddFloats(std::vector<float>(t.times.begin(), t.times.end()), TINYGLTF_TYPE_SCALAR, 0, true);
+        s.output = bb.AddFloats(std::vector<float>(t.values.begin(), t.values.end()),
+                                comps == 4 ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3, 0, false);
+        s.interpolation = t.interpolation == GltfInterpolation::kLinear ? "LINEAR"
+                          : t.interpolation == GltfInterpolation::kStep ? "STEP" : "CUBICSPLINE";
+        anim.samplers.push_back(s);
+        tinygltf::AnimationChannel ch;
+        ch.sampler = static_cast<int>(anim.samplers.size()) - 1;
+        ch.target_node = t.bone + 1;
+        ch.target_path = t.path == GltfPath::kTranslation ? "translation" : t.path == GltfPath::kRotation ? "rotation" : "scale";
+        anim.channels.push_back(ch);
+      }
+      if (dropped) warn("glTF export: animation \"" + a.name + "\": tracks on bones with a center / scaleOrientation dropped");
+      if (!anim.channels.empty()) g.animations.push_back(anim);
+    }
+  }
   return Serialize(&g, options.binary);
 }
 

@@ -576,7 +576,7 @@ Result<GltfScene> ParseGltf(const std::vector<uint8_t>& bytes, const std::string
     min_sum = std::min(min_sum, sum);
     max_sum = std::max(max_sum, sum);
     const bool rescale = options.normalize_weights && sum != 1.0;
-    if (rescale && std::abs(sum - 1.0) > 1e-6) ++renormalized;
+    if (rescale && std::abs(sum - 1.0) > 1e-4) ++renormalized;
     for (const Influence& x : list) {
       SBBone& b = model.bones[static_cast<size_t>(bone_of_joint[static_cast<size_t>(x.joint)])];
       b.skin_coord_index.push_back(static_cast<int32_t>(v));

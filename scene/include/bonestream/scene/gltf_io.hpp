@@ -126,6 +126,9 @@ Result<GltfClip> LoadGltfClip(const std::string& path, int animation_index = 0, 
 struct GltfExportOptions {
   bool binary = true;                 // .glb; false = .gltf with the buffer as a data uri
   std::string animation_name = "motion";
+  // Animations to write as they are (tracks name bones by model.bones index; a track on a
+  // bone that needs a `matrix` is dropped with a warning). Written after the `motion`.
+  const std::vector<GltfAnimation>* animations = nullptr;
 };
 
 // A skinned glTF of `model`: one node per bone (TRS; a bone with a non-identity center or

@@ -1,0 +1,41 @@
+// Loading and saving an SB model in any of the formats the tools take, by file extension:
+// .gltf / .glb (glTF 2.0, with its animations), .sbm (compact model, with the animations it
+// carries), .bt / .wrl (the MPEG-4 BT / VRML97 text format; no animations).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bonestream/codec/status.hpp"
+#include "bonestream/scene/gltf_io.hpp"
+#include "bonestream/scene/sb_nodes.hpp"
+#include "bonestream/scene/sbm_io.hpp"
+
+namespace bonestream::tools {
+
+struct LoadedModel {
+  std::string path;
+  scene::SBSkinnedModel model;
+  std::vector<scene::GltfAnimation> animations;  // tracks name bones by model.bones index
+  std::vector<std::string> warnings;
+};
+
+// The model file kinds, from the extension ("" for an unknown one).
+// Returns "gltf", "sbm" or "text".
+std::string ModelKind(const std::string& path);
+
+// Loads by extension and validates the model (scene::ValidateModel). Errors: unknown
+// extension (kInvalidArgument), unreadable (kIo), malformed or invalid (kParse / kCorrupt / ...).
+Result<LoadedModel> LoadModel(const std::string& path);
+
+struct SaveOptions {
+  scene::SbmOptions sbm;           // for .sbm (its `animations` is set from the model)
+  bool mpeg4_strict = false;       // for .bt / .wrl
+};
+
+// Saves atomically by extension; what the format cannot carry is reported in `warnings`
+// (animations in the text format; muscles, sites, segments in glTF).
+Status SaveModel(const std::string& path, const LoadedModel& model, const SaveOptions& options,
+                 std::vector<std::string>* warnings);
+
+}  // namespace bonestream::tools

@@ -1,0 +1,252 @@
+// sb_pose: pose a Skin&Bones model (glTF / .sbm / .bt / .wrl) and write the skin (.obj, .glb,
+// .gltf) or its final weights (.csv).
+//   sb_pose MODEL --time SECONDS [--animation I] -o OUT.obj|.glb
+//   sb_pose MODEL --set "bone:ID.FIELD=VALUES" [--set ...] -o OUT.obj
+//   sb_pose MODEL --stream IN.bba --frame N -o OUT.obj
+//   sb_pose MODEL --weights OUT.csv
+// Without --time / --set / --stream the rest pose is written.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "bba_jobs.hpp"
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/file_io.hpp"
+#include "bonestream/scene/gltf_io.hpp"
+#include "bonestream/scene/sb_pose.hpp"
+#include "bonestream/scene/sb_validate.hpp"
+#include "model_loader.hpp"
+#include "tool_common.hpp"
+
+using namespace bonestream;
+using namespace bonestream::tools;
+
+namespace {
+constexpr const char* kTool = "sb_pose";
+
+Error Usage(const std::string& message) { return MakeError(ErrorCode::kInvalidArgument, message); }
+
+// "1 2, 3" -> {1, 2, 3}; commas are white space as in VRML.
+Result<std::vector<double>> ParseNumbers(const std::string& text, const std::string& spec) {
+  std::string s = text;
+  std::replace(s.begin(), s.end(), ',', ' ');
+  std::vector<double> out;
+  const char* p = s.c_str();
+  while (*p) {
+    while (*p == ' ' || *p == '\t') ++p;
+    if (!*p) break;
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end == p || !std::isfinite(v)) return Usage("--set \"" + spec + "\": \"" + std::string(p) + "\" is not a number");
+    out.push_back(v);
+    p = end;
+  }
+  return out;
+}
+
+// Applies one --set "bone:ID.FIELD=VALUES" / "muscle:ID.FIELD=VALUES" to `m`.
+Status ApplySet(scene::SBSkinnedModel* m, const std::string& spec) {
+  const auto colon = spec.find(':'), dot = spec.find('.'), eq = spec.find('=');
+  if (colon == std::string::npos || dot == std::string::npos || eq == std::string::npos || !(colon < dot && dot < eq))
+    return Usage("--set \"" + spec + "\": expected bone:ID.FIELD=VALUES or muscle:ID.FIELD=VALUES");
+  const std::string kind = spec.substr(0, colon), id_text = spec.substr(colon + 1, dot - colon - 1);
+  const std::string field = spec.substr(dot + 1, eq - dot - 1);
+  if (id_text.empty() || id_text.find_first_not_of("0123456789") != std::string::npos || id_text.size() > 6)
+    return Usage("--set \"" + spec + "\": \"" + id_text + "\" is not a bone / muscle ID");
+  const int id = std::stoi(id_text);
+  BS_ASSIGN_OR_RETURN(std::vector<double> v, ParseNumbers(spec.substr(eq + 1), spec));
+  auto need = [&](size_t n) -> Status {
+    if (v.size() != n)
+      return Usage("--set \"" + spec + "\": " + field + " takes " + std::to_string(n) + " numbers, got " + std::to_string(v.size()));
+    return Status::Ok();
+  };
+  if (kind == "bone") {
+    const int b = m->BoneIndexOfId(id);
+    if (b < 0) return Usage("--set \"" + spec + "\": the model has no bone with boneID " + std::to_string(id));
+    scene::SBBone& bone = m->bones[static_cast<size_t>(b)];
+    if (field == "translation" || field == "center" || field == "scale") {
+      BS_RETURN_IF_ERROR(need(3));
+      glm::dvec3& f = field == "translation" ? bone.translation : field == "center" ? bone.center : bone.scale;
+      f = {v[0], v[1], v[2]};
+    } else if (field == "rotation" || field == "scaleOrientation") {
+      BS_RETURN_IF_ERROR(need(4));
+      (field == "rotation" ? bone.rotation : bone.scale_orientation) = {v[0], v[1], v[2], v[3]};
+    } else {
+      return Usage("--set \"" + spec + "\": bone field \"" + field +
+                   "\" cannot be posed (translation, rotation, scale, scaleOrientation, center)");
+    }
+    return Status::Ok();
+  }
+  if (kind == "muscle") {
+    const int mi = m->MuscleIndexOfId(id);
+    if (mi < 0) return Usage("--set \"" + spec + "\": the model has no muscle with muscleID " + std::to_string(id));
+    scene::SBMuscle& mu = m->muscles[static_cast<size_t>(mi)];
+    if (!mu.muscle_curve) return Usage("--set \"" + spec + "\": muscle " + std::to_string(id) + " has no curve");
+    scene::NurbsCurve& c = *mu.muscle_curve;
+    if (field == "controlPoint") {
+      if (v.size() % 4 != 0 || v.size() / 4 != c.control_point.size())
+        return Usage("--set \"" + spec + "\": controlPoint takes " + std::to_string(c.control_point.size()) +
+                     " points of x y z w (" + std::to_string(4 * c.control_point.size()) + " numbers), got " +
+                     std::to_string(v.size()) + " numbers");
+      for (size_t k = 0; k < c.control_point.size(); ++k) c.control_point[k] = {v[4 * k], v[4 * k + 1], v[4 * k + 2], v[4 * k + 3]};
+    } else if (field == "weight") {
+      BS_RETURN_IF_ERROR(need(c.control_point.size()));
+      for (size_t k = 0; k < v.size(); ++k) c.control_point[k].w = v[k];
+    } else if (field == "knot") {
+      BS_RETURN_IF_ERROR(need(c.knot.size()));
+      c.knot = v;
+    } else {
+      return Usage("--set \"" + spec + "\": muscle field \"" + field + "\" cannot be posed (controlPoint, weight, knot)");
+    }
+    return Status::Ok();
+  }
+  return Usage("--set \"" + spec + "\": \"" + kind + "\" is neither bone nor muscle");
+}
+
+std::string FormatObj(const scene::SBSkinnedModel& m, const std::vector<glm::dvec3>& positions) {
+  std::string out = "# bonestream sb_pose: " + std::to_string(positions.size()) + " vertices\n";
+  char buf[128];
+  for (const auto& p : positions) {
+    std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p.x, p.y, p.z);
+    out += buf;
+  }
+  for (size_t s = 0; s < m.skin.size(); ++s) {
+    out += "g " + (m.skin[s].name.empty() ? "shape" + std::to_string(s) : m.skin[s].name) + "\n";
+    const auto& idx = m.skin[s].indices;
+    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+      std::snprintf(buf, sizeof buf, "f %d %d %d\n", idx[i] + 1, idx[i + 1] + 1, idx[i + 2] + 1);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+std::string FormatWeights(const scene::SBSkinnedModel& m, const scene::SkinWeights& w) {
+  std::string out = "vertex,boneID,weight\n";
+  char buf[96];
+  for (size_t v = 0; v < w.size(); ++v) {
+    std::vector<std::pair<int, double>> row;
+    for (const auto& inf : w[v])
+      if (inf.weight != 0.0) row.push_back({m.bones[static_cast<size_t>(inf.bone)].bone_id, inf.weight});
+    std::sort(row.begin(), row.end());
+    for (const auto& [id, weight] : row) {
+      std::snprintf(buf, sizeof buf, "%zu,%d,%.9g\n", v, id, weight);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"Pose a Skin&Bones model (glTF, .sbm, .bt, .wrl) and write the posed skin or its weights."};
+  std::string input, output, weights_path, stream_path;
+  double time = 0.0;
+  int animation = 0;
+  long frame = 0;
+  bool dqs = false;
+  std::vector<std::string> sets;
+  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
+  app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
+  auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
+  app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
+  auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
+  auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
+  app.add_option("--frame", frame, "frame of --stream (0-based)")->check(CLI::NonNegativeNumber);
+  app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
+  app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
+  time_opt->excludes(set_opt)->excludes(stream_opt);
+  set_opt->excludes(stream_opt);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+  if (output.empty() && weights_path.empty()) return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf and/or --weights OUT.csv"));
+  const std::string out_ext = Extension(output);
+  if (!output.empty() && out_ext != "obj" && out_ext != "glb" && out_ext != "gltf")
+    return ReportError(kTool, Usage(output + ": the output must be .obj, .glb or .gltf"));
+
+  auto loaded = LoadModel(input);
+  if (!loaded.ok()) return ReportError(kTool, loaded.error());
+  for (const auto& w : loaded->warnings) Warn(kTool, w);
+  const scene::SBSkinnedModel& model = loaded->model;
+  scene::PoseOptions po;
+  po.method = dqs ? scene::SkinningMethod::kDualQuaternion : scene::SkinningMethod::kLinear;
+  auto poser = scene::ModelPoser::Create(model, po);
+  if (!poser.ok()) return ReportError(kTool, MakeError(poser.error().code, input + ": " + poser.error().message));
+
+  if (!weights_path.empty()) {
+    const Status st = WriteFileAtomic(weights_path, FormatWeights(model, poser->weights()));
+    if (!st.ok()) return ReportError(kTool, st.error());
+  }
+  if (output.empty()) return kExitOk;
+
+  Result<scene::PosedModel> posed = Usage("no pose");
+  std::string what = "rest pose";
+  if (time_opt->count() > 0) {
+    if (loaded->animations.empty())
+      return ReportError(kTool, MakeError(ErrorCode::kUnsupported, input + ": the model has no animation for --time"));
+    if (static_cast<size_t>(animation) >= loaded->animations.size())
+      return ReportError(kTool, Usage(input + ": --animation " + std::to_string(animation) + " does not exist (the model has " +
+                                      std::to_string(loaded->animations.size()) + ")"));
+    if (!std::isfinite(time)) return ReportError(kTool, Usage("--time must be finite"));
+    auto pose = scene::SampleGltfPose(model, loaded->animations[static_cast<size_t>(animation)], time);
+    if (!pose.ok()) return ReportError(kTool, pose.error());
+    posed = poser->PoseDeltas(*pose);
+    what = "animation \"" + loaded->animations[static_cast<size_t>(animation)].name + "\" at " + std::to_string(time) + " s";
+  } else if (!sets.empty()) {
+    scene::SBSkinnedModel animated = model;
+    for (const std::string& s : sets) {
+      const Status st = ApplySet(&animated, s);
+      if (!st.ok()) return ReportError(kTool, st.error());
+    }
+    posed = poser->PoseFields(animated);
+    what = std::to_string(sets.size()) + " field change(s)";
+  } else if (stream_opt->count() > 0) {
+    auto file = codec::ReadBbaFile(stream_path);
+    if (!file.ok()) return ReportError(kTool, file.error());
+    auto clip = DecodeBbaToClip(*file);
+    if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
+    if (static_cast<size_t>(frame) >= clip->motion.frames.size())
+      return ReportError(kTool, Usage(stream_path + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
+                                      std::to_string(clip->motion.frames.size()) + " frames)"));
+    scene::Pose pose = scene::RestPose(poser->skeleton());
+    size_t matched = 0;
+    std::vector<int> unknown;
+    const scene::Pose& values = clip->motion.frames[static_cast<size_t>(frame)];
+    for (size_t i = 0; i < clip->skeleton.bones.size() && i < values.size(); ++i) {
+      const int b = model.BoneIndexOfId(clip->skeleton.bones[i].id);
+      if (b < 0) {
+        unknown.push_back(clip->skeleton.bones[i].id);
+        continue;
+      }
+      pose[static_cast<size_t>(b)] = values[i];
+      ++matched;
+    }
+    if (matched == 0)
+      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
+    if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
+                                          std::to_string(unknown.front()) + ") ignored");
+    posed = poser->PoseDeltas(pose);
+    what = "frame " + std::to_string(frame) + " of " + stream_path;
+  } else {
+    posed = poser->PoseDeltas(scene::RestPose(poser->skeleton()));
+  }
+  if (!posed.ok()) return ReportError(kTool, posed.error());
+  const Status st = out_ext == "obj" ? WriteFileAtomic(output, FormatObj(model, posed->positions))
+                                     : scene::WritePosedGltf(output, model, posed->positions, posed->normals);
+  if (!st.ok()) return ReportError(kTool, st.error());
+  std::fprintf(stderr, "%s: %s (%s) -> %s: %zu vertices\n", kTool, input.c_str(), what.c_str(), output.c_str(),
+               posed->positions.size());
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Run(argc, argv); }
