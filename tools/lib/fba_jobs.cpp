@@ -128,6 +128,17 @@ Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vect
   clip.source = path;
   clip.skeleton = body.skeleton;
   clip.motion = scene::BapSequenceToMotion(body, t.ToSequence());
+  // only the components of BAPs the file sets are animated (the BBA encoder's masks)
+  for (auto& b : clip.skeleton.bones) b.animated = 0;
+  for (const codec::BapFrame& f : t.frames) {
+    for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
+      const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
+      if (f.has(n) && s.bone >= 0) {
+        auto& m = clip.skeleton.bones[static_cast<size_t>(s.bone)].animated;
+        m = static_cast<codec::BoneMask>(m | (1u << s.component));
+      }
+    }
+  }
   clip.decimals = 5;  // 1e-5 rad
   if (warnings) clip.warnings = *warnings;
   return clip;
