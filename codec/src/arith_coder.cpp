@@ -25,7 +25,10 @@ void FrequencyModel::Reset(int n) {
 void FrequencyModel::Update(int s) {
   const int n = size();
   assert(s >= 0 && s < n);
-  if (cum_[0] == static_cast<uint32_t>(kArithMaxFrequency)) {
+  // ">=" rather than "==": identical for n < kArithMaxSymbols (the total then never passes
+  // 16383), and for n = kArithMaxSymbols, where halving all-1 counts cannot lower the total,
+  // it keeps the total at 16384 instead of letting it grow past the coder's range.
+  if (cum_[0] >= static_cast<uint32_t>(kArithMaxFrequency)) {
     uint32_t running = 0;
     for (int j = n - 1; j >= 0; --j) {
       freq_[static_cast<size_t>(j)] = (freq_[static_cast<size_t>(j)] + 1) / 2;

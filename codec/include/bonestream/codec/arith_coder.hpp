@@ -35,7 +35,9 @@ class FrequencyModel {
   uint32_t cum(int j) const { return cum_[static_cast<size_t>(j)]; }
 
   // The update rule of fact sheet §10.3: halve (rounding up) when the total is already
-  // kArithMaxFrequency, then add 1 to freq[s] and to C[0..s].
+  // kArithMaxFrequency, then add 1 to freq[s] and to C[0..s]. The total stays <= 16383, except
+  // for n = kArithMaxSymbols (halving cannot lower n counts of 1): there it stays <= 16384,
+  // still below the smallest renormalized range (16385), so every symbol remains codable.
   void Update(int s);
 
  private:
