@@ -327,7 +327,9 @@ TEST(SbText, ErrorsNameLineAndColumn) {
   ExpectError("SBSkinnedModel { skinCoord Normal { } }", "e.bt:1:28:", "expected Coordinate, got Normal");
   ExpectError("Group { }", "e.bt", "no SBSkinnedModel");
   ExpectError("SBSkinnedModel { center 0 1 2x }", "e.bt:1:29:", "bad number '2x'");
-  ExpectError("SBSkinnedModel { skeleton [ DEF A SBBone { children [ USE A ] } ] }", "e.bt:1:", "appears twice");
+  ExpectError("SBSkinnedModel { skeleton [ DEF A SBBone { children [ USE A ] } ] }", "e.bt:1:59:",
+              "USE A: no node was DEF'd");
+  ExpectError("SBSkinnedModel { skeleton [ DEF A SBBone { } USE A ] }", "e.bt:1:", "appears twice");
   ExpectError("SBSkinnedModel { skeleton [ SBBone { #@inverseRegistration 1 2 3 } ] }", "e.bt:1:38:",
               "expected 16 numbers");
 }

@@ -269,7 +269,6 @@ class Parser {
     BS_RETURN_IF_ERROR(Advance());
     if (tok_.kind != Tok::kLBrace) return Err(tok_, n->type + ": expected '{'");
     BS_RETURN_IF_ERROR(Advance());
-    if (!def.empty()) defs_[def] = n;  // visible inside its own fields too (VRML allows no cycles; we do not follow them)
     while (tok_.kind != Tok::kRBrace) {
       if (tok_.kind == Tok::kEnd) return Err(tok_, n->type + ": unexpected end of file, expected '}'");
       GField f;
@@ -287,6 +286,9 @@ class Parser {
       n->fields.push_back(std::move(f));
     }
     BS_RETURN_IF_ERROR(Advance());
+    // The name becomes visible once the node is complete, so that a USE can never make a
+    // cycle (VRML forbids a node inside itself).
+    if (!def.empty()) defs_[def] = n;
     return n;
   }
 
