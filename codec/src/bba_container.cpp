@@ -118,6 +118,9 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
     return MakeError(ErrorCode::kUnsupported, name + ": .bba file version " + std::to_string(data[8]) + " (this reader reads version " +
                                                   std::to_string(kBbaFileVersion) + ")");
   }
+  if (data[9] != 0 || data[10] != 0 || data[11] != 0) {
+    return MakeError(ErrorCode::kCorrupt, name + ": reserved bytes 9..11 of the file header must be 0");
+  }
   BbaFile file;
   bool have_head = false, have_units = false, have_index = false, have_end = false;
   std::vector<BbaIndexEntry> index;
