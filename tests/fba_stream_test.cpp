@@ -389,3 +389,34 @@ TEST(FbaStream, DecoderSkipsPlaneStartCodes) {
   ASSERT_TRUE(d.ok()) << d.error().ToString();
   EXPECT_TRUE(d->frames == ref->frames);
 }
+
+// The union-mask option: one mask for the whole clip, unset BAPs hold their last value.
+TEST(FbaStream, UnionMaskHoldsUnsetBapsAndSavesIntraFrames) {
+  auto t = ReadBapFile(kBapDir + "/vreng-2025/nak.bap", {}, nullptr);
+  ASSERT_TRUE(t.ok());
+  const BapSequence seq = t->ToSequence();
+  auto per_frame = FbaEncoder({.quant = 1}).Encode(seq);
+  auto uni = FbaEncoder({.quant = 1, .union_mask = true}).Encode(seq);
+  ASSERT_TRUE(per_frame.ok() && uni.ok());
+  EXPECT_LT(uni->stats.intra_frames, per_frame->stats.intra_frames);
+  EXPECT_LT(uni->bytes.size(), per_frame->bytes.size());
+  auto d = FbaDecoder().Decode(uni->bytes);
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->frames == uni->recon);
+  std::array<int32_t, kNumBaps> held{};
+  std::array<uint8_t, kNumBaps> all{};
+  for (const BapFrame& f : seq.frames) {
+    for (size_t k = 0; k < all.size(); ++k) all[k] |= f.mask[k];
+  }
+  ASSERT_EQ(uni->recon.size(), seq.frames.size());
+  for (size_t i = 0; i < seq.frames.size(); ++i) {
+    const BapFrame& f = seq.frames[i];
+    EXPECT_EQ(uni->recon[i].mask, all);
+    for (int b = 1; b <= kNumBaps; ++b) {
+      const size_t k = static_cast<size_t>(b - 1);
+      if (f.has(b)) held[k] = f.at(b);
+      if (!all[k]) continue;
+      EXPECT_LE(2 * std::llabs(static_cast<int64_t>(uni->recon[i].at(b)) - held[k]), Bap(b).bqp_active) << i << " " << b;
+    }
+  }
+}

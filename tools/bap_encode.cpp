@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   FbaEncodeOptions fba;
   app.add_flag("--strict", fba.strict, ".bap input: reject frames whose mask line has the wrong length (default: drop them)");
   app.add_option("--recon", fba.recon, ".bap input: write the decoder's reconstruction as a .bap file");
+  app.add_flag("--union-mask", fba.union_mask, ".bap -> .fba: one mask for the clip, unset BAPs hold their value (fewer intra frames)");
   CLI11_PARSE(app, argc, argv);
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
 

@@ -362,6 +362,21 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     }
     frames.push_back(sequence.frames[i]);
   }
+  if (o.union_mask) {
+    std::array<uint8_t, kNumBaps> all{};
+    for (const BapFrame& f : frames) {
+      for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<uint8_t>(all[k] | f.mask[k]);
+    }
+    std::array<int32_t, kNumBaps> held{};
+    for (BapFrame& f : frames) {
+      if (stats.placeholder_frames && &f == &frames.front()) continue;  // stays empty
+      for (size_t k = 0; k < all.size(); ++k) {
+        if (f.mask[k]) held[k] = f.value[k];
+        f.value[k] = all[k] ? held[k] : 0;
+      }
+      f.mask = all;
+    }
+  }
   const size_t n = frames.size();
   std::vector<bool> force(n, false);
   std::vector<Plane> planes;

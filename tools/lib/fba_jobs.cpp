@@ -67,6 +67,7 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   eo.quant = o.quant;
   eo.intra_period = o.intra_period;
   eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
+  eo.union_mask = o.union_mask;
   auto enc = codec::FbaEncoder(eo).Encode(r.source.ToSequence());
   if (!enc.ok()) return MakeError(enc.error().code, o.input + ": " + enc.error().message);
   r.encoded = std::move(enc).value();
@@ -86,6 +87,7 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
              {"error_unit", "BAP units (1e-5 rad; 1e-3 model unit for BAPs 181-183)"},
              {"q", o.quant},
              {"bqp_table", o.standard_bqp ? "standard" : "active"},
+             {"union_mask", o.union_mask},
              {"dropped_frames", static_cast<int>(r.warnings.size())},
              {"planes", s.planes},
              {"intra_frames", s.intra_frames},

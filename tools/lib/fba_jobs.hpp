@@ -27,6 +27,7 @@ struct FbaEncodeOptions {
   int intra_period = 0;             // FBA: 0 = intra frames only when needed
   bool strict = false;              // reject .bap frames with a malformed mask
   bool standard_bqp = false;        // quantize with the "standard" BQP table (default: active)
+  bool union_mask = false;          // one mask for the clip, unset BAPs hold (codec option)
 };
 
 // Error measures of a reconstruction against the source, over every BAP each source frame

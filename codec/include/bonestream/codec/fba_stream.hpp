@@ -28,6 +28,11 @@ struct FbaEncodeOptions {
   BqpTable bqp = BqpTable::kActive;
   int intra_period = 0;               // > 0: an intra frame at least every N coded frames
   double frame_rate = 0;              // 0: the sequence's fps; sent as 8-bit rate + 4-bit sixteenths
+  // false: every frame is coded with its own mask (a mask change starts an intra frame).
+  // true (Visage's "optimize"): one mask, the union over the clip; a BAP a frame does not
+  // set is coded with the value it had before (0 before it is first set), so decoded frames
+  // carry every BAP of the union. Far fewer intra frames; same poses under hold semantics.
+  bool union_mask = false;
 };
 
 struct FbaEncodeStats {
