@@ -15,6 +15,15 @@ void PutU32(std::vector<uint8_t>& out, uint32_t v) {
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<uint8_t>(v >> s));
 }
 
+// LEB128: 7 bits a byte, low first, high bit = more.
+void PutVarint(std::vector<uint8_t>& out, uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<uint8_t>(v | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<uint8_t>(v));
+}
+
 uint32_t GetU32(const uint8_t* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
 }
@@ -37,6 +46,16 @@ class Cursor {
     const uint32_t v = GetU32(p_ + pos_);
     pos_ += 4;
     return v;
+  }
+  Result<uint64_t> Varint() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (pos_ >= n_) return Short(1);
+      const uint8_t b = p_[pos_++];
+      v |= static_cast<uint64_t>(b & 0x7f) << shift;
+      if (!(b & 0x80)) return v;
+    }
+    return MakeError(ErrorCode::kCorrupt, Where() + "a variable-length number longer than 10 bytes");
   }
   Result<uint8_t> U8() {
     if (n_ - pos_ < 1) return Short(1);
@@ -90,12 +109,15 @@ std::vector<uint8_t> SerializeBbaFile(const BbaFile& file) {
     PutChunk(out, "MODL", model);
   }
   std::vector<uint8_t> units;
-  PutU32(units, static_cast<uint32_t>(file.units.size()));
-  for (const auto& u : file.units) {
-    PutU32(units, u.frame_number);
-    units.push_back(u.intra ? 1 : 0);
-    PutU32(units, static_cast<uint32_t>(u.bytes.size()));
+  PutVarint(units, file.units.size());
+  uint32_t previous = 0;
+  for (size_t i = 0; i < file.units.size(); ++i) {
+    const auto& u = file.units[i];
+    const uint64_t delta = i == 0 ? u.frame_number : u.frame_number - previous;
+    PutVarint(units, (delta << 1) | (u.intra ? 1u : 0u));
+    PutVarint(units, u.bytes.size());
     units.insert(units.end(), u.bytes.begin(), u.bytes.end());
+    previous = u.frame_number;
   }
   PutChunk(out, "UNIT", units);
   std::vector<uint8_t> index;
@@ -154,24 +176,29 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
       file.model.type = static_cast<BbaModelType>(type);
       BS_ASSIGN_OR_RETURN(file.model.bytes, c.Bytes(static_cast<uint32_t>(c.left())));
     } else if (tag == "UNIT") {
-      BS_ASSIGN_OR_RETURN(uint32_t count, c.U32());
-      if (count > c.left() / 9) {
+      BS_ASSIGN_OR_RETURN(uint64_t count, c.Varint());
+      if (count > c.left() / 2) {
         return MakeError(ErrorCode::kLimit, c.Where() + "claims " + std::to_string(count) + " access units, more than the chunk can hold");
       }
-      file.units.resize(count);
-      for (uint32_t i = 0; i < count; ++i) {
+      file.units.resize(static_cast<size_t>(count));
+      uint64_t frame = 0;
+      for (size_t i = 0; i < file.units.size(); ++i) {
         BbaAccessUnit& u = file.units[i];
-        BS_ASSIGN_OR_RETURN(u.frame_number, c.U32());
-        BS_ASSIGN_OR_RETURN(uint8_t flags, c.U8());
-        if (flags > 1) return MakeError(ErrorCode::kCorrupt, c.Where() + "unknown access-unit flags " + std::to_string(flags));
-        u.intra = flags & 1;
-        BS_ASSIGN_OR_RETURN(uint32_t bytes, c.U32());
-        BS_ASSIGN_OR_RETURN(u.bytes, c.Bytes(bytes));
-        if (i > 0 && u.frame_number <= file.units[i - 1].frame_number) {
-          return MakeError(ErrorCode::kCorrupt, c.Where() + "access unit " + std::to_string(i) + " has frame number " +
-                                                    std::to_string(u.frame_number) + ", not after " +
-                                                    std::to_string(file.units[i - 1].frame_number));
+        BS_ASSIGN_OR_RETURN(uint64_t head, c.Varint());
+        const uint64_t delta = head >> 1;
+        if (i > 0 && delta == 0) {
+          return MakeError(ErrorCode::kCorrupt, c.Where() + "access unit " + std::to_string(i) + " has the frame number of the one before");
         }
+        frame += delta;
+        if (frame > 0xffffffffu) return MakeError(ErrorCode::kLimit, c.Where() + "frame number beyond 2^32 - 1");
+        u.frame_number = static_cast<uint32_t>(frame);
+        u.intra = head & 1;
+        BS_ASSIGN_OR_RETURN(uint64_t bytes, c.Varint());
+        if (bytes > c.left()) {
+          return MakeError(ErrorCode::kTruncated, c.Where() + "access unit " + std::to_string(i) + " claims " + std::to_string(bytes) +
+                                                      " bytes, " + std::to_string(c.left()) + " left");
+        }
+        BS_ASSIGN_OR_RETURN(u.bytes, c.Bytes(static_cast<uint32_t>(bytes)));
       }
       if (c.left() != 0) return MakeError(ErrorCode::kCorrupt, c.Where() + std::to_string(c.left()) + " bytes after the last access unit");
       if (count > 0 && !file.units[0].intra) return MakeError(ErrorCode::kCorrupt, where + ": the first access unit is not intra");

@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include <zlib.h>
+
 namespace bonestream::scene {
 namespace {
 
@@ -86,7 +88,42 @@ constexpr size_t kMinBoneBytes = 2 + 2 + 1 + 16 * 8 + 1 + 1 + 1 + 2;
 
 }  // namespace
 
+namespace {
+std::vector<uint8_t> SerializeRecord(const Skeleton& s);
+Result<Skeleton> ParseRecord(const uint8_t* data, size_t size);
+constexpr uint32_t kMaxRecordBytes = 1u << 20;  // 1024 bones of at most ~700 bytes
+}  // namespace
+
+// The chunk is the record deflated with zlib, after its 4-byte big-endian length.
 std::vector<uint8_t> SerializeSkeleton(const Skeleton& s) {
+  const std::vector<uint8_t> record = SerializeRecord(s);
+  uLongf size = compressBound(static_cast<uLong>(record.size()));
+  std::vector<uint8_t> out(4 + size);
+  const uint32_t n = static_cast<uint32_t>(record.size());
+  out[0] = static_cast<uint8_t>(n >> 24);
+  out[1] = static_cast<uint8_t>(n >> 16);
+  out[2] = static_cast<uint8_t>(n >> 8);
+  out[3] = static_cast<uint8_t>(n);
+  compress2(out.data() + 4, &size, record.data(), static_cast<uLong>(record.size()), 9);
+  out.resize(4 + size);
+  return out;
+}
+
+Result<Skeleton> ParseSkeleton(const uint8_t* data, size_t size) {
+  if (size < 4) return MakeError(ErrorCode::kTruncated, "skeleton chunk shorter than its length field");
+  const uint32_t n = (uint32_t{data[0]} << 24) | (uint32_t{data[1]} << 16) | (uint32_t{data[2]} << 8) | uint32_t{data[3]};
+  if (n > kMaxRecordBytes) return MakeError(ErrorCode::kLimit, "skeleton record of " + std::to_string(n) + " bytes (over 1 MiB)");
+  std::vector<uint8_t> record(n);
+  uLongf got = n;
+  if (uncompress(record.data(), &got, data + 4, static_cast<uLong>(size - 4)) != Z_OK || got != n) {
+    return MakeError(ErrorCode::kCorrupt, "skeleton chunk: the deflated record does not inflate to its " + std::to_string(n) + " bytes");
+  }
+  return ParseRecord(record.data(), record.size());
+}
+
+namespace {
+
+std::vector<uint8_t> SerializeRecord(const Skeleton& s) {
   Writer w;
   w.U16(static_cast<uint32_t>(s.bones.size()));
   for (const Bone& b : s.bones) {
@@ -109,7 +146,7 @@ std::vector<uint8_t> SerializeSkeleton(const Skeleton& s) {
   return std::move(w.out);
 }
 
-Result<Skeleton> ParseSkeleton(const uint8_t* data, size_t size) {
+Result<Skeleton> ParseRecord(const uint8_t* data, size_t size) {
   Reader r(data, size);
   Skeleton s;
   BS_ASSIGN_OR_RETURN(uint32_t count, r.U16());
@@ -150,5 +187,7 @@ Result<Skeleton> ParseSkeleton(const uint8_t* data, size_t size) {
   BS_RETURN_IF_ERROR(s.Validate());
   return s;
 }
+
+}  // namespace
 
 }  // namespace bonestream::scene
