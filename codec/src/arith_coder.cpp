@@ -100,17 +100,17 @@ void ArithEncoder::Flush() {
 
 // ---- ArithDecoder ------------------------------------------------------------------------
 
-Result<int> ArithDecoder::NextBit() {
+int ArithDecoder::NextBit() {
   const uint64_t start = in_->position() + virtual_bits_;
   starts_[coded_bits_ % kLookAhead] = start;
   ++coded_bits_;
   auto raw = [this]() -> int {
-    if (in_->bits_left() == 0) {
+    const int b = in_->ReadBitOrEnd();
+    if (b < 0) {
       ++virtual_bits_;
       return 0;
     }
-    auto b = in_->ReadBit();
-    return (b.ok() && *b) ? 1 : 0;
+    return b;
   };
   int bit = raw();
   if (zero_run_ == kMaxZeroRun) {
@@ -136,11 +136,7 @@ Status ArithDecoder::StartSegment() {
   virtual_bits_ = 0;
   coded_bits_ = 0;
   first_violation_ = kNoViolation;
-  for (int i = 0; i < kLookAhead; ++i) {
-    auto b = NextBit();
-    if (!b.ok()) return b.error();
-    code_ = (code_ << 1) | static_cast<uint32_t>(*b);
-  }
+  for (int i = 0; i < kLookAhead; ++i) code_ = (code_ << 1) | static_cast<uint32_t>(NextBit());
   return Status::Ok();
 }
 
@@ -149,7 +145,7 @@ uint32_t ArithDecoder::Target(uint32_t total) const {
   return ((code_ - low_ + 1) * total - 1) / range;
 }
 
-Status ArithDecoder::Narrow(uint32_t cum_hi, uint32_t cum_lo, uint32_t total) {
+void ArithDecoder::Narrow(uint32_t cum_hi, uint32_t cum_lo, uint32_t total) {
   const uint32_t range = high_ - low_ + 1;
   high_ = low_ - 1 + (range * cum_hi) / total;
   low_ = low_ + (range * cum_lo) / total;
@@ -169,11 +165,8 @@ Status ArithDecoder::Narrow(uint32_t cum_hi, uint32_t cum_lo, uint32_t total) {
     }
     low_ = 2 * low_;
     high_ = 2 * high_ + 1;
-    auto b = NextBit();
-    if (!b.ok()) return b.error();
-    code_ = 2 * code_ + static_cast<uint32_t>(*b);
+    code_ = 2 * code_ + static_cast<uint32_t>(NextBit());
   }
-  return Status::Ok();
 }
 
 Result<int> ArithDecoder::DecodeSymbol(const FrequencyModel& model) {
@@ -191,7 +184,7 @@ Result<int> ArithDecoder::DecodeSymbol(const FrequencyModel& model) {
     if (model.cum(mid) <= target) hi = mid; else lo = mid + 1;
   }
   const int k = lo;
-  BS_RETURN_IF_ERROR(Narrow(model.cum(k - 1), model.cum(k), model.total()));
+  Narrow(model.cum(k - 1), model.cum(k), model.total());
   return k - 1;
 }
 
@@ -206,7 +199,7 @@ Result<uint32_t> ArithDecoder::DecodeUniform(uint32_t n) {
   if (target >= n) return MakeError(ErrorCode::kCorrupt, in_->Where() + "arithmetic code value outside the model");
   // C[k] = n - k <= target  ->  k >= n - target
   const uint32_t k = n - target;
-  BS_RETURN_IF_ERROR(Narrow(n - (k - 1), n - k, n));
+  Narrow(n - (k - 1), n - k, n);
   return k - 1;
 }
 

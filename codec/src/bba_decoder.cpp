@@ -13,8 +13,11 @@ struct BbaDecoder::State {
   bool have_intra = false;
   bool have_previous = false;
   uint32_t last_frame_number = 0;
-  BbaFrameMask intra_mask;
   BbaFrameMask previous_mask;
+  std::vector<uint32_t> keys;     // of previous_mask, in mask order
+  std::vector<int> classes;       // class of each key
+  std::vector<size_t> slot_of;    // slot of each key
+  std::vector<int64_t> levels;    // scratch
   std::unordered_map<uint32_t, size_t> position;  // intra key -> slot
   std::vector<bba::PredictedSlot> slots;
   BbaDecodedFrame current;                         // the state after the last key frame
@@ -112,11 +115,10 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
     return state_->dct->Decode(unit, out);
   }
   State& s = *state_;
-  const std::string frame = "frame " + std::to_string(unit.frame_number) + ": ";
   BitReader r(unit.bytes.data(), unit.bytes.size());
   auto fail = [&](const Error& e) {
     Reset();  // the state is unusable: wait for the next intra frame
-    return Status(MakeError(e.code, frame + e.message));
+    return Status(MakeError(e.code, "frame " + std::to_string(unit.frame_number) + ": " + e.message));
   };
 
   auto intra_bit = r.ReadBit();
@@ -131,6 +133,7 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
   }
 
   BbaFrameMask mask;
+  bool repeated = false;
   bool per_key_ranges = false;
   std::vector<LevelRange> key_ranges;
   if (intra) {
@@ -163,7 +166,7 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
     auto repeat = r.ReadBit();
     if (!repeat.ok()) return fail(repeat.error());
     if (*repeat) {
-      mask = s.previous_mask;
+      repeated = true;
     } else {
       auto m = bba::ReadMask(r, header_);
       if (!m.ok()) return fail(m.error());
@@ -171,28 +174,38 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
     }
   }
 
-  const std::vector<uint32_t> keys = bba::ValueKeys(mask);
-  std::vector<size_t> slot_of(keys.size());
-  if (intra) {
-    s.position.clear();
-    s.slots.assign(keys.size(), bba::PredictedSlot{});
-    for (size_t i = 0; i < keys.size(); ++i) s.position[keys[i]] = i;
-  } else {
-    for (size_t i = 0; i < keys.size(); ++i) {
-      auto it = s.position.find(keys[i]);
-      if (it == s.position.end()) {
-        return fail(MakeError(ErrorCode::kCorrupt, "the frame mask carries a value that the last intra frame did not"));
+  // keys and slots of the mask; a repeated mask reuses those of the previous frame
+  if (!repeated) {
+    s.keys = bba::ValueKeys(mask);
+    s.classes.resize(s.keys.size());
+    for (size_t i = 0; i < s.keys.size(); ++i) s.classes[i] = bba::ClassOfKey(s.keys[i]);
+    s.slot_of.resize(s.keys.size());
+    if (intra) {
+      s.position.clear();
+      s.slots.assign(s.keys.size(), bba::PredictedSlot{});
+      for (size_t i = 0; i < s.keys.size(); ++i) {
+        s.position[s.keys[i]] = i;
+        s.slot_of[i] = i;
       }
-      slot_of[i] = it->second;
+    } else {
+      for (size_t i = 0; i < s.keys.size(); ++i) {
+        auto it = s.position.find(s.keys[i]);
+        if (it == s.position.end()) {
+          return fail(MakeError(ErrorCode::kCorrupt, "the frame mask carries a value that the last intra frame did not"));
+        }
+        s.slot_of[i] = it->second;
+      }
     }
   }
-
-  std::vector<int64_t> levels(keys.size());
+  const std::vector<uint32_t>& keys = s.keys;
+  const std::vector<size_t>& slot_of = s.slot_of;
+  std::vector<int64_t>& levels = s.levels;
+  levels.resize(keys.size());
   ArithDecoder d(&r);
   Status st = d.StartSegment();
   if (!st.ok()) return fail(st.error());
   for (size_t i = 0; i < keys.size(); ++i) {
-    const int cls = bba::ClassOfKey(keys[i]);
+    const int cls = s.classes[i];
     if (intra) {
       auto level = bba::DecodeWide(d, header_.ranges[static_cast<size_t>(cls)].intra);
       if (!level.ok()) return fail(level.error());
@@ -239,19 +252,25 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
   if (!pad.ok() || *pad != 0) return fail(MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the frame"));
 
   // commit: the new key frame state
-  BbaDecodedFrame next = s.current;
+  const BbaFrameMask& frame_mask = repeated ? s.previous_mask : mask;
+  std::vector<double> level_step(kBbaClasses);
+  for (int c = 0; c < kBbaClasses; ++c) level_step[static_cast<size_t>(c)] = header_.LevelStep(c);
+  const bool interpolate = s.have_previous && *kfi > 0;
+  BbaDecodedFrame previous;
+  if (interpolate) previous = s.current;
+  BbaDecodedFrame& next = s.current;
   if (intra) {
-    next.bones.assign(header_.bones.size(), BoneValues{});
-    next.muscles.assign(header_.muscles.size(), MuscleValues{});
+    for (auto& b : next.bones) b = BoneValues{};
+    for (auto& m : next.muscles) m = MuscleValues{};
   }
-  SizeMuscles(next, mask);
+  SizeMuscles(next, frame_mask);
   for (size_t i = 0; i < keys.size(); ++i) {
-    SetValue(next, keys[i], static_cast<double>(levels[i]) * header_.LevelStep(bba::ClassOfKey(keys[i])));
+    SetValue(next, keys[i], static_cast<double>(levels[i]) * level_step[static_cast<size_t>(s.classes[i])]);
   }
   next.frame_number = unit.frame_number;
   next.interpolated = false;
 
-  if (s.have_previous && *kfi > 0) {
+  if (interpolate) {
     for (uint32_t k = 1; k <= *kfi; ++k) {
       const double t = static_cast<double>(k) / static_cast<double>(*kfi + 1);
       BbaDecodedFrame f;
@@ -259,20 +278,18 @@ Status BbaDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame
       f.interpolated = true;
       f.bones.resize(next.bones.size());
       for (size_t b = 0; b < next.bones.size(); ++b) {
-        f.bones[b] = InterpolateBoneValues(s.current.bones[b], next.bones[b], t, header_.bones[b].rotation_order);
+        f.bones[b] = InterpolateBoneValues(previous.bones[b], next.bones[b], t, header_.bones[b].rotation_order);
       }
       f.muscles.resize(next.muscles.size());
-      for (size_t m = 0; m < next.muscles.size(); ++m) f.muscles[m] = InterpolateMuscle(s.current.muscles[m], next.muscles[m], t);
+      for (size_t m = 0; m < next.muscles.size(); ++m) f.muscles[m] = InterpolateMuscle(previous.muscles[m], next.muscles[m], t);
       out->push_back(std::move(f));
     }
   }
   out->push_back(next);
-  s.current = std::move(next);
   s.have_intra = true;
   s.have_previous = true;
   s.last_frame_number = unit.frame_number;
-  s.previous_mask = std::move(mask);
-  if (intra) s.intra_mask = s.previous_mask;
+  if (!repeated) s.previous_mask = std::move(mask);
   return Status::Ok();
 }
 

@@ -89,9 +89,9 @@ class ArithDecoder {
 
  private:
   // Narrows the interval to [cum_lo, cum_hi) of `total` and renormalizes.
-  Status Narrow(uint32_t cum_hi, uint32_t cum_lo, uint32_t total);
+  void Narrow(uint32_t cum_hi, uint32_t cum_lo, uint32_t total);
   uint32_t Target(uint32_t total) const;  // the cumulative count the code value points at
-  Result<int> NextBit();  // one coded bit through the stuffing layer
+  int NextBit();  // one coded bit through the stuffing layer (0 past the end)
 
   BitReader* in_;
   uint32_t low_ = 0;

@@ -18,6 +18,14 @@ class BitReader {
   // Reads `count` bits (0..32), most significant first.
   Result<uint32_t> ReadBits(int count);
   Result<bool> ReadBit();
+  // The next bit (0/1), or -1 at the end of the data (then the position does not move):
+  // the arithmetic decoder's hot path.
+  int ReadBitOrEnd() {
+    if (pos_ >= size_bits_) return -1;
+    const int bit = (data_[pos_ >> 3] >> (7 - (pos_ & 7))) & 1;
+    ++pos_;
+    return bit;
+  }
   // Peeks without consuming; past-the-end bits are an error.
   Result<uint32_t> PeekBits(int count) const;
   Result<uint32_t> ReadUe();   // Exp-Golomb, at most 32 leading zeros
