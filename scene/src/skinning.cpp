@@ -118,6 +118,14 @@ std::vector<float> MakeDqsPalette(const std::vector<glm::dmat4>& K) {
 
 namespace {
 
+// The kernels are compiled twice on x86-64: for the baseline and for x86-64-v3 (AVX2 + FMA),
+// chosen at load time (GCC function multiversioning). Sanitizer builds keep one version.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define BS_SKIN_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define BS_SKIN_KERNEL
+#endif
+
 void ResizeOutput(const SkinBinding& b, SkinOutput& out) {
   out.x.resize(b.vertex_count);
   out.y.resize(b.vertex_count);
@@ -130,7 +138,7 @@ void ResizeOutput(const SkinBinding& b, SkinOutput& out) {
 
 }  // namespace
 
-void SkinLbs(const SkinBinding& b, const float* palette, SkinOutput& out) {
+BS_SKIN_KERNEL void SkinLbs(const SkinBinding& b, const float* palette, SkinOutput& out) {
   ResizeOutput(b, out);
   const size_t n = b.vertex_count;
   const float* __restrict px = b.x.data();
@@ -186,22 +194,28 @@ void SkinLbs(const SkinBinding& b, const float* palette, SkinOutput& out) {
   }
 }
 
-void SkinDqs(const SkinBinding& b, const float* palette, SkinOutput& out) {
+BS_SKIN_KERNEL void SkinDqs(const SkinBinding& b, const float* palette, SkinOutput& out) {
   ResizeOutput(b, out);
   const size_t n = b.vertex_count;
   const bool normals = !b.nx.empty();
   for (size_t v = 0; v < n; ++v) {
     const float* Q0 = palette + 8 * static_cast<size_t>(b.bone[0][v]);
-    float r[4] = {0, 0, 0, 0}, d[4] = {0, 0, 0, 0};
-    for (int k = 0; k < kMaxInfluences; ++k) {
-      const float* Q = palette + 8 * static_cast<size_t>(b.bone[static_cast<size_t>(k)][v]);
-      float w = b.weight[static_cast<size_t>(k)][v];
+    const float* Q1 = palette + 8 * static_cast<size_t>(b.bone[1][v]);
+    const float* Q2 = palette + 8 * static_cast<size_t>(b.bone[2][v]);
+    const float* Q3 = palette + 8 * static_cast<size_t>(b.bone[3][v]);
+    // each influence in the hemisphere of the first one (q and -q are the same rotation)
+    auto signed_weight = [&](const float* Q, float w) {
       const float dot = Q[0] * Q0[0] + Q[1] * Q0[1] + Q[2] * Q0[2] + Q[3] * Q0[3];
-      if (dot < 0.0f) w = -w;
-      for (int e = 0; e < 4; ++e) {
-        r[e] += w * Q[e];
-        d[e] += w * Q[4 + e];
-      }
+      return dot < 0.0f ? -w : w;
+    };
+    const float a0 = b.weight[0][v];
+    const float a1 = signed_weight(Q1, b.weight[1][v]);
+    const float a2 = signed_weight(Q2, b.weight[2][v]);
+    const float a3 = signed_weight(Q3, b.weight[3][v]);
+    float r[4], d[4];
+    for (int e = 0; e < 4; ++e) {
+      r[e] = a0 * Q0[e] + a1 * Q1[e] + a2 * Q2[e] + a3 * Q3[e];
+      d[e] = a0 * Q0[4 + e] + a1 * Q1[4 + e] + a2 * Q2[4 + e] + a3 * Q3[4 + e];
     }
     const float len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
     const float inv = len > 0.0f ? 1.0f / len : 0.0f;
