@@ -420,3 +420,41 @@ TEST(FbaStream, UnionMaskHoldsUnsetBapsAndSavesIntraFrames) {
     }
   }
 }
+
+// Start-code emulation (§21.5): two BAPs at the top of their P range open the segment with
+// 22 zeros; with the header's skip bit that is 23 zeros at a byte boundary, and the next
+// bits can spell 0x000001B1/BB/03. A deterministic search (trial 13 of this generator) finds
+// one; the encoder must put a real plane start code before that plane, and the decoder
+// must skip it.
+TEST(FbaStream, StartCodeEmulationGetsAPlaneStartCode) {
+  std::mt19937 rng(7);
+  for (int t = 0; t <= 13; ++t) {
+    BapFrame f0;
+    f0.number = 0;
+    const int v39 = static_cast<int>(rng() % 200000) - 100000;
+    f0.set(33, 0);
+    f0.set(35, 0);
+    f0.set(37, 0);
+    f0.set(39, v39);
+    f0.set(48, static_cast<int>(rng() % 300000) - 150000);
+    if (rng() % 2) f0.set(50, static_cast<int>(rng() % 300000) - 150000);
+    BapFrame f1 = f0;
+    f1.number = 1;
+    f1.set(33, 1860 * 170);
+    f1.set(35, 1860 * 170);
+    f1.set(37, (1860 - static_cast<int>(rng() % 300)) * 256);
+    f1.set(39, v39 + static_cast<int>(rng() % 20000) - 10000);
+    f1.set(48, f0.at(48) + static_cast<int>(rng() % 2000) - 1000);
+    if (t < 13) continue;
+    BapSequence s;
+    s.fps = 10;
+    s.frames = {f0, f1};
+    const FbaEncoded e = RoundTrip(s, 1, "emulation");
+    EXPECT_EQ(e.stats.plane_start_codes, 1);
+    auto d = FbaDecoder().Decode(e.bytes);
+    ASSERT_TRUE(d.ok());
+    ASSERT_EQ(d->plane_info.size(), 2u);
+    EXPECT_FALSE(d->plane_info[0].start_code);
+    EXPECT_TRUE(d->plane_info[1].start_code);
+  }
+}
