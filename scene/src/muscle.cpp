@@ -1,5 +1,6 @@
 #include "bonestream/scene/muscle.hpp"
 
+#include <limits>
 #include <string>
 
 #include "bonestream/scene/nurbs.hpp"
@@ -22,6 +23,13 @@ Result<MuscleBinding> BindMuscle(const SBMuscle& muscle, const std::vector<glm::
   if (candidates.empty()) {
     for (size_t v = 0; v < points.size(); ++v) candidates.push_back(static_cast<int32_t>(v));
   }
+  // The curve lies in the convex hull of its control points (weights > 0): a vertex farther
+  // than `radius` from their bounding box cannot be bound by distance.
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const auto& q : c.control_point) {
+    lo = glm::min(lo, glm::dvec3(q));
+    hi = glm::max(hi, glm::dvec3(q));
+  }
   MuscleBinding b;
   for (size_t k = 0; k < candidates.size(); ++k) {
     const int32_t v = candidates[k];
@@ -30,7 +38,12 @@ Result<MuscleBinding> BindMuscle(const SBMuscle& muscle, const std::vector<glm::
                                                    std::to_string(v) + " is past skinCoord (" +
                                                    std::to_string(points.size()) + " points)");
     }
-    const ClosestPoint cp = ClosestPointOnNurbs(c, points[static_cast<size_t>(v)]);
+    const glm::dvec3& p = points[static_cast<size_t>(v)];
+    if (!painted) {
+      const glm::dvec3 out = glm::max(lo - p, glm::max(p - hi, glm::dvec3(0.0)));
+      if (muscle.radius <= 0 || !(glm::length(out) < muscle.radius)) continue;
+    }
+    const ClosestPoint cp = ClosestPointOnNurbs(c, p);
     double w = 0.0;
     if (painted) {
       w = muscle.skin_coord_weight[k];
