@@ -458,3 +458,84 @@ TEST(FbaStream, StartCodeEmulationGetsAPlaneStartCode) {
     EXPECT_TRUE(d->plane_info[1].start_code);
   }
 }
+
+// A stream another encoder could write, by hand from the fact sheet: time code, a fractional
+// frame rate, skip chunks (15 + 5), mask type 3, and a second intra plane that sends no
+// min/max arrays (the ranges of the first stay in force, §9).
+TEST(FbaStream, DecodesAHandWrittenForeignStream) {
+  BitWriter w;
+  auto put = [&](uint32_t v, int n) { w.WriteBits(v, n); };
+  const int q = 3, scale = 3;
+  const int sizes[24] = {3, 4, 4, 6, 6, 5, 5, 7, 7, 12, 15, 18, 18, 12, 16, 16, 13, 13, 6, 22, 22, 22, 22, 22};
+  put(0x1BA, 32);
+  // plane 0: intra, 25 + 8/16 fps, time code 1:02:03, skip 20
+  put(1, 1); put(2, 2); put(1, 1); put(25, 8); put(8, 4); put(0, 1);
+  put(1, 1); put(1, 5); put(2, 6); put(1, 1); put(3, 6);
+  put(1, 1); put(15, 4); put(5, 4);
+  put(q, 5);
+  for (int g = 1; g <= 24; ++g) { put(1, 1); put(g == 19 ? 3 : 0, 2); }
+  put(0, 1); put(0, 1); put(0xF, 4);
+  const int fields[4] = {31, 31, 2, 2};
+  for (int a = 0; a < 4; ++a) {
+    for (int g = 1; g <= 24; ++g) {
+      for (int j = 0; j < sizes[g - 1]; ++j) {
+        if (j % 4 == 0) put(1, 1);
+        if (g == 19) put(static_cast<uint32_t>(fields[a]), 5);
+      }
+    }
+  }
+  const int I = 31 * 60 / scale, P = 2 * 60 / scale;  // 620, 40 levels
+  const int L[6] = {100, -3, 0, 620, -620, 7};        // BAPs 181..186
+  const int D[6] = {40, -40, 0, 1, -1, 0};
+  {
+    ArithEncoder ac(&w);
+    for (int v : L) ac.EncodeUniform(static_cast<uint32_t>(v + I), static_cast<uint32_t>(2 * I + 1));
+    ac.Flush();
+  }
+  // plane 1: P, skip 0
+  put(0, 1); put(2, 2); put(0, 1);
+  {
+    ArithEncoder ac(&w);
+    for (int v : D) {
+      FrequencyModel m(2 * P + 1);  // first use of each model: uniform
+      ac.EncodeSymbol(v + P, m);
+    }
+    ac.Flush();
+  }
+  // plane 2: intra, no frame rate, no time code, no skip; only 181 and 182; no new ranges
+  put(1, 1); put(2, 2); put(0, 1); put(0, 1); put(0, 1);
+  put(q, 5);
+  for (int g = 1; g <= 24; ++g) {
+    put(1, 1);
+    put(g == 19 ? 1 : 0, 2);
+    if (g == 19) put(0b110000, 6);
+  }
+  put(0, 1); put(0, 1); put(0, 4);
+  {
+    ArithEncoder ac(&w);
+    ac.EncodeUniform(static_cast<uint32_t>(-5 + I), static_cast<uint32_t>(2 * I + 1));
+    ac.EncodeUniform(static_cast<uint32_t>(9 + I), static_cast<uint32_t>(2 * I + 1));
+    ac.Flush();
+  }
+  const int left = w.bits_to_boundary();
+  if (left == 8) put(0x7F, 8); else { put(0, 1); for (int i = 1; i < left; ++i) put(1, 1); }
+  put(0x1B1, 32);
+
+  auto d = FbaDecoder().Decode(w.bytes());
+  ASSERT_TRUE(d.ok()) << d.error().ToString();
+  EXPECT_DOUBLE_EQ(d->fps, 25.5);
+  ASSERT_EQ(d->frames.size(), 3u);
+  EXPECT_EQ(d->frames[0].number, 0);
+  EXPECT_EQ(d->frames[1].number, 21);
+  EXPECT_EQ(d->frames[2].number, 22);
+  for (int i = 0; i < 6; ++i) {
+    const int b = 181 + i;
+    const int step = Bap(b).bqp_active * scale;
+    EXPECT_EQ(d->frames[0].at(b), L[i] * step) << b;
+    EXPECT_EQ(d->frames[1].at(b), (L[i] + D[i]) * step) << b;
+  }
+  EXPECT_EQ(d->frames[2].CountSet(), 2);
+  EXPECT_EQ(d->frames[2].at(181), -5 * 2 * scale);
+  EXPECT_EQ(d->frames[2].at(182), 9 * 2 * scale);
+  EXPECT_EQ(d->intra_frames, 2);
+}
