@@ -203,6 +203,12 @@ TEST_F(SbPoseTool, StreamFramesMatchTheAnimation) {
   ASSERT_EQ(va.size(), vb.size());
   // The BBA stream is lossy (default Q): within 0.5% of the model's size.
   EXPECT_LT(MaxDiff(va, vb), 5e-3 * Extent(vb));
+  // The whole stream as an animated glTF: its frame 12 (t = 0.4 s) poses like --frame 12.
+  const std::string anim = Path("anim.glb"), c = Path("anim.obj");
+  ASSERT_EQ(RunTool("sb_pose " + kData + "Testwuson.glb --stream " + bba + " -o " + anim), 0);
+  ASSERT_EQ(RunTool("sb_pose " + anim + " --time 0.4 -o " + c), 0);
+  EXPECT_LT(MaxDiff(ObjVertices(c), va), 1e-5 * Extent(va));
+  EXPECT_EQ(RunTool("sb_pose " + kData + "Testwuson.glb --stream " + bba + " -o " + Path("no.obj")), 2);
   EXPECT_EQ(RunTool("sb_pose " + kData + "Testwuson.glb --stream " + bba + " --frame 100000 -o " + Path("no.obj")), 2);
   EXPECT_FALSE(fs::exists(Path("no.obj")));
 }

@@ -3,6 +3,7 @@
 //   sb_pose MODEL --time SECONDS [--animation I] -o OUT.obj|.glb
 //   sb_pose MODEL --set "bone:ID.FIELD=VALUES" [--set ...] -o OUT.obj
 //   sb_pose MODEL --stream IN.bba --frame N -o OUT.obj
+//   sb_pose MODEL --stream IN.bba -o OUT.glb        (the model animated by the whole stream)
 //   sb_pose MODEL --weights OUT.csv
 // Without --time / --set / --stream the rest pose is written.
 #include <algorithm>
@@ -147,7 +148,7 @@ int Run(int argc, char** argv) {
   std::string input, output, weights_path, stream_path;
   double time = 0.0;
   int animation = 0;
-  long frame = 0;
+  long frame = -1;
   bool dqs = false;
   std::vector<std::string> sets;
   app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
@@ -156,7 +157,9 @@ int Run(int argc, char** argv) {
   app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
   auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
-  app.add_option("--frame", frame, "frame of --stream (0-based)")->check(CLI::NonNegativeNumber);
+  app.add_option("--frame", frame,
+                 "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
   app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
@@ -213,27 +216,50 @@ int Run(int argc, char** argv) {
     if (!file.ok()) return ReportError(kTool, file.error());
     auto clip = DecodeBbaToClip(*file);
     if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
-    if (static_cast<size_t>(frame) >= clip->motion.frames.size())
-      return ReportError(kTool, Usage(stream_path + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
-                                      std::to_string(clip->motion.frames.size()) + " frames)"));
-    scene::Pose pose = scene::RestPose(poser->skeleton());
+    // Stream bones -> model bones by boneID.
+    std::vector<int> model_bone(clip->skeleton.bones.size(), -1);
     size_t matched = 0;
     std::vector<int> unknown;
-    const scene::Pose& values = clip->motion.frames[static_cast<size_t>(frame)];
-    for (size_t i = 0; i < clip->skeleton.bones.size() && i < values.size(); ++i) {
-      const int b = model.BoneIndexOfId(clip->skeleton.bones[i].id);
-      if (b < 0) {
+    for (size_t i = 0; i < clip->skeleton.bones.size(); ++i) {
+      model_bone[i] = model.BoneIndexOfId(clip->skeleton.bones[i].id);
+      if (model_bone[i] < 0) {
         unknown.push_back(clip->skeleton.bones[i].id);
-        continue;
+      } else {
+        ++matched;
       }
-      pose[static_cast<size_t>(b)] = values[i];
-      ++matched;
     }
     if (matched == 0)
       return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
     if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
                                           std::to_string(unknown.front()) + ") ignored");
-    posed = poser->PoseDeltas(pose);
+    auto to_model = [&](const scene::Pose& values) {
+      scene::Pose pose = scene::RestPose(poser->skeleton());
+      for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i)
+        if (model_bone[i] >= 0) pose[static_cast<size_t>(model_bone[i])] = values[i];
+      return pose;
+    };
+    if (frame < 0) {
+      if (out_ext == "obj") return ReportError(kTool, Usage("--stream with an .obj output needs --frame N"));
+      scene::Motion motion;
+      motion.frame_time = clip->motion.frame_time;
+      for (const auto& f : clip->motion.frames) motion.frames.push_back(to_model(f));
+      std::vector<std::string> warnings;
+      scene::GltfExportOptions o;
+      o.binary = out_ext == "glb";
+      o.animation_name = stream_path;
+      auto bytes = scene::EncodeGltf(model, &motion, o, &warnings);
+      for (const auto& w : warnings) Warn(kTool, w);
+      if (!bytes.ok()) return ReportError(kTool, bytes.error());
+      const Status st = WriteFileAtomic(output, *bytes);
+      if (!st.ok()) return ReportError(kTool, st.error());
+      std::fprintf(stderr, "%s: %s + %s -> %s: animated glTF, %zu frames\n", kTool, input.c_str(), stream_path.c_str(),
+                   output.c_str(), motion.frames.size());
+      return kExitOk;
+    }
+    if (static_cast<size_t>(frame) >= clip->motion.frames.size())
+      return ReportError(kTool, Usage(stream_path + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
+                                      std::to_string(clip->motion.frames.size()) + " frames)"));
+    posed = poser->PoseDeltas(to_model(clip->motion.frames[static_cast<size_t>(frame)]));
     what = "frame " + std::to_string(frame) + " of " + stream_path;
   } else {
     posed = poser->PoseDeltas(scene::RestPose(poser->skeleton()));
