@@ -11,6 +11,9 @@
 #include <sstream>
 
 #include "bonestream/codec/bap_text.hpp"
+#include "bonestream/codec/file_io.hpp"
+
+#include <random>
 
 namespace bs = bonestream;
 using namespace bonestream::codec;
@@ -283,4 +286,32 @@ TEST(BapText, FapVisemeAndExpressionCarryFourAndSixValues) {
   auto back = ParseFapText(FormatFapText(*r), "g.fap", {}, nullptr);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->frames, r->frames);
+}
+
+TEST(BapText, MutatedFilesNeverCrash) {
+  auto text = bs::ReadFileText(kBapDir + "/vreng-2025/hi.bap");
+  ASSERT_TRUE(text.ok());
+  std::mt19937 rng(9);
+  const char alphabet[] = "0123456789 -\t\r\n#x.";
+  int errors = 0;
+  for (int t = 0; t < 300; ++t) {
+    std::string s = *text;
+    const int edits = 1 + t % 8;
+    for (int e = 0; e < edits; ++e) {
+      const size_t pos = rng() % s.size();
+      switch (rng() % 3) {
+        case 0: s[pos] = alphabet[rng() % (sizeof alphabet - 1)]; break;
+        case 1: s.erase(pos, 1 + rng() % 20); break;
+        default: s.insert(pos, 1, alphabet[rng() % (sizeof alphabet - 1)]); break;
+      }
+      if (s.empty()) s = "3";
+    }
+    std::vector<std::string> w;
+    auto r = ParseBapText(s, "m.bap", {}, &w);
+    if (!r.ok()) {
+      ++errors;
+      EXPECT_EQ(r.error().message.rfind("m.bap", 0), 0u) << r.error().message;  // names the file
+    }
+  }
+  EXPECT_GT(errors, 0);
 }
