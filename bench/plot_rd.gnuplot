@@ -18,8 +18,8 @@ set multiplot layout 1,2 title sprintf("bonestream BBA: distortion vs bit rate, 
 set ylabel "MSE over parameter vectors (paper eq. 5)"
 plot data using (sel("predictive") ? $4 : NaN):8 every ::1 with linespoints lw 2 pt 7 title "predictive", \
      data using (sel("dct") ? $4 : NaN):8 every ::1 with linespoints lw 2 pt 5 title "DCT", \
-     data using (sel("predictive") ? $4 : NaN):8:(sprintf("Q%d", $3)) every ::1 with labels offset 0,1 font ",8" notitle, \
-     data using (sel("dct") ? $4 : NaN):8:(sprintf("Q%d", $3)) every ::1 with labels offset 0,-1 font ",8" notitle
+     data using (sel("predictive") ? $4 : NaN):8:(sprintf("Q%d", $3)) every ::1 with labels offset -1.5,0.8 font ",8" tc rgb "#9400d3" notitle, \
+     data using (sel("dct") ? $4 : NaN):8:(sprintf("Q%d", $3)) every ::1 with labels offset 1.5,-0.8 font ",8" tc rgb "#009e73" notitle
 set ylabel "max joint error (% of skeleton height)"
 plot data using (sel("predictive") ? $4 : NaN):7 every ::1 with linespoints lw 2 pt 7 title "predictive", \
      data using (sel("dct") ? $4 : NaN):7 every ::1 with linespoints lw 2 pt 5 title "DCT"

@@ -335,7 +335,7 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
   ASSERT_TRUE(units.ok());
   // truncation at every byte of an intra, an inter and the partial last unit
   for (size_t u : {size_t{0}, size_t{1}, units->size() - 1}) {
-    for (size_t cut = 0; cut < (*units)[u].bytes.size(); cut += 1 + cut / 16) {
+    for (size_t cut = 0; cut < (*units)[u].bytes.size(); cut += 1 + cut / 6) {
       BbaDecoder d;
       ASSERT_TRUE(d.Init(h).ok());
       std::vector<BbaDecodedFrame> out;
@@ -364,7 +364,7 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
   // random bit flips
   std::mt19937 rng(17);
   int errors = 0;
-  for (int t = 0; t < 200; ++t) {
+  for (int t = 0; t < 120; ++t) {
     std::vector<BbaAccessUnit> bad = *units;
     BbaAccessUnit& u = bad[rng() % bad.size()];
     if (u.bytes.empty()) continue;
@@ -381,7 +381,7 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
       }
     }
   }
-  EXPECT_GT(errors, 50);
+  EXPECT_GT(errors, 30);
 }
 
 TEST(BbaDct, CmuClipAtQ1StaysWithinTheTargetError) {

@@ -378,13 +378,13 @@ Status BbaDctDecoder::Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFr
       auto it = s.contexts.find(keys[i]);
       if (it != s.contexts.end()) ctx = it->second;
     }
-    const std::string at = "value " + std::to_string(i) + ": ";
+    auto at = [i] { return "value " + std::to_string(i) + ": "; };
     auto levels = ReadDctSegment(&r, ctx);
-    if (!levels.ok()) return fail(MakeError(levels.error().code, at + levels.error().message));
+    if (!levels.ok()) return fail(MakeError(levels.error().code, at() + levels.error().message));
     auto coefficients = DequantizeDct(*levels, steps);
-    if (!coefficients.ok()) return fail(MakeError(coefficients.error().code, at + coefficients.error().message));
+    if (!coefficients.ok()) return fail(MakeError(coefficients.error().code, at() + coefficients.error().message));
     auto x = InverseDct(*coefficients);
-    if (!x.ok()) return fail(MakeError(x.error().code, at + x.error().message));
+    if (!x.ok()) return fail(MakeError(x.error().code, at() + x.error().message));
     samples[i] = *x;
     ctx.Update(*levels);
     contexts[keys[i]] = ctx;

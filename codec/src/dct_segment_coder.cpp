@@ -29,8 +29,10 @@ void WriteUeg(BitWriter* out, uint64_t u, int r) {
 }
 uint64_t UegBits(uint64_t u, int r) { return UeBits(u >> r) + static_cast<uint64_t>(r); }
 
+std::string BitWhere(uint64_t pos) { return "bit " + std::to_string(pos) + ": "; }
+
 Result<uint64_t> ReadUeg(BitReader* in, int r, const char* what) {
-  const std::string at = in->Where();
+  const uint64_t at = in->position();
   auto high = in->ReadUe();
   if (!high.ok()) return high.error();
   uint64_t low = 0;
@@ -41,7 +43,7 @@ Result<uint64_t> ReadUeg(BitReader* in, int r, const char* what) {
   }
   const uint64_t u = (uint64_t{*high} << r) | low;
   if (u > kMaxCode) {
-    return MakeError(ErrorCode::kCorrupt, at + "DCT segment: " + std::string(what) + " code " + std::to_string(u) +
+    return MakeError(ErrorCode::kCorrupt, BitWhere(at) + "DCT segment: " + std::string(what) + " code " + std::to_string(u) +
                                               " exceeds 2^32 - 2 (a value outside 32 bits)");
   }
   return u;
@@ -124,26 +126,26 @@ uint64_t DctSegmentBits(const DctLevels& levels, const DctTrackContext& context)
 
 Result<DctLevels> ReadDctSegment(BitReader* in, const DctTrackContext& context) {
   DctLevels levels{};
-  const std::string at = in->Where();
+  const uint64_t at = in->position();
   BS_ASSIGN_OR_RETURN(const uint64_t dc_code, ReadUeg(in, context.RiceParameter(0), "DC"));
   const int64_t dc = DctSignedValue(dc_code) + context.dc;
   if (dc > INT32_MAX || dc < -int64_t{INT32_MAX}) {
-    return MakeError(ErrorCode::kCorrupt, at + "DCT segment: DC level " + std::to_string(dc) + " outside 32 bits");
+    return MakeError(ErrorCode::kCorrupt, BitWhere(at) + "DCT segment: DC level " + std::to_string(dc) + " outside 32 bits");
   }
   levels[0] = static_cast<int32_t>(dc);
-  const std::string last_at = in->Where();
+  const uint64_t last_at = in->position();
   auto last_code = in->ReadUe();
   if (!last_code.ok()) return last_code.error();
   const int64_t last = DctSignedValue(*last_code) + context.last;
   if (last < 0 || last > kDctSegmentLength - 1) {
-    return MakeError(ErrorCode::kCorrupt, last_at + "DCT segment: end-of-block position " + std::to_string(last) +
+    return MakeError(ErrorCode::kCorrupt, BitWhere(last_at) + "DCT segment: end-of-block position " + std::to_string(last) +
                                               ", expected 0..15");
   }
   for (int k = 1; k <= last; ++k) {
-    const std::string ac_at = in->Where();
+    const uint64_t ac_at = in->position();
     BS_ASSIGN_OR_RETURN(const uint64_t code, ReadUeg(in, context.RiceParameter(k), "AC"));
     if (k == last && code == 0) {
-      return MakeError(ErrorCode::kCorrupt, ac_at + "DCT segment: AC level " + std::to_string(k) +
+      return MakeError(ErrorCode::kCorrupt, BitWhere(ac_at) + "DCT segment: AC level " + std::to_string(k) +
                                                 " at the end-of-block position must not be 0");
     }
     levels[static_cast<size_t>(k)] = static_cast<int32_t>(DctSignedValue(code));
@@ -166,11 +168,11 @@ Result<DctSamples> DctTrackEncoder::Encode(const int32_t* samples, int length, b
 }
 
 Result<DctSamples> DctTrackDecoder::Decode(BitReader* in, bool intra) {
-  const std::string at = in->Where();
+  const uint64_t at = in->position();
   if (intra) context_.Reset();
   BS_ASSIGN_OR_RETURN(const DctLevels levels, ReadDctSegment(in, context_));
   auto coefficients = DequantizeDct(levels, steps_);
-  if (!coefficients.ok()) return MakeError(coefficients.error().code, at + coefficients.error().message);
+  if (!coefficients.ok()) return MakeError(coefficients.error().code, BitWhere(at) + coefficients.error().message);
   context_.Update(levels);
   return InverseDct(*coefficients);
 }
