@@ -1,6 +1,8 @@
 // Rotation orders: all 24 Shoemake orders against an independent construction written here.
 #include "bonestream/scene/rotation.hpp"
 
+#include "bonestream/codec/euler.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -61,12 +63,14 @@ const std::array<std::string, 24> kNames = {"XYZs", "ZYXr", "XYXs", "XYXr", "XZY
                                             "ZXYs", "YXZr", "ZXZs", "ZXZr", "ZYXs", "XYZr", "ZYZs", "ZYZr"};
 
 bool Repeats(int order) { return kNames[static_cast<size_t>(order)][0] == kNames[static_cast<size_t>(order)][2]; }
+bool Odd(int order) { return ((order >> 2) & 1) != 0; }
 
 // Angles inside the range the extraction returns: first/last in (-pi, pi), middle away from
 // gimbal lock by `margin`.
 glm::dvec3 CanonicalAngles(std::mt19937_64& rng, int order, double margin) {
   std::uniform_real_distribution<double> outer(-kPi + 1e-6, kPi - 1e-6);
-  std::uniform_real_distribution<double> mid_rep(margin, kPi - margin);
+  // repeating orders: the middle angle is in [0, pi] (even) or [-pi, 0] (odd), as Shoemake's
+  std::uniform_real_distribution<double> mid_rep(Odd(order) ? -kPi + margin : margin, Odd(order) ? -margin : kPi - margin);
   std::uniform_real_distribution<double> mid(-kPi / 2 + margin, kPi / 2 - margin);
   const double b = Repeats(order) ? mid_rep(rng) : mid(rng);
   return {outer(rng), b, outer(rng)};
@@ -145,7 +149,7 @@ TEST(RotationOrderTest, GridOfAnglesRoundTrips) {
     for (double a0 : outer)
       for (size_t m = 0; m < mid.size(); ++m)
         for (double a2 : outer) {
-          const glm::dvec3 a(a0, Repeats(o) ? mid_rep[m] : mid[m], a2);
+          const glm::dvec3 a(a0, Repeats(o) ? (Odd(o) ? -mid_rep[m] : mid_rep[m]) : mid[m], a2);
           const glm::dvec3 b = QuatToEuler(EulerToQuat(a, o), o);
           // Near gimbal lock only the rotation is defined; elsewhere the angles are.
           EXPECT_LT(MaxDiff(EulerToMatrix(b, o), EulerToMatrix(a, o)), 1e-12) << kNames[static_cast<size_t>(o)];
@@ -172,9 +176,12 @@ TEST(RotationOrderTest, ArbitraryAnglesAndGimbalLockReproduceTheRotation) {
       // the extracted angles are in the documented principal ranges
       EXPECT_LE(std::abs(b[0]), kPi);
       EXPECT_LE(std::abs(b[2]), kPi);
-      if (Repeats(o)) {
-        EXPECT_GE(b[1], -1e-15);
+      if (Repeats(o) && !Odd(o)) {
+        EXPECT_GE(b[1], 0.0);
         EXPECT_LE(b[1], kPi);
+      } else if (Repeats(o)) {
+        EXPECT_LE(b[1], 0.0);
+        EXPECT_GE(b[1], -kPi);
       } else {
         EXPECT_LE(std::abs(b[1]), kPi / 2 + 1e-15);
       }
@@ -218,6 +225,28 @@ TEST(RotationOrderTest, BvhZyxIsRzRyRx) {
             1e-15);
 }
 
+TEST(RotationOrderTest, AgreesWithTheCodecEulerConversions) {
+  // The BBA decoder interpolates with codec/euler.hpp while FK uses this file: the same
+  // names, matrices and (away from gimbal lock) the same extracted angles.
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> any(-3.0, 3.0);
+  for (int o = 0; o < kRotationOrderCount; ++o) {
+    EXPECT_EQ(codec::EulerOrderName(o), RotationOrderName(o));
+    for (int t = 0; t < 500; ++t) {
+      const glm::dvec3 a(any(rng), any(rng), any(rng));
+      const codec::Mat3 c = codec::EulerToMat3({a[0], a[1], a[2]}, o);
+      const glm::dmat3 m = EulerToMatrix(a, o);
+      M3 cm{};
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) cm[r][k] = c[static_cast<size_t>(r)][static_cast<size_t>(k)];
+      EXPECT_LT(MaxDiff(m, cm), 1e-14);
+      const codec::Euler ce = codec::Mat3ToEuler(c, o);
+      const glm::dvec3 se = MatrixToEuler(m, o);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(se[k], ce[static_cast<size_t>(k)], 1e-9) << kNames[static_cast<size_t>(o)];
+    }
+  }
+}
+
 TEST(AxisAngleTest, ConversionsAndEdgeCases) {
   // 90 degrees about +z (axis not normalized) takes x to y.
   const glm::dquat q = AxisAngleToQuat(glm::dvec4(0, 0, 2, kPi / 2));
@@ -248,8 +277,8 @@ TEST(AxisAngleTest, ConversionsAndEdgeCases) {
 }
 
 TEST(RotationOrderTest, QuatToEulerNormalizesItsInput) {
-  const glm::dvec3 a(0.4, 1.0, -0.2);
   for (int o = 0; o < kRotationOrderCount; ++o) {
+    const glm::dvec3 a(0.4, Repeats(o) && Odd(o) ? -1.0 : 1.0, -0.2);
     const glm::dvec3 b = QuatToEuler(EulerToQuat(a, o) * 2.5, o);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(b[k], a[k], 1e-12);
   }

@@ -124,15 +124,14 @@ glm::dvec3 MatrixToEuler(const glm::dmat3& m, int order) {
   // At gimbal lock the first angle is free: 0 (the other two then carry the rotation).
   constexpr double kLock = 1e-14;
   if (p.repeat) {
-    // R = R_i(z) R_j(y) R_i(x): row i = [cos y, sin y sin x, sin y cos x]. The middle angle
-    // is returned in [0, pi] for every order: odd orders negate it below, so they take the
-    // sin y <= 0 branch here.
-    const double sign = p.odd ? -1.0 : 1.0;
-    x = std::hypot(M(i, j), M(i, k)) < kLock ? 0.0 : std::atan2(sign * M(i, j), sign * M(i, k));
+    // R = R_i(z) R_j(y) R_i(x): row i = [cos y, sin y sin x, sin y cos x], taken with
+    // sin y >= 0 as Shoemake does (and codec/euler.hpp): the middle angle is in [0, pi] for
+    // even orders and, after the negation below, in [-pi, 0] for odd ones.
+    x = std::hypot(M(i, j), M(i, k)) < kLock ? 0.0 : std::atan2(M(i, j), M(i, k));
     const double cx = std::cos(x), sx = std::sin(x);
     // N = R R_i(-x) = R_i(z) R_j(y).
     y = std::atan2(M(i, j) * sx + M(i, k) * cx, M(i, i));
-    if (sign * y < 0.0) y = -y;  // only at gimbal lock (y = +-0 or +-pi): the same rotation
+    if (y < 0.0) y = -y;  // only at gimbal lock (y = -0 or -pi): the same rotation
     z = std::atan2(M(k, j) * cx - M(k, k) * sx, M(j, j) * cx - M(j, k) * sx);
   } else {
     // R = R_k(z) R_j(y) R_i(x): row k = [-sin y, cos y sin x, cos y cos x].
