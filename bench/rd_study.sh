@@ -51,6 +51,13 @@ gnuplot -e "data='$here/rd_study.tsv'; out='$here/rd_plot.png'" "$here/plot_rd.g
   echo "counts the access units only (what a stream carries; the curves and crossings use it), *file*"
   echo "kbit/s the whole .bba file (header, model chunk, per-unit container fields, index). Plot: \`rd_plot.png\`."
   echo
+  echo "Reading the tables: the same Q is not the same distortion in the two modes. Predictive mode"
+  echo "quantizes the samples with step·S (S = bap_pred_scale[Q]); DCT mode quantizes the DC coefficient"
+  echo "with S and the AC coefficients with S/3 (conformance/SPEC-DCT.md §3.1), so DCT at Q has less"
+  echo "error than predictive at Q. Compare the modes at equal bit rate (the crossings below, computed by"
+  echo "interpolating log distortion against log rate) or on the plot. At Q = 1 both reproduce the level"
+  echo "grid itself, hence the identical errors. DCT mode adds up to 16 frames of latency."
+  echo
   awk -F'\t' 'NR > 1 { clips[$1] = 1 } END { for (c in clips) print c }' "$tsv" | sort | while read -r clip; do
     echo "## $clip"
     echo
