@@ -254,6 +254,19 @@ TEST(SbPose, SitesAndSegmentsFollowTheirBones) {
   EXPECT_NEAR(r->rigid[0].normals[0].y, 1, 1e-12);
 }
 
+TEST(SbPose, PaintedWeightsAreNormalizedWithinTheLooseTolerance) {
+  bs::SBSkinnedModel m = Arm();
+  m.bones[0].skin_coord_weight = {254.0 / 255.0, 0.5};  // vertex 0 sums to 0.996
+  m.bones[0].translation = {1, 0, 0};
+  auto p = bs::ModelPoser::Create(m);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  EXPECT_EQ(p->weights()[0].size(), 1u);
+  EXPECT_DOUBLE_EQ(p->weights()[0][0].weight, 1.0);
+  bs::PoseOptions strict;
+  strict.validation.weight_sum_tolerance = 1e-3;
+  EXPECT_FALSE(bs::ModelPoser::Create(m, strict).ok());
+}
+
 TEST(SbPose, CreateValidates) {
   bs::SBSkinnedModel m = Arm();
   m.bones[1].bone_id = 4;

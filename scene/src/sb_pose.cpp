@@ -15,7 +15,7 @@ Result<glm::dmat4> PosedModel::SiteWorld(const std::string& name) const {
 }
 
 Result<ModelPoser> ModelPoser::Create(const SBSkinnedModel& model, const PoseOptions& options) {
-  BS_RETURN_IF_ERROR(ValidateModel(model));
+  BS_RETURN_IF_ERROR(ValidateModel(model, options.validation));
   ModelPoser p;
   p.model_ = model;
   p.options_ = options;

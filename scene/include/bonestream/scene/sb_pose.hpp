@@ -22,6 +22,7 @@
 #include "bonestream/scene/muscle.hpp"
 #include "bonestream/scene/plane_weights.hpp"
 #include "bonestream/scene/sb_nodes.hpp"
+#include "bonestream/scene/sb_validate.hpp"
 #include "bonestream/scene/skeleton.hpp"
 #include "bonestream/scene/skinning.hpp"
 
@@ -30,6 +31,9 @@ namespace bonestream::scene {
 struct PoseOptions {
   SkinningMethod method = SkinningMethod::kLinear;
   bool apply_model_transform = true;  // multiply everything by the SBSkinnedModel transform
+  // The validation ModelPoser::Create runs. Posing normalizes weights anyway, so the painted
+  // weight sums are checked loosely (8-bit glTF weights can be off by a few 1/255).
+  ValidateOptions validation{.weight_sum_tolerance = 0.02};
 };
 
 struct PosedRigidShape {
@@ -57,7 +61,7 @@ struct PosedModel {
 // it many times.
 class ModelPoser {
  public:
-  // Validates the model (sb_validate.hpp) first.
+  // Validates the model first (sb_validate.hpp, with options.validation).
   static Result<ModelPoser> Create(const SBSkinnedModel& model, const PoseOptions& options = {});
 
   // A BBA-style pose: `pose[i]` = the 16 deltas of bones[i] (missing entries = rest);
