@@ -12,6 +12,7 @@
 
 #include "bba_jobs.hpp"
 #include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/dct_segment_coder.hpp"
 
 using namespace bonestream;
@@ -382,6 +383,67 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
     }
   }
   EXPECT_GT(errors, 30);
+}
+
+// A stream written bit by bit from SPEC-DCT.md §3-§4 (and SPEC.md's frame_mask()), decoded
+// against a double-precision inverse DCT written here.
+TEST(BbaDct, HandWrittenUnitsDecodeAsTheSpecSays) {
+  BbaHeader h = MakeHeader(1, 0, 1, 0);  // boneID 2, Q 1: DC step 16/16, AC step 5/16; step 1e-3
+  BitWriter w;
+  w.WriteBit(true);     // segment_intra
+  w.WriteBits(3, 4);    // frame_count_minus1: 4 frames
+  w.WriteBits(1, 11);   // frame_mask: 1 bone entry
+  w.WriteBits(2, 10);   //   boneID 2
+  w.WriteBit(true);     //   translation group
+  w.WriteBit(true);     //     x
+  w.WriteBit(false);    //     y
+  w.WriteBit(false);    //     z
+  for (int g = 0; g < 4; ++g) w.WriteBit(false);  // rotation, scale, scaleOrientation, center
+  w.WriteBits(0, 11);   //   no muscle entries
+  // dct_segment() of Tx with a fresh context (every Rice parameter 0, dc 0, last 15):
+  w.WriteUe(15);        // DC level 8: se(8) = 15
+  w.WriteUe(26);        // last 2: se(2 - 15) = 26
+  w.WriteUe(10);        // AC1 = -5: se = 10
+  w.WriteUe(39);        // AC2 = 20: se = 39
+  w.AlignZero();
+  const std::vector<uint8_t> intra_bytes = w.TakeBytes();
+  // The context now: dc 8, last 2, mean = {16*15/4, 16*10/4, 16*39/4, 0...} = {60, 40, 156},
+  // so Rice parameters 2, 2, 4, 0...
+  BitWriter p;
+  p.WriteBit(false);    // inter
+  p.WriteBits(1, 4);    // 2 frames
+  p.WriteBit(true);     // mask_repeat
+  p.WriteUe(0);         // DC difference 0 with r = 2: ue(0) then 2 bits
+  p.WriteBits(0, 2);
+  p.WriteUe(4);         // last 0: se(0 - 2) = 4
+  p.AlignZero();
+  const std::vector<BbaAccessUnit> units = {{0, true, intra_bytes}, {4, false, p.TakeBytes()}};
+  const auto dec = DecodeAll(h, units);
+  ASSERT_EQ(dec.size(), 6u);
+
+  auto ref = [](const std::array<double, 16>& x16, int n) {  // x16: coefficients in 1/16 levels
+    double s = 0;
+    for (int k = 0; k < 16; ++k) {
+      const double c = k == 0 ? std::sqrt(1.0 / 16) : std::sqrt(2.0 / 16);
+      s += c * std::cos(std::numbers::pi * (2 * n + 1) * k / 32.0) * x16[static_cast<size_t>(k)] / 16.0;
+    }
+    return std::floor(s + 0.5);
+  };
+  const std::array<double, 16> first = {8 * 16.0, -5 * 5.0, 20 * 5.0};
+  for (int n = 0; n < 4; ++n) {
+    EXPECT_EQ(dec[static_cast<size_t>(n)].frame_number, static_cast<uint32_t>(n));
+    EXPECT_NEAR(dec[static_cast<size_t>(n)].bones[0][kTx], ref(first, n) * 1e-3, 1e-12) << n;
+    EXPECT_EQ(dec[static_cast<size_t>(n)].bones[0][kTy], 0.0);
+  }
+  for (int n = 4; n < 6; ++n) {
+    EXPECT_EQ(dec[static_cast<size_t>(n)].frame_number, static_cast<uint32_t>(n));
+    EXPECT_NEAR(dec[static_cast<size_t>(n)].bones[0][kTx], 2e-3, 1e-12);  // DC 8 * 16 / 16 / 4 = 2 levels
+  }
+  // the unit inspection (bba_info) reads the same head
+  auto info = InspectBbaDctUnit(h, units[1]);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->frames, 2);
+  EXPECT_TRUE(info->mask_repeat);
 }
 
 TEST(BbaDct, CmuClipAtQ1StaysWithinTheTargetError) {
