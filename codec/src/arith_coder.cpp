@@ -100,10 +100,20 @@ void ArithEncoder::Flush() {
 
 // ---- ArithDecoder ------------------------------------------------------------------------
 
-int ArithDecoder::NextBit() {
+[[gnu::always_inline]] inline int ArithDecoder::NextBit() {
   const uint64_t start = in_->position() + virtual_bits_;
   starts_[coded_bits_ % kLookAhead] = start;
   ++coded_bits_;
+  if (zero_run_ < kMaxZeroRun && virtual_bits_ == 0) {  // the common case
+    const int b = in_->ReadBitOrEnd();
+    if (b >= 0) {
+      zero_run_ = b ? 0 : zero_run_ + 1;
+      return b;
+    }
+    ++virtual_bits_;
+    ++zero_run_;
+    return 0;
+  }
   auto raw = [this]() -> int {
     const int b = in_->ReadBitOrEnd();
     if (b < 0) {
