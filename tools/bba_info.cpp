@@ -8,6 +8,7 @@
 #include "bba_jobs.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_dct.hpp"
 #include "bonestream/scene/rotation.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 #include "tool_common.hpp"
@@ -95,13 +96,22 @@ int main(int argc, char** argv) {
     auto s = codec::InspectBbaUnit(h, u);
     if (!s.ok()) return ReportError(kTool, MakeError(s.error().code, input + ": frame " + std::to_string(u.frame_number) + ": " + s.error().message));
     bits += s->bits;
-    frames_total += 1 + s->key_frame_index;
+    size_t unit_frames = 1 + s->key_frame_index;
+    nlohmann::json segment;
+    if (h.mode == codec::BbaCodingMode::kDct) {  // DCT-HOOK: segment structure
+      auto seg = codec::InspectBbaDctUnit(h, u);
+      if (!seg.ok()) return ReportError(kTool, MakeError(seg.error().code, input + ": " + seg.error().message));
+      unit_frames = static_cast<size_t>(seg->frames);
+      segment = {{"first_frame", seg->first_frame}, {"frames", seg->frames}};
+    }
+    frames_total += unit_frames;
     if (s->intra) {
       ++intra;
       intra_bits += s->bits;
     }
     nlohmann::json ju = {{"frame", u.frame_number}, {"intra", s->intra}, {"key_frame_index", s->key_frame_index}, {"bits", s->bits},
                          {"mask_repeat", s->mask_repeat}};
+    if (!segment.is_null()) ju["segment"] = segment;
     if (s->has_mask) {
       const std::string m = MaskText(h, s->mask);
       ju["mask"] = m;
@@ -140,9 +150,14 @@ int main(int argc, char** argv) {
   for (const auto& [m, n] : masks) std::printf("  mask (%zu units): %s\n", n, m.c_str());
   if (frames) {
     for (const auto& u : units) {
-      std::printf("  frame %6u %s kfi %u %6llu bits%s\n", u["frame"].get<uint32_t>(), u["intra"].get<bool>() ? "I" : "P",
+      std::string seg;
+      if (u.contains("segment")) {
+        seg = " segment of " + std::to_string(u["segment"]["frames"].get<int>()) + " frames from " +
+              std::to_string(u["segment"]["first_frame"].get<long>());
+      }
+      std::printf("  frame %6u %s kfi %u %6llu bits%s%s\n", u["frame"].get<uint32_t>(), u["intra"].get<bool>() ? "I" : "P",
                   u["key_frame_index"].get<uint32_t>(), static_cast<unsigned long long>(u["bits"].get<uint64_t>()),
-                  u["mask_repeat"].get<bool>() ? " (mask repeat)" : "");
+                  u["mask_repeat"].get<bool>() ? " (mask repeat)" : "", seg.c_str());
     }
   }
   return kExitOk;

@@ -125,7 +125,8 @@ std::vector<int> ValueClasses(const BbaFrameMask& mask);
 
 // One coded access unit: the bytes of one frame (predictive mode) or one segment (DCT mode).
 struct BbaAccessUnit {
-  uint32_t frame_number = 0;  // of the (last) key frame it carries
+  uint32_t frame_number = 0;  // predictive: of the key frame it carries; DCT: of the
+                              // segment's first frame
   bool intra = false;         // a random-access point
   std::vector<uint8_t> bytes;
 };
