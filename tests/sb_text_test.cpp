@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "bonestream/codec/file_io.hpp"
+#include "bonestream/scene/nurbs.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
@@ -303,6 +304,65 @@ TEST(SbText, BonesFieldOrderIsTheDocumentOrder) {
   ASSERT_TRUE(n.ok());
   EXPECT_EQ(n->bones[0].bone_id, 0);
   EXPECT_EQ(n->bones[1].parent, 0);
+}
+
+TEST(SbText, InvalidNamesBecomeIdNames) {
+  bs::SBSkinnedModel m;
+  bs::SBBone a;
+  a.name = "Armature|Upper arm";  // a glTF node name: not a VRML identifier
+  a.bone_id = 3;
+  bs::SBBone b;
+  b.name = "bone3";  // collides with the generated name of the first bone
+  b.bone_id = 4;
+  b.parent = 0;
+  m.bones = {a, b};
+  const std::string text = bs::FormatSBText(m);
+  auto r = bs::ParseSBText(text, "names");
+  ASSERT_TRUE(r.ok()) << r.error().ToString() << text;
+  ASSERT_EQ(r->bones.size(), 2u);
+  EXPECT_EQ(r->bones[0].name, "bone3_2");  // the valid name "bone3" is kept by its bone
+  EXPECT_EQ(r->bones[1].name, "bone3");
+  EXPECT_EQ(r->bones[1].parent, 0);
+}
+
+TEST(SbText, ListedBonesOutsideTheSkeletonAreRoots) {
+  auto m = bs::ParseSBText(
+      "SBSkinnedModel { skeleton [ DEF A SBBone { boneID 0 } ]\n"
+      "  bones [ USE A DEF B SBBone { boneID 1 children [ DEF C SBBone { boneID 2 } ] } ] }",
+      "roots");
+  ASSERT_TRUE(m.ok()) << m.error().ToString();
+  ASSERT_EQ(m->bones.size(), 3u);
+  EXPECT_EQ(m->bones[1].parent, -1);
+  EXPECT_EQ(m->bones[2].parent, 1);
+  auto again = bs::ParseSBText(bs::FormatSBText(*m), "again");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(*again == *m);
+}
+
+TEST(SbText, ParsedArmPosesWithAMuscleFrame) {
+  auto m = bs::ReadSBText(kScenes + "arm.bt");
+  ASSERT_TRUE(m.ok());
+  auto p = bs::ModelPoser::Create(*m);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  // vertices 2 and 3 (y = 1) are bound to the biceps with weight 0.5; lift the middle
+  // control point by 0.4 in z: the curve's displacement at u is 0.4 * B1(u) * w-ratio; the
+  // vertex moves by half of it, in +z only.
+  bonestream::codec::MuscleValues d;
+  d.control_points = {0, 0, 0, 0, 0, 0.4};
+  auto r = p->PoseDeltas({}, {d});
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  const auto& mb = p->muscle_bindings()[0];
+  ASSERT_EQ(mb.vertex, (std::vector<int32_t>{2, 3}));
+  const bs::NurbsCurve& rest = *m->muscles[0].muscle_curve;
+  bs::NurbsCurve moved = rest;
+  moved.control_point[1].z += 0.4;
+  for (size_t k = 0; k < 2; ++k) {
+    const size_t v = static_cast<size_t>(mb.vertex[k]);
+    const glm::dvec3 expected = m->skin_coord[v] + 0.5 * (bs::EvaluateNurbs(moved, mb.u[k]) - bs::EvaluateNurbs(rest, mb.u[k]));
+    EXPECT_NEAR(glm::length(r->positions[v] - expected), 0.0, 1e-5);
+    EXPECT_GT(r->positions[v].z, 0.01);
+  }
+  EXPECT_NEAR(glm::length(r->positions[0] - m->skin_coord[0]), 0.0, 1e-6);  // not bound
 }
 
 void ExpectError(const std::string& text, const std::string& where, const std::string& what) {

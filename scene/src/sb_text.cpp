@@ -1073,8 +1073,22 @@ class Writer {
     if (o_.vrml_header) out_ += "#VRML V2.0 utf8\n";
     out_ += "# Skin&Bones model written by bonestream\n";
     // DEF names for bones and muscles first (their names), then generated ones.
-    for (size_t i = 0; i < m_.bones.size(); ++i) bone_def_.push_back(Unique(m_.bones[i].name, "bone" + std::to_string(m_.bones[i].bone_id)));
-    for (size_t i = 0; i < m_.muscles.size(); ++i) muscle_def_.push_back(Unique(m_.muscles[i].name, "muscle" + std::to_string(m_.muscles[i].muscle_id)));
+    // Valid names are reserved before any generated one, so that a name never loses to a
+    // generated "bone<ID>" of an earlier node.
+    bone_def_.resize(m_.bones.size());
+    muscle_def_.resize(m_.muscles.size());
+    for (size_t i = 0; i < m_.bones.size(); ++i) {
+      if (ValidId(m_.bones[i].name) && used_.insert(m_.bones[i].name).second) bone_def_[i] = m_.bones[i].name;
+    }
+    for (size_t i = 0; i < m_.muscles.size(); ++i) {
+      if (ValidId(m_.muscles[i].name) && used_.insert(m_.muscles[i].name).second) muscle_def_[i] = m_.muscles[i].name;
+    }
+    for (size_t i = 0; i < m_.bones.size(); ++i) {
+      if (bone_def_[i].empty()) bone_def_[i] = Unique("", "bone" + std::to_string(m_.bones[i].bone_id));
+    }
+    for (size_t i = 0; i < m_.muscles.size(); ++i) {
+      if (muscle_def_[i].empty()) muscle_def_[i] = Unique("", "muscle" + std::to_string(m_.muscles[i].muscle_id));
+    }
     for (size_t i = 0; i < m_.segments.size(); ++i) segment_def_.push_back(Unique("", "segment" + std::to_string(i)));
     for (size_t i = 0; i < m_.sites.size(); ++i) site_def_.push_back(Unique("", "site" + std::to_string(i)));
     const std::string coord_def = Unique("", "skinCoord"), normal_def = Unique("", "skinNormal"),
