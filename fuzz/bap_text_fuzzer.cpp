@@ -1,0 +1,7 @@
+// libFuzzer target "bap_text": see fuzz/fuzz_targets.hpp and scripts/fuzz.sh.
+#include "fuzz_targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  bonestream::fuzz::FuzzBapText(data, size);
+  return 0;
+}

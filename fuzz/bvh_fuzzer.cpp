@@ -1,0 +1,7 @@
+// libFuzzer target "bvh": see fuzz/fuzz_targets.hpp and scripts/fuzz.sh.
+#include "fuzz_targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  bonestream::fuzz::FuzzBvh(data, size);
+  return 0;
+}

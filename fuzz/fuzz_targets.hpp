@@ -1,0 +1,117 @@
+// The fuzzing entry points, one per input format. The libFuzzer targets (fuzz/*_fuzzer.cpp)
+// call them, and tests/fuzz_regression_test.cpp replays every kept input through the same
+// functions in the normal (and the ASan) test build. Each function must return normally for
+// every input: errors are fine, crashes, hangs, leaks and huge allocations are not.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bonestream/codec/bap_text.hpp"
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/crc32.hpp"
+#include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/scene/bvh.hpp"
+#include "bonestream/scene/gltf_io.hpp"
+#include "bonestream/scene/sb_text.hpp"
+#include "bonestream/scene/sbm_io.hpp"
+#include "bonestream/scene/skeleton_chunk.hpp"
+
+namespace bonestream::fuzz {
+
+// Rewrites every chunk's CRC-32 of a .bba image so that mutated payloads get past the check
+// and reach the header, unit and frame parsers. Leaves the image alone where the chunk
+// structure itself is broken.
+inline std::vector<uint8_t> FixBbaCrcs(const uint8_t* data, size_t size) {
+  std::vector<uint8_t> b(data, data + size);
+  size_t pos = 12;
+  while (b.size() >= 12 && pos <= b.size() - 12) {
+    const uint32_t length = (uint32_t{b[pos + 4]} << 24) | (uint32_t{b[pos + 5]} << 16) | (uint32_t{b[pos + 6]} << 8) | b[pos + 7];
+    if (length > b.size() - pos - 12) break;
+    uint32_t crc = codec::Crc32(b.data() + pos, 4);
+    crc = codec::Crc32(b.data() + pos + 8, length, crc);
+    for (int i = 0; i < 4; ++i) b[pos + 8 + length + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+    pos += 12 + static_cast<size_t>(length);
+  }
+  return b;
+}
+
+inline void DecodeBbaImage(const uint8_t* data, size_t size) {
+  auto file = codec::ParseBbaFile(data, size, "fuzz.bba");
+  if (!file.ok()) return;
+  for (const auto& u : file->units) (void)codec::InspectBbaUnit(file->header, u);
+  // a streaming decoder that keeps going after errors (it resets and waits for an intra unit)
+  codec::BbaDecoder decoder;
+  if (decoder.Init(file->header).ok()) {
+    std::vector<codec::BbaDecodedFrame> frames;
+    for (const auto& u : file->units) {
+      (void)decoder.Decode(u, &frames);
+      if (frames.size() > 4096) frames.clear();
+    }
+  }
+  // seeking: decode from the middle intra unit
+  const uint32_t seek = file->SeekUnit(file->units.empty() ? 0 : file->units.back().frame_number / 2);
+  (void)codec::DecodeBbaUnits(*file, seek);
+  if (file->model.type == codec::BbaModelType::kSkeleton) (void)scene::ParseSkeleton(file->model.bytes.data(), file->model.bytes.size());
+  if (file->model.type == codec::BbaModelType::kSbm) (void)scene::DecodeSbm(file->model.bytes);
+}
+
+// .bba container + stream header + BBA decoder (both coding modes).
+inline void FuzzBbaFile(const uint8_t* data, size_t size) {
+  DecodeBbaImage(data, size);
+  const std::vector<uint8_t> fixed = FixBbaCrcs(data, size);
+  DecodeBbaImage(fixed.data(), fixed.size());
+}
+
+// .fba (MPEG-4 FBA object, BAP planes).
+inline void FuzzFba(const uint8_t* data, size_t size) {
+  codec::FbaDecoder decoder;
+  (void)decoder.Decode(data, size);
+}
+
+inline std::string_view Text(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
+
+inline void FuzzBvh(const uint8_t* data, size_t size) { (void)scene::ParseBvh(Text(data, size), "fuzz.bvh"); }
+
+// .bap and .fap text, lenient and strict.
+inline void FuzzBapText(const uint8_t* data, size_t size) {
+  std::vector<std::string> warnings;
+  for (bool strict : {false, true}) {
+    codec::TextReadOptions o;
+    o.strict = strict;
+    (void)codec::ParseBapText(Text(data, size), "fuzz.bap", o, &warnings);
+    (void)codec::ParseFapText(Text(data, size), "fuzz.fap", o, &warnings);
+    warnings.clear();
+  }
+}
+
+// glTF / GLB import (no external files).
+inline void FuzzGltf(const uint8_t* data, size_t size) {
+  const std::vector<uint8_t> bytes(data, data + size);
+  (void)scene::ParseGltf(bytes, "fuzz.gltf", "");
+}
+
+// Scene text (MPEG-4 BT / VRML97 Skin&Bones nodes).
+inline void FuzzSbText(const uint8_t* data, size_t size) { (void)scene::ParseSBText(Text(data, size), "fuzz.bt"); }
+
+// .sbm compact model and the skeleton model chunk.
+inline void FuzzSbm(const uint8_t* data, size_t size) {
+  (void)scene::DecodeSbm(data, size);
+  (void)scene::ParseSkeleton(data, size);
+}
+
+struct Target {
+  const char* name;  // fuzz/<name>_fuzzer.cpp, fuzz/regression/<name>/
+  void (*run)(const uint8_t*, size_t);
+};
+
+inline constexpr Target kTargets[] = {
+    {"bba", FuzzBbaFile}, {"fba", FuzzFba}, {"bvh", FuzzBvh}, {"bap_text", FuzzBapText},
+    {"gltf", FuzzGltf},   {"sb_text", FuzzSbText}, {"sbm", FuzzSbm},
+};
+
+}  // namespace bonestream::fuzz
