@@ -47,7 +47,7 @@ run_one() {
   local corpus="$BUILD/corpus/$t" artifacts="$ROOT/fuzz/regression/$t"
   mkdir -p "$corpus" "$artifacts"
   while read -r f; do
-    [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 1048576 ] && cp -f "$f" "$corpus/seed_$(basename "$f")"
+    [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 204800 ] && cp -f "$f" "$corpus/seed_$(basename "$f")"
   done < <(seeds "$t")
   local log="$BUILD/fuzz-$t.log"
   local before after
