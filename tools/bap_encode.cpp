@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
   app.add_option("--translation-step", settings.translation_step, "base translation step (default 2e-5 of the height)");
   app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled")->check(CLI::PositiveNumber);
   app.add_option("--stats", stats_path, "write statistics as JSON");
+  app.add_flag("--embed-model", settings.embed_model,
+               "carry the whole Skin&Bones model (.sbm: skin, weights, bones) as the model chunk (glTF input)");
   // FBA-HOOK: options of the .bap -> .fba path
   FbaEncodeOptions fba;
   app.add_flag("--strict", fba.strict, ".bap input: reject frames whose mask line has the wrong length (default: drop them)");

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "bonestream/codec/quantizer.hpp"
+#include "bonestream/scene/sbm_io.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 
 namespace bonestream::tools {
@@ -122,12 +123,17 @@ MotionError CompareMotions(const scene::Skeleton& skeleton, const scene::Motion&
 
 Result<DecodedClip> DecodeBbaToClip(const codec::BbaFile& file, size_t first_unit) {
   DecodedClip out;
-  if (file.model.type != codec::BbaModelType::kSkeleton) {
-    return MakeError(ErrorCode::kUnsupported, "the .bba file carries no skeleton model chunk");
+  if (file.model.type == codec::BbaModelType::kSkeleton) {
+    auto skeleton = scene::ParseSkeleton(file.model.bytes.data(), file.model.bytes.size());
+    if (!skeleton.ok()) return MakeError(skeleton.error().code, "model chunk: " + skeleton.error().message);
+    out.skeleton = std::move(*skeleton);
+  } else if (file.model.type == codec::BbaModelType::kSbm) {
+    auto model = scene::DecodeSbm(file.model.bytes);
+    if (!model.ok()) return MakeError(model.error().code, "model chunk (.sbm): " + model.error().message);
+    out.skeleton = scene::SkeletonOf(*model);
+  } else {
+    return MakeError(ErrorCode::kUnsupported, "the .bba file carries no model chunk (the model travels elsewhere)");
   }
-  auto skeleton = scene::ParseSkeleton(file.model.bytes.data(), file.model.bytes.size());
-  if (!skeleton.ok()) return MakeError(skeleton.error().code, "model chunk: " + skeleton.error().message);
-  out.skeleton = std::move(*skeleton);
   // stream bone index -> skeleton bone index
   std::vector<int> target(file.header.bones.size(), -1);
   for (size_t i = 0; i < file.header.bones.size(); ++i) {
@@ -178,8 +184,14 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
   BbaEncodeReport report;
   BS_ASSIGN_OR_RETURN(report.file.units, encoder.Encode(&header, frames));
   report.file.header = header;
-  report.file.model.type = codec::BbaModelType::kSkeleton;
-  report.file.model.bytes = scene::SerializeSkeleton(clip.skeleton);
+  if (settings.embed_model) {
+    if (!clip.model) return MakeError(ErrorCode::kInvalidArgument, clip.source + ": --embed-model needs a source with a skinned model (glTF)");
+    BS_ASSIGN_OR_RETURN(report.file.model.bytes, scene::EncodeSbm(*clip.model));
+    report.file.model.type = codec::BbaModelType::kSbm;
+  } else {
+    report.file.model.type = codec::BbaModelType::kSkeleton;
+    report.file.model.bytes = scene::SerializeSkeleton(clip.skeleton);
+  }
   report.stats = encoder.stats();
 
   BS_ASSIGN_OR_RETURN(DecodedClip decoded, DecodeBbaToClip(report.file));

@@ -3,12 +3,14 @@
 // motion. Each returns errors; only the tool mains print.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
+#include "bonestream/scene/sb_nodes.hpp"
 #include "bonestream/scene/skeleton.hpp"
 
 namespace bonestream::tools {
@@ -20,6 +22,9 @@ struct SkeletalClip {
   scene::Motion motion;
   int decimals = 6;  // precision of the source values (BVH text), for the lossless Q = 0
   std::vector<std::string> warnings;
+  // The complete Skin&Bones model when the source has one (glTF): can travel in the .bba
+  // file as an .sbm model chunk.
+  std::shared_ptr<const scene::SBSkinnedModel> model;
 };
 
 // By extension: .bvh; .gltf/.glb (the first animation, sampled at `gltf_fps`).
@@ -33,6 +38,7 @@ struct BbaEncodeSettings {
   codec::BbaCodingMode mode = codec::BbaCodingMode::kPredictive;
   double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
   double translation_step = 0.0;    // base step in model units; 0 = default
+  bool embed_model = false;         // model chunk = the clip's .sbm model (else the skeleton)
 };
 
 // Joint-position error of a decoded motion against the source (DESIGN.md §4).
@@ -70,7 +76,8 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
 std::vector<size_t> SelectKeyFrames(const scene::Skeleton& skeleton, const scene::Motion& motion, double tolerance,
                                     size_t max_gap);
 
-// The skeleton of a .bba file's model chunk, and the decoded motion (every frame,
+// The skeleton of a .bba file's model chunk (a skeleton record, or an .sbm model's
+// skeleton), and the decoded motion (every frame,
 // interpolated ones included) in skeleton bone order.
 struct DecodedClip {
   scene::Skeleton skeleton;

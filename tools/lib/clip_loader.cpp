@@ -23,6 +23,8 @@ Result<SkeletalClip> LoadSkeletalClip(const std::string& path, double gltf_fps) 
     clip.skeleton = std::move(gltf.skeleton);
     clip.motion = std::move(gltf.motion);
     clip.warnings = std::move(gltf.warnings);
+    BS_ASSIGN_OR_RETURN(scene::GltfScene model, scene::ReadGltf(path));
+    clip.model = std::make_shared<const scene::SBSkinnedModel>(std::move(model.model));
     return clip;
   }
   return MakeError(ErrorCode::kInvalidArgument, path + ": unknown motion file type '." + ext +
