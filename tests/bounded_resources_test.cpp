@@ -18,19 +18,33 @@
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 
-// The replacement operators below pair malloc with free; GCC's inliner cannot see that the
-// replaced new and delete belong together and warns.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// The largest single allocation is recorded by replacing the global operator new. Under
+// AddressSanitizer the replacement is left out (ASan owns the allocator; mixing the two is
+// not supported), so there the tests check the errors and run time only.
+#if defined(__SANITIZE_ADDRESS__)
+#define BS_TRACK_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BS_TRACK_ALLOCATIONS 0
+#endif
+#endif
+#ifndef BS_TRACK_ALLOCATIONS
+#define BS_TRACK_ALLOCATIONS 1
+#endif
 
 namespace {
 std::atomic<size_t> g_largest{0};
-void Note(size_t n) {
+[[maybe_unused]] void Note(size_t n) {
   size_t cur = g_largest.load();
   while (n > cur && !g_largest.compare_exchange_weak(cur, n)) {
   }
 }
 }  // namespace
 
+#if BS_TRACK_ALLOCATIONS
+// The replacement operators pair malloc with free; GCC's inliner cannot see that the replaced
+// new and delete belong together and warns.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(size_t n) {
   Note(n);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -45,6 +59,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 void operator delete[](void* p, size_t) noexcept { std::free(p); }
+#endif
 
 namespace bonestream {
 namespace {
@@ -85,6 +100,17 @@ size_t Largest(F&& f) {
   f();
   return g_largest.load();
 }
+
+#if BS_TRACK_ALLOCATIONS
+TEST(BoundedResources, TheTrackerSeesALargeAllocation) {
+  const size_t n = Largest([] {
+    std::vector<uint8_t> v(size_t{32} << 20);
+    volatile uint8_t* p = v.data();
+    p[v.size() - 1] = 1;
+  });
+  EXPECT_GE(n, size_t{32} << 20);
+}
+#endif
 
 TEST(BoundedResources, ContainerClaiming1e9UnitsFailsFast) {
   auto b = Preamble();
