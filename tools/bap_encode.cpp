@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   if (in_ext == "bap" || out_ext == "fba") {
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
     fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;
+    fba.dct = mode == "dct";
     if (in_ext != "bap") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba stream is encoded from a .bap file"));
     if (out_ext == "fba") return RunBapToFba(fba);
     if (out_ext == "bba") return RunBapToBba(fba, settings);

@@ -80,7 +80,7 @@ struct Ranges {
   std::array<int, kNumBaps> imax{}, imin{}, pmax{}, pmin{};  // 5-bit fields
 };
 
-void WriteMaskAndArrays(Bits* d, const std::array<uint8_t, kNumBaps>& mask, const Ranges& r) {
+void WriteMasks(Bits* d, const std::array<uint8_t, kNumBaps>& mask) {
   for (int g = 1; g <= kNumBapGroups; ++g) {
     auto grp = BapGroup(g);
     size_t set = 0;
@@ -92,6 +92,10 @@ void WriteMaskAndArrays(Bits* d, const std::array<uint8_t, kNumBaps>& mask, cons
       for (int b : grp) Put(d, mask[static_cast<size_t>(b - 1)] ? 1 : 0, 1);
     }
   }
+}
+
+void WriteMaskAndArrays(Bits* d, const std::array<uint8_t, kNumBaps>& mask, const Ranges& r) {
+  WriteMasks(d, mask);
   Put(d, 0, 1);    // suggested_gender
   Put(d, 0, 1);    // coding_type 0: predictive
   Put(d, 0xF, 4);  // is_i_new_max, is_i_new_min, is_p_new_max, is_p_new_min
@@ -262,6 +266,102 @@ class PlanEncoder {
   Reason reason_ = Reason::kFirst;
 };
 
+// BAP indices (0-based) of the mask in coding order (groups 1..24, sheet §7).
+std::vector<size_t> CodingOrder(const std::array<uint8_t, kNumBaps>& mask) {
+  std::vector<size_t> out;
+  for (int g = 1; g <= kNumBapGroups; ++g) {
+    for (int b : BapGroup(g)) {
+      if (mask[static_cast<size_t>(b - 1)]) out.push_back(static_cast<size_t>(b - 1));
+    }
+  }
+  return out;
+}
+
+// DCT mode (SPEC-FBA §7): frames are cut into segments of up to 16 frames with one mask. A
+// segment starts with an intra plane (first frame, mask change, intra period) whose DCT
+// segments are intra, else with a P plane whose segments are inter (DC predicted); the
+// segment's other planes carry no data.
+Status RunDct(const FbaEncodeOptions& o, const std::vector<BapFrame>& frames, std::vector<Plane>* planes,
+              std::vector<BapFrame>* recon, int* segments) {
+  planes->clear();
+  recon->clear();
+  *segments = 0;
+  const size_t n = frames.size();
+  std::vector<DctTrackEncoder> tracks(kNumBaps, DctTrackEncoder(DctSteps{}));
+  std::array<uint8_t, kNumBaps> cur_mask{};
+  size_t since_intra = 0;
+  size_t i = 0;
+  while (i < n) {
+    const auto& mask = frames[i].mask;
+    Reason reason = Reason::kNone;
+    if (i == 0) {
+      reason = Reason::kFirst;
+    } else if (mask != cur_mask) {
+      reason = Reason::kMask;
+    } else if (o.intra_period > 0 && since_intra >= static_cast<size_t>(o.intra_period)) {
+      reason = Reason::kPeriod;
+    }
+    const bool intra = reason != Reason::kNone;
+    if (intra) since_intra = 0;
+    size_t cap = kDctSegmentLength;
+    if (o.intra_period > 0) cap = std::min(cap, static_cast<size_t>(o.intra_period) - since_intra);
+    size_t len = 1;
+    while (len < cap && i + len < n && frames[i + len].mask == mask) ++len;
+    const std::vector<size_t> order = CodingOrder(mask);
+    Plane head;
+    head.intra = intra;
+    head.number = frames[i].number;
+    head.reason = reason;
+    if (intra) {
+      Put(&head.data, static_cast<uint32_t>(o.quant), 5);
+      WriteMasks(&head.data, mask);
+      Put(&head.data, 0, 1);  // suggested_gender
+      Put(&head.data, 1, 1);  // coding_type 1: DCT
+      for (size_t k : order) tracks[k] = DctTrackEncoder(FbaDctSteps(static_cast<int>(k) + 1, o.quant, o.bqp));
+    }
+    Put(&head.data, static_cast<uint32_t>(len - 1), 4);  // dct_segment_length_minus1
+    head.seg_start = head.data.size();
+    std::vector<BapFrame> out(len);
+    for (size_t t = 0; t < len; ++t) {
+      out[t].number = frames[i + t].number;
+      out[t].mask = mask;
+    }
+    BitWriter w;
+    for (size_t k : order) {
+      std::array<int32_t, kDctSegmentLength> x{};
+      for (size_t t = 0; t < len; ++t) x[t] = frames[i + t].value[k];
+      auto rec = tracks[k].Encode(x.data(), static_cast<int>(len), intra, &w);
+      if (!rec.ok()) {
+        return MakeError(rec.error().code, "frames " + std::to_string(frames[i].number) + ".." +
+                                               std::to_string(frames[i + len - 1].number) + ": " +
+                                               BapLabel(static_cast<int>(k) + 1) + ": " + rec.error().message);
+      }
+      for (size_t t = 0; t < len; ++t) {
+        out[t].value[k] = (*rec)[t];
+        if (o.quant == 0 && out[t].value[k] != x[t]) {
+          return MakeError(ErrorCode::kOutOfRange,
+                           "frame " + std::to_string(out[t].number) + ": " + BapLabel(static_cast<int>(k) + 1) + " value " +
+                               std::to_string(x[t]) + " is not reproduced exactly by DCT mode at bap_quant 0 (exact " +
+                               "within ±65536 units only): use predictive mode for lossless coding");
+        }
+      }
+    }
+    Append(&head.data, w);
+    planes->push_back(std::move(head));
+    ++*segments;
+    for (size_t t = 1; t < len; ++t) {
+      Plane p;
+      p.number = frames[i + t].number;
+      planes->push_back(std::move(p));
+    }
+    recon->insert(recon->end(), out.begin(), out.end());
+    cur_mask = mask;
+    since_intra += len;
+    i += len;
+  }
+  return Status::Ok();
+}
+
 struct Assembly {
   Bits bits;
   std::vector<size_t> seg_begin, frame_end;
@@ -325,6 +425,12 @@ bool RewindHazard(const Bits& bits, size_t begin, size_t end) {
 
 }  // namespace
 
+DctSteps FbaDctSteps(int bap, int quant, BqpTable table) {
+  if (quant <= 0) return DctSteps{1, 1};
+  const int64_t dc = std::max<int64_t>(1, int64_t{16} * BapStep(bap, table) * kBapPredScale[static_cast<size_t>(std::min(quant, kMaxQuant))]);
+  return DctSteps{dc, std::max<int64_t>(1, (dc + 1) / 3)};
+}
+
 Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
   const FbaEncodeOptions& o = options_;
   if (o.quant < 0 || o.quant > kMaxQuant) {
@@ -382,8 +488,12 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
   std::vector<Plane> planes;
   FbaEncoded out;
   for (int round = 0;; ++round) {
-    PlanEncoder enc(o, frames);
-    BS_RETURN_IF_ERROR(enc.Run(force, &planes, &out.recon));
+    if (o.dct) {
+      BS_RETURN_IF_ERROR(RunDct(o, frames, &planes, &out.recon, &stats.dct_segments));
+    } else {
+      PlanEncoder enc(o, frames);
+      BS_RETURN_IF_ERROR(enc.Run(force, &planes, &out.recon));
+    }
     for (size_t k = 0; k < n; ++k) planes[k].skip = k + 1 < n ? frames[k + 1].number - frames[k].number - 1 : 0;
     // start-code emulation and the lost last frame: fixed point over the assembled stream
     std::vector<bool> psc(n, false);
@@ -411,7 +521,7 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     // the 14-bit rewind edge (§21.6): a zero run that crosses a segment end
     bool reencode = false;
     int hazards = 0;
-    for (size_t k = 0; k < n; ++k) {
+    for (size_t k = 0; k < n && !o.dct; ++k) {  // DCT planes have no arithmetic-coded segment
       if (!RewindHazard(a.bits, a.seg_begin[k], a.frame_end[k])) continue;
       if (k + 1 < n && !planes[k + 1].intra && round < 8) {
         force[k + 1] = true;
@@ -487,6 +597,10 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
   std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
   std::array<FrequencyModel, kNumBaps> models;
   bool have_intra = false;
+  bool dct_mode = false;
+  std::vector<DctTrackDecoder> dtracks(kNumBaps, DctTrackDecoder(DctSteps{}));
+  std::vector<DctSamples> dsamples(kNumBaps);
+  size_t seg_len = 0, seg_pos = 0;
   int64_t number = 0;
   int quant = 0;
   for (;;) {
@@ -538,7 +652,29 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
       }
     }
     ArithDecoder dec(&r);
+    // DCT mode: dct_segment_length_minus1, then one dct_segment() per masked BAP (§7).
+    auto read_dct_segments = [&](bool intra) -> Status {
+      BS_ASSIGN_OR_RETURN(uint32_t lm1, bits(4));
+      seg_len = lm1 + 1;
+      seg_pos = 0;
+      for (int g = 1; g <= kNumBapGroups; ++g) {
+        for (int b : BapGroup(g)) {
+          const size_t k = static_cast<size_t>(b - 1);
+          if (!mask[k]) continue;
+          auto s = dtracks[k].Decode(&r, intra);
+          if (!s.ok()) return MakeError(s.error().code, where("DCT segment of " + BapLabel(b) + ": " + s.error().message));
+          dsamples[k] = *s;
+        }
+      }
+      ++out.dct_segments;
+      info.dct_segment = true;
+      return Status::Ok();
+    };
     if (is_intra) {
+      if (dct_mode && seg_pos < seg_len) {
+        return MakeError(ErrorCode::kCorrupt, where("an intra plane inside a DCT segment (frame " + std::to_string(seg_pos + 1) +
+                                                    " of " + std::to_string(seg_len) + ")"));
+      }
       BS_ASSIGN_OR_RETURN(uint32_t q, bits(5));
       quant = static_cast<int>(q);
       for (int g = 1; g <= kNumBapGroups; ++g) {
@@ -556,7 +692,15 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
       }
       BS_RETURN_IF_ERROR(bits(1).status());  // suggested_gender
       BS_ASSIGN_OR_RETURN(uint32_t coding_type, bits(1));
-      if (coding_type != 0) return MakeError(ErrorCode::kUnsupported, where("coding_type 1 (DCT) is not supported by this decoder"));
+      out.coding_type = static_cast<int>(coding_type);
+      dct_mode = coding_type == 1;
+      if (dct_mode) {
+        for (int b = 1; b <= kNumBaps; ++b) {
+          const size_t k = static_cast<size_t>(b - 1);
+          if (mask[k]) dtracks[k] = DctTrackDecoder(FbaDctSteps(b, quant, options_.bqp));
+        }
+        BS_RETURN_IF_ERROR(read_dct_segments(true));
+      } else {
       BS_ASSIGN_OR_RETURN(uint32_t flags, bits(4));
       const int scaler = RangeScaler(quant);
       std::array<int64_t, kNumBaps>* arrays[4] = {&imax, &imin, &pmax, &pmin};
@@ -592,11 +736,15 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
         }
       }
       BS_RETURN_IF_ERROR(dec.EndSegment());
+      }  // coding_type 0
       have_intra = true;
       ++out.intra_frames;
       out.quant = quant;
     } else {
       if (!have_intra) return MakeError(ErrorCode::kCorrupt, where("a predictive frame before the first intra frame"));
+      if (dct_mode) {
+        if (seg_pos >= seg_len) BS_RETURN_IF_ERROR(read_dct_segments(false));
+      } else {
       BS_RETURN_IF_ERROR(dec.StartSegment());
       for (int g = 1; g <= kNumBapGroups; ++g) {
         for (int b : BapGroup(g)) {
@@ -611,6 +759,13 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
         }
       }
       BS_RETURN_IF_ERROR(dec.EndSegment());
+      }  // coding_type 0
+    }
+    if (dct_mode) {
+      for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+        if (mask[k]) prev[k] = dsamples[k][seg_pos];
+      }
+      ++seg_pos;
     }
     BapFrame f;
     f.number = static_cast<int>(number);
@@ -629,6 +784,10 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
     number += 1 + skip;
     if (number > INT32_MAX) return MakeError(ErrorCode::kLimit, where("frame numbers beyond 2^31"));
     if (PeekAligned(r, &code) && code == kFbaEndCode) break;
+  }
+  if (dct_mode && seg_pos < seg_len) {
+    return MakeError(ErrorCode::kCorrupt, r.Where() + "the stream ends inside a DCT segment (after frame " +
+                                              std::to_string(seg_pos) + " of " + std::to_string(seg_len) + ")");
   }
   return out;
 }

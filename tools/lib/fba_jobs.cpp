@@ -68,6 +68,7 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   eo.intra_period = o.intra_period;
   eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
   eo.union_mask = o.union_mask;
+  eo.dct = o.dct;
   auto enc = codec::FbaEncoder(eo).Encode(r.source.ToSequence());
   if (!enc.ok()) return MakeError(enc.error().code, o.input + ": " + enc.error().message);
   r.encoded = std::move(enc).value();
@@ -88,6 +89,8 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
              {"q", o.quant},
              {"bqp_table", o.standard_bqp ? "standard" : "active"},
              {"union_mask", o.union_mask},
+             {"mode", o.dct ? "dct" : "predictive"},
+             {"dct_segments", s.dct_segments},
              {"dropped_frames", static_cast<int>(r.warnings.size())},
              {"planes", s.planes},
              {"intra_frames", s.intra_frames},

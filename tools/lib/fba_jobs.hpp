@@ -28,6 +28,7 @@ struct FbaEncodeOptions {
   bool strict = false;              // reject .bap frames with a malformed mask
   bool standard_bqp = false;        // quantize with the "standard" BQP table (default: active)
   bool union_mask = false;          // one mask for the clip, unset BAPs hold (codec option)
+  bool dct = false;                 // FBA DCT mode (coding_type 1, SPEC-FBA.md §7)
 };
 
 // Error measures of a reconstruction against the source, over every BAP each source frame

@@ -11,6 +11,7 @@
 
 #include "bonestream/codec/bap_frame.hpp"
 #include "bonestream/codec/bap_table.hpp"
+#include "bonestream/codec/dct_segment_coder.hpp"
 #include "bonestream/codec/status.hpp"
 
 namespace bonestream::codec {
@@ -23,6 +24,11 @@ inline constexpr uint32_t kFbaEndCode = 0x000001B1;
 inline constexpr int kFbaRangeDelta = 60;  // min/max fields are in units of 60
 inline constexpr int kFbaMaxRangeField = 31;
 
+// DCT mode (coding_type 1, SPEC-FBA.md §7): the samples of BAP b are its integer values; the
+// DCT steps (1/16 of a unit) are those of SPEC-DCT §3.1 scaled by BQP[b]:
+//   quant >= 1: dc = 16 * BQP[b] * bap_pred_scale[quant], ac = (dc + 1) / 3;  quant 0: dc = ac = 1.
+DctSteps FbaDctSteps(int bap, int quant, BqpTable table);
+
 struct FbaEncodeOptions {
   int quant = 1;                      // bap_quant 0..31 (0: lossless, values must be within ±1860)
   BqpTable bqp = BqpTable::kActive;
@@ -33,6 +39,9 @@ struct FbaEncodeOptions {
   // set is coded with the value it had before (0 before it is first set), so decoded frames
   // carry every BAP of the union. Far fewer intra frames; same poses under hold semantics.
   bool union_mask = false;
+  // true: DCT mode (coding_type 1, SPEC-FBA.md §7): segments of up to 16 frames of one mask.
+  // At quant 0 the encoder refuses a clip that it does not reproduce exactly (kOutOfRange).
+  bool dct = false;
 };
 
 struct FbaEncodeStats {
@@ -47,6 +56,7 @@ struct FbaEncodeStats {
   int plane_start_codes = 0;      // written against start-code emulation
   int explicit_last_skip = 0;     // 1 when the last frame carries '1 0000' so it is not lost
   int rewind_hazards_left = 0;    // zero runs across a segment end that remain (decodable here)
+  int dct_segments = 0;           // DCT mode: segments coded (intra and inter)
   uint64_t bits = 0;
 };
 
@@ -79,6 +89,7 @@ struct FbaPlaneInfo {
   bool start_code = false;   // a plane start code preceded it
   int skip = 0;              // number_of_frames_to_skip after it
   int baps = 0;              // BAPs coded
+  bool dct_segment = false;  // DCT mode: this plane starts a segment (carries its data)
   uint64_t bits = 0;         // from the end of the previous plane to the end of this one
 };
 
@@ -88,6 +99,8 @@ struct FbaDecoded {
   int planes = 0;
   int intra_frames = 0;
   int quant = 0;                   // bap_quant of the last intra frame
+  int coding_type = 0;             // of the last intra frame: 0 predictive, 1 DCT
+  int dct_segments = 0;            // DCT segments decoded
   std::vector<FbaPlaneInfo> plane_info;
 };
 
