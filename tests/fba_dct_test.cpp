@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -126,6 +127,8 @@ TEST(FbaDct, RealFilesRoundTripWithinTheDctBound) {
       EXPECT_GE(static_cast<size_t>(c.enc.stats.dct_segments) * 16, c.enc.recon.size()) << name;
       EXPECT_EQ(static_cast<size_t>(c.dec.planes), c.enc.recon.size()) << name;
       EXPECT_LE(c.max_ratio, 1.1) << name << " q" << q;  // within ~one predictive step
+      std::printf("%s q%d: %zu bytes, max |err| %.0f units = %.2f x BQP*scale\n", name, q, c.enc.bytes.size(), c.max_err,
+                  c.max_ratio);
     }
     ++files;
   }
