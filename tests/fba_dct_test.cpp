@@ -26,6 +26,7 @@
 using namespace bonestream::codec;
 using bonestream::ErrorCode;
 using bonestream::ReadFileBytes;
+using bonestream::ReadFileText;
 namespace fs = std::filesystem;
 
 namespace {
@@ -279,5 +280,12 @@ TEST(FbaDct, ToolJobAndCommandLinePassTheMode) {
   auto bytes = ReadFileBytes(out);
   ASSERT_TRUE(bytes.ok());
   EXPECT_EQ(*bytes, r->encoded.bytes);
+  const std::string info = (dir / "info.json").string();
+  ASSERT_EQ(std::system((std::string(BONESTREAM_BIN_DIR) + "/bba_info " + out + " --json > " + info).c_str()), 0);
+  auto text = ReadFileText(info);
+  ASSERT_TRUE(text.ok());
+  const nlohmann::json j = nlohmann::json::parse(*text);
+  EXPECT_EQ(j["coding"], "dct");
+  EXPECT_EQ(j["dct_segments"], dec->dct_segments);
   fs::remove_all(dir);
 }

@@ -269,6 +269,8 @@ Result<nlohmann::json> DescribeFba(const std::string& path) {
                         {"duration_s", duration},
                         {"kbps", duration > 0 ? static_cast<double>(bytes.size()) * 8.0 / duration / 1000.0 : 0.0},
                         {"intra_frames", d->intra_frames},
+                        {"coding", d->coding_type == 1 ? "dct" : "predictive"},
+                        {"dct_segments", d->dct_segments},
                         {"intra_bits", intra_bits},
                         {"plane_start_codes", start_codes},
                         {"baps", used},
@@ -288,6 +290,7 @@ int RunFbaInfo(const FbaInfoOptions& o) {
   std::printf("  bap_quant %d, %.6g fps, %zu frames (%.3f s), %d intra (%llu bits), %.2f kbit/s\n", j["q"].get<int>(),
               j["fps"].get<double>(), j["frames"].get<size_t>(), j["duration_s"].get<double>(), j["intra_frames"].get<int>(),
               static_cast<unsigned long long>(j["intra_bits"].get<uint64_t>()), j["kbps"].get<double>());
+  if (j["coding"] == "dct") std::printf("  DCT mode (coding_type 1): %d segments\n", j["dct_segments"].get<int>());
   std::string names;
   for (const auto& b : j["baps"]) names += " " + std::to_string(b["bap"].get<int>());
   std::printf("  %zu BAPs used:%s\n", j["baps"].size(), names.c_str());
