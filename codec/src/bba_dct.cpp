@@ -179,29 +179,13 @@ Result<std::vector<BbaAccessUnit>> EncodeBbaDct(BbaHeader* header, const std::ve
   for (size_t f = 0; f < frames.size(); ++f) {
     const BbaSourceFrame& src = frames[f];
     const std::string where = FrameWhere(src.frame_number);
-    if (src.bones.size() != h.bones.size() || src.muscles.size() != h.muscles.size()) {
-      return MakeError(ErrorCode::kInvalidArgument, where + "the frame must hold one value set per bone and muscle of the ID sets");
-    }
     if (f > 0 && src.frame_number != frames[f - 1].frame_number + 1) {
       return MakeError(ErrorCode::kInvalidArgument,
                        where + "DCT mode codes every frame: frame numbers must be consecutive (key-frame dropping is "
                                "predictive-mode only); the previous frame was " + std::to_string(frames[f - 1].frame_number));
     }
-    for (const auto& e : src.mask.bones) {
-      if (e.bone >= h.bones.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a bone outside the ID set");
-    }
     bool counts_changed = false;
-    for (const auto& e : src.mask.muscles) {
-      if (e.muscle >= h.muscles.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a muscle outside the ID set");
-      if (e.mask.num_control_points < 0 || e.mask.num_control_points > kMaxCurveCount || e.mask.num_knots < 0 ||
-          e.mask.num_knots > kMaxCurveCount) {
-        return MakeError(ErrorCode::kOutOfRange, where + "muscle control-point and knot counts must be 0..63");
-      }
-      auto it = segment_counts.find(e.muscle);
-      if (it != segment_counts.end() && it->second != std::make_pair(e.mask.num_control_points, e.mask.num_knots)) {
-        counts_changed = true;
-      }
-    }
+    BS_RETURN_IF_ERROR(bba::CheckSourceFrame(h, src, where, segment_counts, &counts_changed));
     const bool full = !plan.empty() && f - plan.back().begin == static_cast<size_t>(kDctSegmentLength);
     if (plan.empty() || full || counts_changed || src.force_intra) {
       if (!plan.empty()) plan.back().end = f;

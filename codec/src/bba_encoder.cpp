@@ -249,27 +249,11 @@ Result<std::vector<BbaAccessUnit>> BbaEncoder::Encode(BbaHeader* header, const s
   for (size_t f = 0; f < frames.size(); ++f) {
     const BbaSourceFrame& src = frames[f];
     const std::string where = "frame " + std::to_string(src.frame_number) + ": ";
-    if (src.bones.size() != h.bones.size() || src.muscles.size() != h.muscles.size()) {
-      return MakeError(ErrorCode::kInvalidArgument, where + "the frame must hold one value set per bone and muscle of the ID sets");
-    }
     if (f > 0 && src.frame_number <= frames[f - 1].frame_number) {
       return MakeError(ErrorCode::kInvalidArgument, where + "frame numbers must increase");
     }
-    for (const auto& e : src.mask.bones) {
-      if (e.bone >= h.bones.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a bone outside the ID set");
-    }
     bool counts_changed = false;
-    for (const auto& e : src.mask.muscles) {
-      if (e.muscle >= h.muscles.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a muscle outside the ID set");
-      if (e.mask.num_control_points < 0 || e.mask.num_control_points > kMaxCurveCount || e.mask.num_knots < 0 ||
-          e.mask.num_knots > kMaxCurveCount) {
-        return MakeError(ErrorCode::kOutOfRange, where + "muscle control-point and knot counts must be 0..63");
-      }
-      auto it = period_counts.find(e.muscle);
-      if (it != period_counts.end() && it->second != std::make_pair(e.mask.num_control_points, e.mask.num_knots)) {
-        counts_changed = true;
-      }
-    }
+    BS_RETURN_IF_ERROR(bba::CheckSourceFrame(h, src, where, period_counts, &counts_changed));
     const bool intra = f == 0 || src.force_intra || counts_changed ||
                        (h.intra_period > 0 && src.frame_number - intra_frame_number >= h.intra_period);
     if (intra) {

@@ -70,6 +70,27 @@ int ClassOfKey(uint32_t key) {
   return v < 189u ? kClassMuscleControlPoint : v < 252u ? kClassMuscleWeight : kClassMuscleKnot;
 }
 
+Status CheckSourceFrame(const BbaHeader& h, const BbaSourceFrame& src, const std::string& where,
+                        const std::map<uint16_t, std::pair<int, int>>& counts, bool* counts_changed) {
+  if (src.bones.size() != h.bones.size() || src.muscles.size() != h.muscles.size()) {
+    return MakeError(ErrorCode::kInvalidArgument, where + "the frame must hold one value set per bone and muscle of the ID sets");
+  }
+  for (const auto& e : src.mask.bones) {
+    if (e.bone >= h.bones.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a bone outside the ID set");
+  }
+  *counts_changed = false;
+  for (const auto& e : src.mask.muscles) {
+    if (e.muscle >= h.muscles.size()) return MakeError(ErrorCode::kInvalidArgument, where + "mask names a muscle outside the ID set");
+    if (e.mask.num_control_points < 0 || e.mask.num_control_points > kMaxCurveCount || e.mask.num_knots < 0 ||
+        e.mask.num_knots > kMaxCurveCount) {
+      return MakeError(ErrorCode::kOutOfRange, where + "muscle control-point and knot counts must be 0..63");
+    }
+    auto it = counts.find(e.muscle);
+    if (it != counts.end() && it->second != std::make_pair(e.mask.num_control_points, e.mask.num_knots)) *counts_changed = true;
+  }
+  return Status::Ok();
+}
+
 void WriteMask(BitWriter& w, const BbaHeader& h, const BbaFrameMask& mask) {
   w.WriteBits(static_cast<uint32_t>(mask.bones.size()), 11);
   for (const auto& b : mask.bones) {

@@ -2,6 +2,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "bonestream/codec/arith_coder.hpp"
@@ -21,6 +24,12 @@ inline constexpr uint32_t kChunkBits = 12;                   // wide uniform chu
 inline constexpr uint32_t kMuscleKeyBase = 1u << 24;
 std::vector<uint32_t> ValueKeys(const BbaFrameMask& mask);
 int ClassOfKey(uint32_t key);
+
+// Checks what both encoders need of a source frame: one value set per bone and muscle of
+// the ID sets, mask entries inside the ID sets, muscle counts 0..63. Sets *counts_changed
+// when a muscle's counts differ from those in `counts` (muscle -> control points, knots).
+Status CheckSourceFrame(const BbaHeader& h, const BbaSourceFrame& src, const std::string& where,
+                        const std::map<uint16_t, std::pair<int, int>>& counts, bool* counts_changed);
 
 // Frame mask syntax (SPEC.md §5.2).
 void WriteMask(BitWriter& w, const BbaHeader& h, const BbaFrameMask& mask);
