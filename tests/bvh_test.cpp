@@ -447,3 +447,22 @@ TEST_F(CmuClip, Frame0FkMatchesAHandWrittenChain) {
 
 }  // namespace
 }  // namespace bonestream::scene
+
+TEST(Bvh, FramesWithoutChannelsAreBounded) {
+  // 500 joints without channels and a million declared frames: no data rows bound the
+  // allocation, so the reader refuses instead of allocating 500 M bone poses.
+  std::string text = "HIERARCHY\nROOT J0\n{\n OFFSET 0 0 0\n CHANNELS 0\n";
+  for (int i = 1; i < 500; ++i) text += " JOINT J" + std::to_string(i) + "\n {\n OFFSET 0 1 0\n CHANNELS 0\n";
+  text += " End Site\n {\n OFFSET 0 1 0\n }\n";
+  for (int i = 1; i < 500; ++i) text += " }\n";
+  text += "}\nMOTION\nFrames: 1000000\nFrame Time: 0.01\n";
+  auto r = bonestream::scene::ParseBvh(text, "huge.bvh");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("without channels"), std::string::npos) << r.error().message;
+  // a modest count still loads
+  const auto pos = text.find("1000000");
+  text.replace(pos, 7, "100");
+  auto ok = bonestream::scene::ParseBvh(text, "small.bvh");
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  EXPECT_EQ(ok->motion.frames.size(), 100u);
+}

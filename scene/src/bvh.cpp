@@ -401,9 +401,11 @@ class Parser {
       ++rows;
     }
     if (channels == 0) {
-      if (declared > (1 << 20)) {
+      // no data rows bound the size: cap frames x bones (4 M bone poses, 512 MiB)
+      const long long limit = (1LL << 22) / static_cast<long long>(bones > 0 ? bones : 1);
+      if (declared > limit) {
         return Err(frames_line, "Frames: " + std::to_string(declared) + " frames without channels, expected at most " +
-                                    std::to_string(1 << 20));
+                                    std::to_string(limit) + " for " + std::to_string(bones) + " joints");
       }
       data_.motion.frames.assign(static_cast<size_t>(declared), Pose(bones, codec::BoneValues{}));
       rows = declared;

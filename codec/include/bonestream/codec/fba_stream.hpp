@@ -80,7 +80,9 @@ class FbaEncoder {
 
 struct FbaDecodeOptions {
   BqpTable bqp = BqpTable::kActive;
-  size_t max_frames = 10'000'000;  // kLimit beyond this many planes
+  // kLimit beyond this many planes: 1 M frames (9 h at 30 fps) bounds the output to about
+  // 1.5 GB even for a stream of empty 4-bit P planes; raise it for longer streams.
+  size_t max_frames = 1'000'000;
 };
 
 struct FbaPlaneInfo {
