@@ -100,7 +100,7 @@ TEST(NegativeConformance, BitFlipsInUnitsGiveErrorsNotCrashes) {
 // Issue 6 item 6: the VREng .bap files whose frames have 184 or 188 mask flags.
 TEST(NegativeConformance, MalformedRealBapFramesGetPreciseMessages) {
   const fs::path dir = fs::path(BONESTREAM_SHARED_DATA) / "bap";
-  if (!fs::exists(dir)) GTEST_SKIP() << "no " << dir;
+  ASSERT_TRUE(fs::exists(dir)) << "no " << dir << " (../shared/data is part of every checkout and CI run)";
   int files = 0, bad_frames = 0;
   for (const auto& p : fs::directory_iterator(dir)) {
     if (p.path().extension() != ".bap") continue;
