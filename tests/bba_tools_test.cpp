@@ -10,27 +10,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tool_test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct ToolRun {
-  int code = -1;
-  std::string out;
-};
-
-ToolRun Exec(const std::string& args) {
-  const std::string cmd = std::string(BONESTREAM_BIN_DIR) + "/" + args + " 2>&1";
-  ToolRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using tool_test::ToolRun;
+ToolRun Exec(const std::string& args) { return tool_test::RunToolCaptured(args); }
 
 fs::path Tmp(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("bonestream_tools_test_" + std::to_string(::getpid()));

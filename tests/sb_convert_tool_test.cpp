@@ -17,6 +17,7 @@
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sbm_io.hpp"
 #include "gltf_reference.hpp"
+#include "tool_test_support.hpp"
 
 namespace {
 
@@ -24,25 +25,10 @@ using namespace bonestream;
 namespace fs = std::filesystem;
 
 const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
-const std::string kBin = BONESTREAM_BIN_DIR;
 
-class SbConvertTool : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sb_convert_tool_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using SbConvertTool = tool_test::ScratchTest;
 
-int RunTool(const std::string& args) {
-  const std::string cmd = kBin + "/" + args + " >/dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+using tool_test::RunTool;
 
 std::vector<glm::dvec3> ObjVertices(const std::string& path) {
   std::ifstream in(path);

@@ -19,6 +19,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "gltf_reference.hpp"
+#include "tool_test_support.hpp"
 
 namespace {
 
@@ -26,25 +27,10 @@ using namespace gltf_reference;
 namespace fs = std::filesystem;
 
 const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
-const std::string kBin = BONESTREAM_BIN_DIR;
 
-class SbPoseTool : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sb_pose_tool_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using SbPoseTool = tool_test::ScratchTest;
 
-int RunTool(const std::string& args) {
-  const std::string cmd = kBin + "/" + args + " >/dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+using tool_test::RunTool;
 
 std::vector<glm::dvec3> ObjVertices(const std::string& path, size_t* faces = nullptr) {
   std::ifstream in(path);

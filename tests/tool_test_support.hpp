@@ -1,0 +1,56 @@
+// What the tests that run the built programs share: a scratch folder per test and a way to
+// run a tool from BONESTREAM_BIN_DIR and read its exit code (and output).
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace tool_test {
+
+// A test fixture with its own empty folder, removed after the test.
+class ScratchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           (std::string(::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name()) + "_" +
+            std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+// Runs "<bin>/<args>" through the shell, output discarded; the exit code, -1 on a signal.
+inline int RunTool(const std::string& args) {
+  const std::string cmd = std::string(BONESTREAM_BIN_DIR) + "/" + args + " >/dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+struct ToolRun {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+// Runs "<bin>/<args>" and captures what it prints.
+inline ToolRun RunToolCaptured(const std::string& args) {
+  const std::string cmd = std::string(BONESTREAM_BIN_DIR) + "/" + args + " 2>&1";
+  ToolRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace tool_test
