@@ -187,6 +187,7 @@ bs::SBSkinnedModel EveryField() {
   seg.center_of_mass = {0, 0.5, 0};
   seg.moments_of_inertia = {{1, 0, 0}, {0, 2, 0}, {0, 0, 3}};
   seg.shapes = {hat};
+  seg.shapes[0].name = "cap";  // DEF names are unique: a second "hat" would become hat_2
   bs::SBSegment free_seg;
   free_seg.name = "free";
   m.segments = {seg, free_seg};

@@ -51,7 +51,7 @@ bs::SBSkinnedModel Good() {
 }
 
 void ExpectInvalid(const std::function<void(bs::SBSkinnedModel&)>& change, const std::string& text,
-                   ErrorCode code = ErrorCode::kInvalidArgument) {
+                   ErrorCode code = ErrorCode::kCorrupt) {
   bs::SBSkinnedModel m = Good();
   change(m);
   const bonestream::Status s = bs::ValidateModel(m);

@@ -9,6 +9,7 @@
 #include <memory>
 #include <set>
 #include <unordered_map>
+#include <utility>
 
 #include "bonestream/codec/file_io.hpp"
 
@@ -1094,6 +1095,9 @@ class Writer {
     const std::string coord_def = Unique("", "skinCoord"), normal_def = Unique("", "skinNormal"),
                       tex_def = Unique("", "skinTexCoord");
 
+    // A BT scene's top node must be a grouping node (MP4Box refuses a bare SBSkinnedModel).
+    Open("Group {");
+    Open("children [");
     Open("SBSkinnedModel {");
     if (!m_.name.empty()) Line("name " + Quote(m_.name));
     TransformLines(m_.center, m_.rotation, m_.translation, m_.scale, m_.scale_orientation, false);
@@ -1193,6 +1197,8 @@ class Writer {
       }
     }
     Close("}");
+    Close("]");
+    Close("}");
     return out_;
   }
 
@@ -1287,11 +1293,30 @@ class Writer {
     }
   }
 
+  // A DEF name for a node named `name` in the model: "" when the name is no valid
+  // identifier, else the name, made unique with a "_2", "_3" ... suffix.
+  std::string DefName(const std::string& name) { return ValidId(name) ? Unique(name, name) : std::string(); }
+
   void ShapeOpen(const std::string& name, const SBMaterial& mat) {
-    Open((ValidId(name) ? "DEF " + name + " " : std::string()) + "Shape {");
+    const std::string shape_def = DefName(name);
+    Open((shape_def.empty() ? std::string() : "DEF " + shape_def + " ") + "Shape {");
     Open("appearance Appearance {");
     const SBMaterial def;
-    Open("material " + (ValidId(mat.name) ? "DEF " + mat.name + " " : std::string()) + "Material {");
+    // A material that was written before under the same name (same values) is USE'd; another
+    // one with that name gets its own unique DEF name.
+    if (ValidId(mat.name)) {
+      for (const auto& [written, def_name] : materials_) {
+        if (written == mat) {
+          Line("material USE " + def_name);
+          if (!mat.texture_url.empty()) Line("texture ImageTexture { url " + Quote(mat.texture_url) + " }");
+          Close("}");
+          return;
+        }
+      }
+    }
+    const std::string mat_def = DefName(mat.name);
+    if (!mat_def.empty()) materials_.push_back({mat, mat_def});
+    Open("material " + (mat_def.empty() ? std::string() : "DEF " + mat_def + " ") + "Material {");
     if (mat.diffuse_color != def.diffuse_color) Line("diffuseColor " + V3(mat.diffuse_color));
     if (mat.specular_color != def.specular_color) Line("specularColor " + V3(mat.specular_color));
     if (mat.emissive_color != def.emissive_color) Line("emissiveColor " + V3(mat.emissive_color));
@@ -1434,6 +1459,7 @@ class Writer {
   std::string out_;
   int indent_ = 0;
   std::set<std::string> used_;
+  std::vector<std::pair<SBMaterial, std::string>> materials_;  // written with DEF, and its name
   std::vector<std::string> bone_def_, muscle_def_, segment_def_, site_def_;
 };
 

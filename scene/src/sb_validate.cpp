@@ -18,7 +18,8 @@ std::string BoneName(const SBBone& b, size_t i) {
   return s + "): ";
 }
 
-Error Invalid(const std::string& msg) { return MakeError(ErrorCode::kInvalidArgument, msg); }
+// A model refused for a bad value is bad input (tools exit 1), not bad usage.
+Error Invalid(const std::string& msg) { return MakeError(ErrorCode::kCorrupt, msg); }
 Error Range(const std::string& msg) { return MakeError(ErrorCode::kOutOfRange, msg); }
 
 bool Finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -178,7 +179,10 @@ Status ValidateModel(const SBSkinnedModel& m, const ValidateOptions& options) {
       return Invalid(where + "parent bone " + std::to_string(mu.parent_bone) + " out of range");
     }
     if (!mu.muscle_curve) return Invalid(where + "muscleCurve is NULL, expected a NurbsCurve");
-    BS_RETURN_IF_ERROR(ValidateNurbs(*mu.muscle_curve).WithContext(where + "muscleCurve: "));
+    if (Status c = ValidateNurbs(*mu.muscle_curve); !c.ok()) {
+      return MakeError(c.error().code == ErrorCode::kInvalidArgument ? ErrorCode::kCorrupt : c.error().code,
+                       where + "muscleCurve: " + c.error().message);
+    }
     if (!mu.skin_coord_weight.empty() && mu.skin_coord_weight.size() != mu.skin_coord_index.size()) {
       return Invalid(where + std::to_string(mu.skin_coord_weight.size()) + " skinCoordWeight values for " +
                      std::to_string(mu.skin_coord_index.size()) + " skinCoordIndex values (expected none or one per index)");
