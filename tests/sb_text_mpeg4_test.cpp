@@ -185,4 +185,69 @@ TEST(SbTextMpeg4, BadValuesAreBadInputNotBadUsage) {
   EXPECT_NE(s.error().code, ErrorCode::kInvalidArgument) << s.error().ToString();
 }
 
+TEST(SbTextMpeg4, GpacStyleSceneParsesAndPoses) {
+  auto sc = bs::ReadSBScene(kScenes + "gpac_style.bt");
+  ASSERT_TRUE(sc.ok()) << sc.error().ToString();
+  const bs::SBSkinnedModel& m = sc->model;
+  EXPECT_EQ(m.name, "gpac arm");
+  ASSERT_EQ(m.bones.size(), 2u);
+  ASSERT_EQ(m.skin.size(), 1u);
+  EXPECT_EQ(m.skin[0].material.texture_url, "od:10");  // the unquoted OD URL
+  EXPECT_EQ(m.skin[0].indices, (std::vector<int32_t>{0, 1, 3, 0, 3, 2}));
+  // The IndexedLineSet is kept, the Box is left out with a note.
+  ASSERT_EQ(sc->other_skin.size(), 1u);
+  EXPECT_EQ(sc->other_skin[0].geometry, "IndexedLineSet");
+  EXPECT_EQ(sc->other_skin[0].name, "LINES");
+  EXPECT_EQ(sc->other_skin[0].coord_index, (std::vector<int32_t>{2, 4, -1, 3, 5, -1}));
+  auto has_note = [&](const std::string& what) {
+    for (const auto& n : sc->notes) {
+      if (n.find(what) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_note("gpac_style.bt:51:9: skin Shape: Box has no skinCoord points")) << ::testing::PrintToString(sc->notes);
+  EXPECT_TRUE(has_note("IndexedLineSet: skinned")) << ::testing::PrintToString(sc->notes);
+  EXPECT_TRUE(has_note("AT 1000: 2 scene command(s) skipped (INSERT, REPLACE)")) << ::testing::PrintToString(sc->notes);
+  EXPECT_TRUE(has_note("InitialObjectDescriptor: ES IDs")) << ::testing::PrintToString(sc->notes);
+  // Streams: two from the IOD, one from the OD update.
+  ASSERT_EQ(sc->streams.size(), 3u);
+  EXPECT_EQ(sc->streams[0], (bs::SBStreamInfo{1, true, 1, 3, 2, ""}));
+  EXPECT_EQ(sc->streams[1], (bs::SBStreamInfo{1, true, 2, 1, 1, ""}));
+  EXPECT_EQ(sc->streams[2], (bs::SBStreamInfo{10, false, 5, 4, 108, "skin.png"}));
+  ASSERT_TRUE(bs::ValidateModel(m).ok()) << bs::ValidateModel(m).error().ToString();
+  // Pose: the lower bone turns 90 degrees about z at (0 1 0). Points 4 and 5, which only the
+  // line set uses, move with it: (0 2 0) -> (-1 1 0), (1 2 0) -> (-1 2 0).
+  auto poser = bs::ModelPoser::Create(m);
+  ASSERT_TRUE(poser.ok()) << poser.error().ToString();
+  bs::SBSkinnedModel posed = m;
+  posed.bones[1].rotation = {0, 0, 1, std::acos(-1.0) / 2};
+  auto p = poser->PoseFields(posed);
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  const std::vector<glm::dvec3> want = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 2, 0}, {-1, 1, 0}, {-1, 2, 0}};
+  ASSERT_EQ(p->positions.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_LT(glm::length(p->positions[i] - want[i]), 1e-6) << i;
+  // Written back: the line set is there, read again it is the same scene.
+  const std::string text = bs::FormatSBScene(*sc);
+  auto again = bs::ParseSBScene(text, "again.bt");
+  ASSERT_TRUE(again.ok()) << again.error().ToString() << text;
+  EXPECT_TRUE(again->model == m) << text;
+  EXPECT_EQ(again->other_skin, sc->other_skin);
+  EXPECT_EQ(bs::FormatSBScene(*again), text);
+}
+
+TEST(SbTextMpeg4, BooleansInEitherCaseAndOdUrls) {
+  // TRUE / true / True as MP4Box reads them; an od: URL alone or in a list.
+  auto m = bs::ParseSBText(
+      "Group { children [ SBSkinnedModel { skinCoord DEF C Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n"
+      "  skin [ Shape { appearance Appearance { texture ImageTexture { url od:3 repeatT TRUE } }\n"
+      "    geometry IndexedFaceSet { coord USE C coordIndex [ 0 1 2 ] solid true convex False ccw FALSE } } ] } ] }",
+      "b.bt");
+  ASSERT_TRUE(m.ok()) << m.error().ToString();
+  EXPECT_EQ(m->skin[0].material.texture_url, "od:3");
+  // A misspelt boolean is still an error with its position.
+  auto bad = bs::ParseSBText("Group { children [ SBSkinnedModel { } ] } Shape { geometry IndexedFaceSet { solid yes } }", "x.bt");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("x.bt:1:"), std::string::npos) << bad.error().message;
+}
+
 }  // namespace

@@ -41,6 +41,14 @@ bool IsIdentStart(char c) {
   }
 }
 
+bool EqualsNoCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  }
+  return true;
+}
+
 bool IsIdentChar(char c) {
   const unsigned char u = static_cast<unsigned char>(c);
   if (u <= 0x20 || u == 0x7f) return false;
@@ -205,9 +213,7 @@ class Parser {
       }
       if (tok_.kind == Tok::kIdent && tok_.text == "PROTO") return Err(tok_, "PROTO is not supported");
       if (tok_.kind == Tok::kIdent && (tok_.text == "AT" || tok_.text == "RAP")) {
-        // a BT command block: skip it, balanced
-        while (tok_.kind != Tok::kLBrace && tok_.kind != Tok::kEnd) BS_RETURN_IF_ERROR(Advance());
-        BS_RETURN_IF_ERROR(SkipBalanced());
+        BS_RETURN_IF_ERROR(ParseCommandBlock());
         continue;
       }
       BS_ASSIGN_OR_RETURN(GNodePtr n, ParseNode());
@@ -220,21 +226,89 @@ class Parser {
     return MakeError(ErrorCode::kParse, name_ + ":" + std::to_string(t.line) + ":" + std::to_string(t.col) + ": " + msg);
   }
 
+  // Object descriptors of OD commands ("UPDATE OD [ ... ]", with od_id -1) and ES descriptors
+  // of "UPDATE ESD IN id [ ... ]" (with that id), in file order.
+  const std::vector<std::pair<int, GNodePtr>>& od_updates() const { return od_updates_; }
+  const std::vector<std::string>& notes() const { return notes_; }
+
  private:
-  Status Advance() {
-    BS_ASSIGN_OR_RETURN(tok_, lex_.Next());
-    if (++count_ > 100000000) return Err(tok_, "too many tokens");
-    return Status::Ok();
+  std::string Where(const Token& t) const { return name_ + ":" + std::to_string(t.line) + ":" + std::to_string(t.col) + ": "; }
+
+  static bool IsCommand(const Token& t) {
+    static const std::set<std::string> kCommands = {"REPLACE", "INSERT", "DELETE", "APPEND", "REMOVE", "UPDATE", "XREPLACE"};
+    return t.kind == Tok::kIdent && kCommands.count(t.text);
   }
 
-  Status SkipBalanced() {  // at '{'
-    int depth = 0;
-    do {
-      if (tok_.kind == Tok::kEnd) return Err(tok_, "unexpected end of file, expected '}'");
+  // Parses the node list of an OD command ("[ node node ... ]").
+  Status OdList(int od_id) {
+    if (tok_.kind != Tok::kLBracket) return Err(tok_, "OD command: expected '['");
+    BS_RETURN_IF_ERROR(Advance());
+    while (tok_.kind != Tok::kRBracket) {
+      if (tok_.kind == Tok::kEnd) return Err(tok_, "OD command: unexpected end of file, expected ']'");
+      BS_ASSIGN_OR_RETURN(GNodePtr d, ParseNode());
+      od_updates_.push_back({od_id, std::move(d)});
+    }
+    return Advance();
+  }
+
+  // "AT time [IN id] { commands }" or "RAP AT ...": OD updates are read (their descriptors
+  // say which streams the scene uses); scene commands are skipped with a note.
+  Status ParseCommandBlock() {
+    const Token at = tok_;
+    std::string header;
+    while (tok_.kind != Tok::kLBrace && tok_.kind != Tok::kEnd) {
+      header += (header.empty() ? "" : " ") + tok_.text;
+      BS_RETURN_IF_ERROR(Advance());
+    }
+    if (tok_.kind != Tok::kLBrace) return Err(tok_, header + ": expected '{'");
+    BS_RETURN_IF_ERROR(Advance());
+    int depth = 1;
+    std::map<std::string, int> skipped;
+    while (depth > 0) {
+      if (tok_.kind == Tok::kEnd) return Err(tok_, header + ": unexpected end of file, expected '}'");
+      if (depth == 1 && tok_.kind == Tok::kIdent && tok_.text == "UPDATE") {
+        BS_RETURN_IF_ERROR(Advance());
+        if (tok_.kind == Tok::kIdent && tok_.text == "OD") {
+          BS_RETURN_IF_ERROR(Advance());
+          BS_RETURN_IF_ERROR(OdList(-1));
+          continue;
+        }
+        if (tok_.kind == Tok::kIdent && tok_.text == "ESD") {
+          BS_RETURN_IF_ERROR(Advance());
+          if (tok_.kind != Tok::kIdent || tok_.text != "IN") return Err(tok_, "UPDATE ESD: expected IN");
+          BS_RETURN_IF_ERROR(Advance());
+          int od_id = 0;
+          auto r = std::from_chars(tok_.text.data(), tok_.text.data() + tok_.text.size(), od_id);
+          if (tok_.kind != Tok::kNumber || r.ec != std::errc() || r.ptr != tok_.text.data() + tok_.text.size())
+            return Err(tok_, "UPDATE ESD IN: expected an object descriptor ID");
+          BS_RETURN_IF_ERROR(Advance());
+          BS_RETURN_IF_ERROR(OdList(od_id));
+          continue;
+        }
+        ++skipped["UPDATE " + tok_.text];
+        continue;
+      }
+      if (depth == 1 && IsCommand(tok_)) ++skipped[tok_.text];
       if (tok_.kind == Tok::kLBrace) ++depth;
       if (tok_.kind == Tok::kRBrace) --depth;
       BS_RETURN_IF_ERROR(Advance());
-    } while (depth > 0);
+    }
+    if (!skipped.empty()) {
+      std::string what;
+      int n = 0;
+      for (const auto& [k, c] : skipped) {
+        what += (what.empty() ? "" : ", ") + k;
+        n += c;
+      }
+      notes_.push_back(Where(at) + header + ": " + std::to_string(n) + " scene command(s) skipped (" + what +
+                       "); only the scene's first state is read");
+    }
+    return Status::Ok();
+  }
+
+  Status Advance() {
+    BS_ASSIGN_OR_RETURN(tok_, lex_.Next());
+    if (++count_ > 100000000) return Err(tok_, "too many tokens");
     return Status::Ok();
   }
 
@@ -293,9 +367,22 @@ class Parser {
     return n;
   }
 
-  bool AtNode() const {
-    return tok_.kind == Tok::kIdent && tok_.text != "TRUE" && tok_.text != "FALSE" && tok_.text != "NULL";
+  // SFBool: TRUE / FALSE in any case (MP4Box writes and reads "true" / "false").
+  static bool IsBool(const Token& t) {
+    return t.kind == Tok::kIdent && (EqualsNoCase(t.text, "TRUE") || EqualsNoCase(t.text, "FALSE"));
   }
+  // An unquoted object descriptor URL ("od:10"), as MP4Box writes MFURL values.
+  static bool IsOdUrl(const Token& t) {
+    return t.kind == Tok::kIdent && t.text.size() > 3 && EqualsNoCase(std::string_view(t.text).substr(0, 3), "od:");
+  }
+  bool AtAtom() const { return tok_.kind == Tok::kNumber || tok_.kind == Tok::kString || IsBool(tok_) || IsOdUrl(tok_); }
+  Token AtomToken() const {
+    Token t = tok_;
+    if (IsOdUrl(t)) t.kind = Tok::kString;
+    return t;
+  }
+
+  bool AtNode() const { return tok_.kind == Tok::kIdent && !IsBool(tok_) && !IsOdUrl(tok_) && tok_.text != "NULL"; }
 
   Result<GValue> ParseValue(const GNode& n, const std::string& field) {
     GValue v;
@@ -306,9 +393,8 @@ class Parser {
       BS_RETURN_IF_ERROR(Advance());
       while (tok_.kind != Tok::kRBracket) {
         if (tok_.kind == Tok::kEnd) return Err(tok_, n.type + "." + field + ": unexpected end of file, expected ']'");
-        if (tok_.kind == Tok::kNumber || tok_.kind == Tok::kString ||
-            (tok_.kind == Tok::kIdent && (tok_.text == "TRUE" || tok_.text == "FALSE"))) {
-          v.atoms.push_back(tok_);
+        if (AtAtom()) {
+          v.atoms.push_back(AtomToken());
           BS_RETURN_IF_ERROR(Advance());
         } else if (AtNode()) {
           BS_ASSIGN_OR_RETURN(GNodePtr c, ParseNode());
@@ -327,13 +413,8 @@ class Parser {
       }
       return v;
     }
-    if (tok_.kind == Tok::kString) {
-      v.atoms.push_back(tok_);
-      BS_RETURN_IF_ERROR(Advance());
-      return v;
-    }
-    if (tok_.kind == Tok::kIdent && (tok_.text == "TRUE" || tok_.text == "FALSE")) {
-      v.atoms.push_back(tok_);
+    if (AtAtom()) {
+      v.atoms.push_back(AtomToken());
       BS_RETURN_IF_ERROR(Advance());
       return v;
     }
@@ -356,6 +437,8 @@ class Parser {
   long long count_ = 0;
   int depth_ = 0;
   std::unordered_map<std::string, GNodePtr> defs_;
+  std::vector<std::pair<int, GNodePtr>> od_updates_;
+  std::vector<std::string> notes_;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -363,7 +446,9 @@ class Parser {
 
 class Converter {
  public:
-  explicit Converter(const std::string& name) : name_(name) {}
+  explicit Converter(const std::string& name, std::vector<std::string>* notes = nullptr,
+                     std::vector<SBOtherSkinShape>* other_skin = nullptr)
+      : name_(name), notes_(notes), other_skin_(other_skin) {}
 
   Error Err(int line, int col, const std::string& msg) const {
     return MakeError(ErrorCode::kParse, name_ + ":" + std::to_string(line) + ":" + std::to_string(col) + ": " + msg);
@@ -612,6 +697,136 @@ class Converter {
       }
     }
     return s;
+  }
+
+  // An (Initial)ObjectDescriptor or ES_Descriptor: the ES IDs, stream types, object types and
+  // mux file names are kept; the other descriptor fields are skipped with one note.
+  Status Descriptor(const GNode& d, int od_id, bool iod, std::vector<SBStreamInfo>& streams) {
+    if (d.type == "ES_Descriptor" || d.type == "ESDescriptor") {
+      SBStreamInfo info;
+      info.object_descriptor_id = od_id < 0 ? 0 : od_id;
+      info.in_iod = iod;
+      for (const auto& f : d.fields) {
+        if (f.name == "ES_ID" || f.name == "esID" || f.name == "ESID") {
+          BS_ASSIGN_OR_RETURN(info.es_id, Int(d, f));
+        } else if (f.name == "decConfigDescr" && f.value.nodes.size() == 1) {
+          const GNode& dc = *f.value.nodes[0];
+          for (const auto& g : dc.fields) {
+            if (g.name == "streamType") {
+              BS_ASSIGN_OR_RETURN(info.stream_type, Int(dc, g));
+            } else if (g.name == "objectTypeIndication") {
+              BS_ASSIGN_OR_RETURN(info.object_type, Int(dc, g));
+            }
+          }
+        } else if (f.name == "muxInfo" && f.value.nodes.size() == 1) {
+          const GNode& mx = *f.value.nodes[0];
+          for (const auto& g : mx.fields) {
+            if (g.name == "fileName") {
+              BS_ASSIGN_OR_RETURN(info.file, String(mx, g));
+            }
+          }
+        }
+      }
+      streams.push_back(std::move(info));
+      return Status::Ok();
+    }
+    if (d.type != "InitialObjectDescriptor" && d.type != "ObjectDescriptor") {
+      if (notes_) notes_->push_back(Where(d) + d.type + " skipped (not an object descriptor)");
+      return Status::Ok();
+    }
+    int id = od_id;
+    for (const auto& f : d.fields) {
+      if (f.name == "objectDescriptorID") {
+        BS_ASSIGN_OR_RETURN(id, Int(d, f));
+      }
+    }
+    for (const auto& f : d.fields) {
+      if (f.name != "esDescr") continue;
+      for (const auto& e : f.value.nodes) BS_RETURN_IF_ERROR(Descriptor(*e, id, iod, streams));
+    }
+    if (notes_) {
+      notes_->push_back(Where(d) + d.type + ": ES IDs, stream types and mux files kept; profiles, decoder-specific "
+                                    "info and the other descriptor fields skipped");
+    }
+    return Status::Ok();
+  }
+
+  // SBVCAnimation { url [...] virtualCharacters [ ... ] }.
+  Result<SBVCAnimation> VCAnimation(const GNode& n, const GNode* model) const {
+    SBVCAnimation a;
+    for (const auto& f : n.fields) {
+      if (f.name == "url") {
+        BS_ASSIGN_OR_RETURN(a.url, MFString(n, f));
+      } else if (f.name == "virtualCharacters") {
+        BS_ASSIGN_OR_RETURN(std::vector<GNodePtr> c, MFNode(n, f));
+        for (const auto& v : c) {
+          if (v.get() == model) {
+            a.animates_model = true;
+          } else {
+            ++a.other_characters;
+          }
+        }
+      } else {
+        return UnknownField(n, f);
+      }
+    }
+    return a;
+  }
+
+  std::string Where(const GNode& n) const {
+    return name_ + ":" + std::to_string(n.line) + ":" + std::to_string(n.col) + ": ";
+  }
+
+  // A skin Shape with another geometry than IndexedFaceSet: kept (IndexedLineSet, PointSet on
+  // the skinCoord: their points are skinned with the skin), or left out with a note.
+  Status OtherSkinShape(const GNode& shape, const GNode& geometry, const GNodePtr& skin_coord_node,
+                        const std::vector<glm::dvec3>& skin_coord) {
+    const std::string where = name_ + ":" + std::to_string(shape.line) + ":" + std::to_string(shape.col) + ": skin Shape" +
+                              (shape.def.empty() ? "" : " " + shape.def) + ": " + geometry.type;
+    GNodePtr coord;
+    std::vector<int32_t> index;
+    for (const auto& f : geometry.fields) {
+      if (f.name == "coord") {
+        BS_ASSIGN_OR_RETURN(coord, SFNode(geometry, f, {"Coordinate"}));
+      } else if (f.name == "coordIndex") {
+        BS_ASSIGN_OR_RETURN(index, MFInt(geometry, f));
+      }
+    }
+    bool on_skin = coord && coord == skin_coord_node;
+    if (coord && !on_skin) {
+      BS_ASSIGN_OR_RETURN(std::vector<glm::dvec3> pts, PointsOf(coord, "point"));
+      on_skin = pts == skin_coord;
+    }
+    const bool kept_type = geometry.type == "IndexedLineSet" || geometry.type == "PointSet";
+    if (!kept_type || !on_skin) {
+      if (notes_) {
+        notes_->push_back(where + (kept_type ? " does not use the skinCoord" : " has no skinCoord points") +
+                          ": it cannot be skinned and is left out");
+      }
+      return Status::Ok();
+    }
+    for (int32_t i : index) {
+      if (i < -1 || (i >= 0 && static_cast<size_t>(i) >= skin_coord.size())) {
+        return Err(geometry.line, geometry.col, geometry.type + ".coordIndex: " + std::to_string(i) + " is past the " +
+                                                    std::to_string(skin_coord.size()) + " skin coordinates");
+      }
+    }
+    SBOtherSkinShape o;
+    o.geometry = geometry.type;
+    o.name = shape.def;
+    o.coord_index = geometry.type == "IndexedLineSet" ? index : std::vector<int32_t>();
+    for (const auto& f : shape.fields) {
+      if (f.name == "appearance") {
+        BS_ASSIGN_OR_RETURN(GNodePtr app, SFNode(shape, f, {"Appearance"}));
+        BS_RETURN_IF_ERROR(ReadMaterial(app, o.material));
+      }
+    }
+    if (notes_) {
+      notes_->push_back(where + ": skinned (its points are skinCoord points); kept in the scene, not a triangle "
+                                "shape of the model (glTF / .sbm / .obj outputs leave it out)");
+    }
+    if (other_skin_) other_skin_->push_back(std::move(o));
+    return Status::Ok();
   }
 
   // --- SB nodes ----------------------------------------------------------------------
@@ -935,6 +1150,10 @@ class Converter {
 
     // The skin shapes.
     for (const auto& s : skin) {
+      if (const GField* g = s->Find("geometry"); g && g->value.nodes.size() == 1 && g->value.nodes[0]->type != "IndexedFaceSet") {
+        BS_RETURN_IF_ERROR(OtherSkinShape(*s, *g->value.nodes[0], skin_coord_node, m.skin_coord));
+        continue;
+      }
       SBSkinShape shape;
       shape.name = s->def;
       BS_ASSIGN_OR_RETURN(Faces f, ReadFaceSet(*s, shape.material));
@@ -1022,8 +1241,18 @@ class Converter {
 
  private:
   const std::string& name_;
+  std::vector<std::string>* notes_;
+  std::vector<SBOtherSkinShape>* other_skin_;
   std::map<const GNode*, std::vector<SBRigidShape>> bone_shapes_, segment_shapes_;
 };
+
+void FindNodes(const GNodePtr& n, const char* type, int depth, std::set<const GNode*>& seen, std::vector<const GNode*>& out) {
+  if (!n || depth > 200 || !seen.insert(n.get()).second) return;
+  if (n->type == type) out.push_back(n.get());
+  for (const auto& f : n->fields) {
+    for (const auto& c : f.value.nodes) FindNodes(c, type, depth + 1, seen, out);
+  }
+}
 
 const GNode* FindModel(const GNodePtr& n, int depth, std::set<const GNode*>& seen) {
   if (!n || depth > 200 || !seen.insert(n.get()).second) return nullptr;
@@ -1067,8 +1296,8 @@ std::string Quote(const std::string& s) {
 
 class Writer {
  public:
-  Writer(const SBSkinnedModel& m, const SBTextOptions& o, std::vector<std::string>* warnings)
-      : m_(m), o_(o), warnings_(warnings) {}
+  Writer(const SBSkinnedModel& m, const SBTextOptions& o, std::vector<std::string>* warnings, const SBScene* scene = nullptr)
+      : m_(m), o_(o), warnings_(warnings), scene_(scene) {}
 
   std::string Run() {
     if (o_.vrml_header) out_ += "#VRML V2.0 utf8\n";
@@ -1098,7 +1327,9 @@ class Writer {
     // A BT scene's top node must be a grouping node (MP4Box refuses a bare SBSkinnedModel).
     Open("Group {");
     Open("children [");
-    Open("SBSkinnedModel {");
+    const bool animated = scene_ && !scene_->animations.empty();
+    const std::string model_def = animated ? Unique(m_.name, "model") : std::string();
+    Open((animated ? "DEF " + model_def + " " : std::string()) + "SBSkinnedModel {");
     if (!m_.name.empty()) Line("name " + Quote(m_.name));
     TransformLines(m_.center, m_.rotation, m_.translation, m_.scale, m_.scale_orientation, false);
     if (!m_.skin_coord.empty()) {
@@ -1111,7 +1342,7 @@ class Writer {
       Vec3List("vector", m_.skin_normal);
       Close("}");
     }
-    if (!m_.skin.empty()) {
+    if (!m_.skin.empty() || (scene_ && !scene_->other_skin.empty())) {
       Open("skin [");
       bool tex_written = false;
       for (const SBSkinShape& s : m_.skin) {
@@ -1132,6 +1363,16 @@ class Writer {
         FaceIndex(s.indices);
         Close("}");
         Close("}");
+      }
+      if (scene_) {
+        for (const SBOtherSkinShape& s : scene_->other_skin) {
+          ShapeOpen(s.name, s.material);
+          Open("geometry " + s.geometry + " {");
+          if (!m_.skin_coord.empty()) Line("coord USE " + coord_def);
+          IntList("coordIndex", s.coord_index);
+          Close("}");
+          Close("}");
+        }
       }
       Close("]");
     }
@@ -1197,6 +1438,20 @@ class Writer {
       }
     }
     Close("}");
+    if (animated) {
+      for (const SBVCAnimation& a : scene_->animations) {
+        Open("SBVCAnimation {");
+        std::string urls;
+        for (const std::string& u : a.url) urls += " " + Quote(u);
+        Line("url [" + urls + " ]");
+        Line(std::string("virtualCharacters [") + (a.animates_model ? " USE " + model_def : std::string()) + " ]");
+        Close("}");
+        if (a.other_characters > 0 && warnings_) {
+          warnings_->push_back("SBVCAnimation: " + std::to_string(a.other_characters) +
+                               " virtual character(s) other than the model are not kept");
+        }
+      }
+    }
     Close("]");
     Close("}");
     return out_;
@@ -1456,6 +1711,7 @@ class Writer {
   const SBSkinnedModel& m_;
   const SBTextOptions& o_;
   std::vector<std::string>* warnings_;
+  const SBScene* scene_;
   std::string out_;
   int indent_ = 0;
   std::set<std::string> used_;
@@ -1465,7 +1721,7 @@ class Writer {
 
 }  // namespace
 
-Result<SBSkinnedModel> ParseSBText(std::string_view text, const std::string& name) {
+Result<SBScene> ParseSBScene(std::string_view text, const std::string& name) {
   Parser p(text, name);
   BS_RETURN_IF_ERROR(p.Init());
   BS_ASSIGN_OR_RETURN(std::vector<GNodePtr> roots, p.ParseFile());
@@ -1475,8 +1731,36 @@ Result<SBSkinnedModel> ParseSBText(std::string_view text, const std::string& nam
     if ((model = FindModel(r, 0, seen))) break;
   }
   if (!model) return MakeError(ErrorCode::kParse, name + ": no SBSkinnedModel node in the file");
-  Converter c(name);
-  return c.Model(*model);
+  SBScene scene;
+  Converter c(name, &scene.notes, &scene.other_skin);
+  BS_ASSIGN_OR_RETURN(scene.model, c.Model(*model));
+  // Descriptors: the top-level (I)OD blocks, then the OD commands.
+  for (const auto& r : roots) {
+    if (r->type == "InitialObjectDescriptor" || r->type == "ObjectDescriptor") {
+      BS_RETURN_IF_ERROR(c.Descriptor(*r, 0, r->type == "InitialObjectDescriptor", scene.streams));
+    }
+  }
+  for (const auto& [od_id, d] : p.od_updates()) BS_RETURN_IF_ERROR(c.Descriptor(*d, od_id, false, scene.streams));
+  for (const auto& n : p.notes()) scene.notes.push_back(n);
+  // SBVCAnimation nodes anywhere in the file.
+  std::vector<const GNode*> vc;
+  std::set<const GNode*> seen_vc;
+  for (const auto& r : roots) FindNodes(r, "SBVCAnimation", 0, seen_vc, vc);
+  for (const GNode* a : vc) {
+    BS_ASSIGN_OR_RETURN(SBVCAnimation anim, c.VCAnimation(*a, model));
+    scene.animations.push_back(std::move(anim));
+  }
+  return scene;
+}
+
+Result<SBScene> ReadSBScene(const std::string& path) {
+  BS_ASSIGN_OR_RETURN(std::string text, ReadFileText(path));
+  return ParseSBScene(text, path);
+}
+
+Result<SBSkinnedModel> ParseSBText(std::string_view text, const std::string& name) {
+  BS_ASSIGN_OR_RETURN(SBScene s, ParseSBScene(text, name));
+  return std::move(s.model);
 }
 
 Result<SBSkinnedModel> ReadSBText(const std::string& path) {
@@ -1486,6 +1770,11 @@ Result<SBSkinnedModel> ReadSBText(const std::string& path) {
 
 std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& options, std::vector<std::string>* warnings) {
   Writer w(model, options, warnings);
+  return w.Run();
+}
+
+std::string FormatSBScene(const SBScene& scene, const SBTextOptions& options, std::vector<std::string>* warnings) {
+  Writer w(scene.model, options, warnings, &scene);
   return w.Run();
 }
 

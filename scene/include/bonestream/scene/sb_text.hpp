@@ -33,9 +33,52 @@
 
 namespace bonestream::scene {
 
+// What a scene's object descriptors say about one elementary stream (the
+// InitialObjectDescriptor block, "UPDATE OD" / "UPDATE ESD" commands).
+struct SBStreamInfo {
+  int object_descriptor_id = 0;  // objectDescriptorID of the OD / IOD holding it (0 = none)
+  bool in_iod = false;           // listed in the InitialObjectDescriptor
+  int es_id = 0;                 // ES_Descriptor.ES_ID
+  int stream_type = 0;           // DecoderConfigDescriptor.streamType (1 OD, 3 scene, ...)
+  int object_type = 0;           // DecoderConfigDescriptor.objectTypeIndication
+  std::string file;              // MuxInfo.fileName ("" = none)
+  bool operator==(const SBStreamInfo&) const = default;
+};
+
+// A skin Shape whose geometry is not an IndexedFaceSet (IndexedLineSet, PointSet): its points
+// are skinCoord points, so they are skinned with the skin; the shape itself is kept here (the
+// model's `skin` holds triangle shapes only).
+struct SBOtherSkinShape {
+  std::string geometry;          // node type: "IndexedLineSet" or "PointSet"
+  std::string name;              // DEF name of the Shape ("" = none)
+  SBMaterial material;
+  std::vector<int32_t> coord_index;  // IndexedLineSet.coordIndex as written (-1 ends a polyline)
+  bool operator==(const SBOtherSkinShape&) const = default;
+};
+
+// SBVCAnimation { url [...] virtualCharacters [ USE model ] }: the animation stream(s) of
+// the characters it lists.
+struct SBVCAnimation {
+  std::vector<std::string> url;  // MFURL: a file path (relative to the scene) or "od:N"
+  bool animates_model = false;   // virtualCharacters lists the scene's SBSkinnedModel
+  int other_characters = 0;      // listed nodes that are not the scene's model
+  bool operator==(const SBVCAnimation&) const = default;
+};
+
+// A scene file read whole: the model and what the scene says around it.
+struct SBScene {
+  SBSkinnedModel model;
+  std::vector<SBOtherSkinShape> other_skin;
+  std::vector<SBVCAnimation> animations;
+  std::vector<SBStreamInfo> streams;   // reading only; the writer writes no descriptors
+  std::vector<std::string> notes;      // "file:LINE:COL: ..." what was read but not kept
+};
+
 // `name` is used in messages ("name:LINE:COL: ...").
 Result<SBSkinnedModel> ParseSBText(std::string_view text, const std::string& name);
 Result<SBSkinnedModel> ReadSBText(const std::string& path);
+Result<SBScene> ParseSBScene(std::string_view text, const std::string& name);
+Result<SBScene> ReadSBScene(const std::string& path);
 
 struct SBTextOptions {
   bool vrml_header = false;  // start with "#VRML V2.0 utf8" (for .wrl)
@@ -46,6 +89,9 @@ struct SBTextOptions {
 
 std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& options = {},
                          std::vector<std::string>* warnings = nullptr);
+// The model, its other skin shapes and its SBVCAnimation nodes.
+std::string FormatSBScene(const SBScene& scene, const SBTextOptions& options = {},
+                          std::vector<std::string>* warnings = nullptr);
 // Writes atomically; ".wrl" gets the VRML header.
 Status WriteSBText(const std::string& path, const SBSkinnedModel& model, const SBTextOptions& options = {},
                    std::vector<std::string>* warnings = nullptr);
