@@ -2,8 +2,14 @@
 // refused for a bad value, GPAC-style input, SBVCAnimation, --mpeg4-strict.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
 
 #include "bonestream/codec/file_io.hpp"
 #include "tool_test_support.hpp"
@@ -15,6 +21,39 @@ namespace fs = std::filesystem;
 using tool_test::RunTool;
 using tool_test::RunToolCaptured;
 using SbSceneTool = tool_test::ScratchTest;
+
+const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
+
+// The "v x y z" lines of an .obj file.
+std::vector<glm::dvec3> ObjPoints(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<glm::dvec3> v;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream s(line.substr(2));
+    glm::dvec3 p;
+    s >> p.x >> p.y >> p.z;
+    v.push_back(p);
+  }
+  return v;
+}
+
+double Size(const std::vector<glm::dvec3>& v) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const auto& p : v) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  return glm::length(hi - lo);
+}
+
+double Worst(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double m = 0.0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, glm::length(a[i] - b[i]));
+  return m;
+}
 
 TEST_F(SbSceneTool, SceneRefusedForABadValueExitsOne) {
   const std::string out = Path("out.glb");
@@ -28,6 +67,29 @@ TEST_F(SbSceneTool, SceneRefusedForABadValueExitsOne) {
     EXPECT_NE(r.out.find("bad.bt"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out));
     EXPECT_EQ(RunTool("sb_pose " + bt + " -o " + Path("p.obj")), 1) << field;
+  }
+}
+
+TEST_F(SbSceneTool, WrittenSceneWithTheGltfStreamPosesAsTheGltf) {
+  // glTF -> .bba (its animation) and glTF -> .bt; the .bt posed with that stream equals the
+  // glTF posed with it (sb_pose rebases the stream to the scene's registration, the bind pose).
+  for (const char* f : {"simple_skin.gltf", "animation_with_skeleton.glb", "Testwuson.glb"}) {
+    SCOPED_TRACE(f);
+    const std::string bba = Path("s.bba"), bt = Path("m.bt"), a = Path("a.obj"), b = Path("b.obj");
+    ASSERT_EQ(RunTool("bap_encode " + kData + f + " -o " + bba), 0);
+    ASSERT_EQ(RunTool("sb_convert " + kData + f + " -o " + bt), 0);
+    const std::string text = *ReadFileText(bt);
+    EXPECT_EQ(text.find("#@"), std::string::npos);
+    EXPECT_NE(text.find("\nGroup {"), std::string::npos);
+    for (int frame : {0, 7, 20}) {
+      ASSERT_EQ(RunTool("sb_pose " + kData + f + " --stream " + bba + " --frame " + std::to_string(frame) + " -o " + a), 0);
+      const auto r = RunToolCaptured("sb_pose " + bt + " --stream " + bba + " --frame " + std::to_string(frame) + " -o " + b);
+      ASSERT_EQ(r.code, 0) << r.out;
+      EXPECT_NE(r.out.find("values rebased"), std::string::npos) << r.out;
+      const auto va = ObjPoints(a), vb = ObjPoints(b);
+      ASSERT_FALSE(va.empty());
+      EXPECT_LT(Worst(va, vb), 1e-5 * Size(va)) << frame;
+    }
   }
 }
 

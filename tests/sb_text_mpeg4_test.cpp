@@ -13,6 +13,8 @@
 
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/gltf_io.hpp"
+#include "bonestream/scene/registration.hpp"
+#include "bonestream/scene/rotation.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
@@ -248,6 +250,128 @@ TEST(SbTextMpeg4, BooleansInEitherCaseAndOdUrls) {
   auto bad = bs::ParseSBText("Group { children [ SBSkinnedModel { } ] } Shape { geometry IndexedFaceSet { solid yes } }", "x.bt");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("x.bt:1:"), std::string::npos) << bad.error().message;
+}
+
+double Extent(const std::vector<glm::dvec3>& v) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const auto& p : v) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  return glm::length(hi - lo);
+}
+
+double MaxDiff(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double m = 0.0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, glm::length(a[i] - b[i]));
+  return m;
+}
+
+TEST(SbTextMpeg4, DecomposeTransformRebuildsTheMatrix) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto rotation = [&]() {
+    return glm::dmat3(bs::AxisAngleToQuat(glm::dvec4(u(rng), u(rng), u(rng), 3.0 * u(rng))));
+  };
+  for (int k = 0; k < 500; ++k) {
+    // R * S' * R2 with a non-uniform (k % 3 == 2: negative) scale, any translation: the
+    // decomposition must rebuild it (the 3x3 part of any invertible matrix is R * SO * S * SO^T).
+    glm::dvec3 sc(0.1 + std::abs(u(rng)) * 3, 0.1 + std::abs(u(rng)), 0.1 + std::abs(u(rng)) * 2);
+    if (k % 3 == 2) sc.y = -sc.y;
+    if (k % 5 == 0) sc = glm::dvec3(sc.x);  // uniform
+    glm::dmat3 l = rotation() * glm::dmat3(glm::dvec3(sc.x, 0, 0), glm::dvec3(0, sc.y, 0), glm::dvec3(0, 0, sc.z));
+    if (k % 2) l = l * rotation();
+    glm::dmat4 m(l);
+    m[3] = glm::dvec4(10 * u(rng), 10 * u(rng), 10 * u(rng), 1);
+    auto f = bs::DecomposeTransform(m);
+    ASSERT_TRUE(f.ok()) << f.error().ToString();
+    EXPECT_EQ(f->center, glm::dvec3(0.0));
+    const glm::dmat4 back = bs::ComposeTransform(*f);
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r) EXPECT_NEAR(back[c][r], m[c][r], 1e-12 * (c == 3 ? 10 : 3)) << k << " " << c << r;
+    }
+  }
+  glm::dmat4 singular(1.0);
+  singular[1] = singular[0];
+  EXPECT_FALSE(bs::DecomposeTransform(singular).ok());
+  glm::dmat4 projective(1.0);
+  projective[0][3] = 0.5;
+  EXPECT_FALSE(bs::DecomposeTransform(projective).ok());
+}
+
+TEST(SbTextMpeg4, WrittenScenePosesWithAStreamAsTheGltfDoes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  for (const auto& nm : AllModels()) {
+    SCOPED_TRACE(nm.name);
+    const std::string text = bs::FormatSBText(nm.model);
+    EXPECT_FALSE(HasSemanticComment(text));
+    auto bt = bs::ParseSBText(text, nm.name + ".bt");
+    ASSERT_TRUE(bt.ok()) << bt.error().ToString();
+    for (const auto& b : bt->bones) EXPECT_FALSE(b.inverse_registration);
+    // The written rest fields are the bind pose: the BT at rest is the skin as given.
+    auto bt_poser = bs::ModelPoser::Create(*bt);
+    ASSERT_TRUE(bt_poser.ok()) << bt_poser.error().ToString();
+    auto rest = bt_poser->PoseDeltas(bs::RestPose(bt_poser->skeleton()));
+    ASSERT_TRUE(rest.ok());
+    const double size = Extent(nm.model.skin_coord);
+    ASSERT_GT(size, 0.0);
+    bs::PoseOptions raw;
+    raw.apply_model_transform = false;
+    auto bt_raw = bs::ModelPoser::Create(*bt, raw);
+    ASSERT_TRUE(bt_raw.ok());
+    EXPECT_LT(MaxDiff(bt_raw->PoseDeltas(bs::RestPose(bt_raw->skeleton()))->positions, nm.model.skin_coord), 1e-5 * size);
+    // Streams: the model's own animation at several times, and random deltas on every bone.
+    auto src_poser = bs::ModelPoser::Create(nm.model);
+    ASSERT_TRUE(src_poser.ok()) << src_poser.error().ToString();
+    const bs::Skeleton& from = src_poser->skeleton();
+    const bs::Skeleton& to = bt_poser->skeleton();
+    ASSERT_EQ(from.bones.size(), to.bones.size());
+    std::vector<bs::Pose> stream;
+    for (const auto& a : nm.animations) {
+      for (double t : {0.0, 0.1, 0.37, 0.8, 2.5}) {
+        auto p = bs::SampleGltfPose(nm.model, a, t);
+        ASSERT_TRUE(p.ok()) << p.error().ToString();
+        stream.push_back(*p);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      bs::Pose p = bs::RestPose(from);
+      for (auto& v : p) {
+        for (int c : {0, 1, 2}) v[static_cast<size_t>(c)] = u(rng) * 0.1 * size;
+        for (int c : {3, 4, 5}) v[static_cast<size_t>(c)] = u(rng);
+      }
+      stream.push_back(p);
+    }
+    double worst = 0.0, worst_naive = 0.0;
+    for (const bs::Pose& p : stream) {
+      auto want = src_poser->PoseDeltas(p);
+      ASSERT_TRUE(want.ok());
+      bs::Pose q(to.bones.size());
+      for (size_t i = 0; i < to.bones.size(); ++i) {
+        const int j = from.IndexOfId(to.bones[i].id);
+        ASSERT_GE(j, 0);
+        q[i] = bs::RebaseBoneValues(from.bones[static_cast<size_t>(j)], p[static_cast<size_t>(j)], to.bones[i]);
+      }
+      auto got = bt_poser->PoseDeltas(q);
+      ASSERT_TRUE(got.ok());
+      EXPECT_LT(MaxDiff(got->positions, want->positions), 1e-5 * size);
+      // Without the rebase the stream would pose the model GPAC holds wrongly where the bind
+      // pose is not the rest pose.
+      auto naive = bt_poser->PoseDeltas(p);
+      worst_naive = std::max(worst_naive, MaxDiff(naive->positions, want->positions) / size);
+      worst = std::max(worst, MaxDiff(got->positions, want->positions) / size);
+    }
+    // The models whose bind matrices are not the inverse of their rest pose (issue 13).
+    if (nm.name == "simple_skin.gltf" || nm.name == "animation_with_skeleton.glb") {
+      EXPECT_GT(worst_naive, 0.05);
+    }
+    const int rewritten = bs::BindPoseModel(nm.model).rewritten_bones;
+    std::printf("%s: %d bone(s) written with their bind pose; %zu poses: max error %.3g of the model size "
+                "(%.3g without rebasing the stream)\n",
+                nm.name.c_str(), rewritten, stream.size(), worst, worst_naive);
+  }
 }
 
 }  // namespace

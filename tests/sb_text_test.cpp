@@ -8,6 +8,7 @@
 
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/nurbs.hpp"
+#include "bonestream/scene/registration.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
@@ -212,8 +213,20 @@ bs::SBSkinnedModel EveryField() {
 }
 
 TEST(SbText, EveryFieldRoundTripsExactly) {
-  const bs::SBSkinnedModel m = EveryField();
-  ASSERT_TRUE(bs::ValidateModel(m).ok()) << bs::ValidateModel(m).error().ToString();
+  // The root's inverse registration is written as the bind pose in the rest fields
+  // (registration.hpp), so read(write(m)) is BindPoseModel(m), exactly; and exactly m for a
+  // model without inverse registrations.
+  const bs::SBSkinnedModel with_ibm = EveryField();
+  ASSERT_TRUE(bs::ValidateModel(with_ibm).ok()) << bs::ValidateModel(with_ibm).error().ToString();
+  {
+    const bs::SBSkinnedModel bind = bs::BindPoseModel(with_ibm).model;
+    auto r = bs::ParseSBText(bs::FormatSBText(with_ibm), "every");
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    EXPECT_TRUE(*r == bind);
+    EXPECT_FALSE(r->bones[0].inverse_registration);
+  }
+  bs::SBSkinnedModel m = with_ibm;
+  m.bones[0].inverse_registration.reset();
   const std::string text = bs::FormatSBText(m);
   auto r = bs::ParseSBText(text, "every");
   ASSERT_TRUE(r.ok()) << r.error().ToString() << "\n" << text;
@@ -236,13 +249,15 @@ TEST(SbText, EveryFieldRoundTripsExactly) {
 
 TEST(SbText, WriteFileAtomicAndWrlHeader) {
   const std::string path = ::testing::TempDir() + "sb_text_test_model.wrl";
-  ASSERT_TRUE(bs::WriteSBText(path, EveryField()).ok());
+  bs::SBSkinnedModel m = EveryField();
+  m.bones[0].inverse_registration.reset();
+  ASSERT_TRUE(bs::WriteSBText(path, m).ok());
   auto text = bonestream::ReadFileText(path);
   ASSERT_TRUE(text.ok());
   EXPECT_TRUE(text->starts_with("#VRML V2.0 utf8\n"));
   auto r = bs::ReadSBText(path);
   ASSERT_TRUE(r.ok()) << r.error().ToString();
-  EXPECT_TRUE(*r == EveryField());
+  EXPECT_TRUE(*r == m);
   std::remove(path.c_str());
 }
 
@@ -391,8 +406,10 @@ TEST(SbText, ErrorsNameLineAndColumn) {
   ExpectError("SBSkinnedModel { skeleton [ DEF A SBBone { children [ USE A ] } ] }", "e.bt:1:59:",
               "USE A: no node was DEF'd");
   ExpectError("SBSkinnedModel { skeleton [ DEF A SBBone { } USE A ] }", "e.bt:1:", "appears twice");
-  ExpectError("SBSkinnedModel { skeleton [ SBBone { #@inverseRegistration 1 2 3 } ] }", "e.bt:1:38:",
-              "expected 16 numbers");
+  // "#@..." is a comment like any other: no semantic data in comments.
+  auto c = bs::ParseSBText("SBSkinnedModel { skeleton [ SBBone { #@inverseRegistration 1 2 3\n } ] }", "c.bt");
+  ASSERT_TRUE(c.ok()) << c.error().ToString();
+  EXPECT_FALSE(c->bones[0].inverse_registration);
 }
 
 TEST(SbText, EveryPrefixOfAValidFileFailsCleanlyOrParses) {

@@ -19,6 +19,7 @@
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/gltf_io.hpp"
+#include "bonestream/scene/registration.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_validate.hpp"
 #include "model_loader.hpp"
@@ -232,10 +233,22 @@ int Run(int argc, char** argv) {
       return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
     if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
                                           std::to_string(unknown.front()) + ") ignored");
+    // Stream values are relative to the registration of the stream's skeleton; a model with
+    // another registration (a .bt carries the bind pose in its rest fields) gets them rebased.
+    size_t rebased = 0;
+    for (size_t i = 0; i < model_bone.size(); ++i)
+      if (model_bone[i] >= 0 && !scene::SameRegistration(clip->skeleton.bones[i], poser->skeleton().bones[static_cast<size_t>(model_bone[i])])) ++rebased;
+    if (rebased > 0)
+      std::fprintf(stderr, "%s: %zu bone(s) of %s have another registration than the stream's skeleton: values rebased\n", kTool,
+                   rebased, input.c_str());
     auto to_model = [&](const scene::Pose& values) {
       scene::Pose pose = scene::RestPose(poser->skeleton());
-      for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i)
-        if (model_bone[i] >= 0) pose[static_cast<size_t>(model_bone[i])] = values[i];
+      for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i) {
+        if (model_bone[i] < 0) continue;
+        const scene::Bone& from = clip->skeleton.bones[i];
+        const scene::Bone& to = poser->skeleton().bones[static_cast<size_t>(model_bone[i])];
+        pose[static_cast<size_t>(model_bone[i])] = scene::SameRegistration(from, to) ? values[i] : scene::RebaseBoneValues(from, values[i], to);
+      }
       return pose;
     };
     if (frame < 0) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "bonestream/codec/file_io.hpp"
+#include "bonestream/scene/registration.hpp"
 
 namespace bonestream::scene {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 // ---------------------------------------------------------------------------------------
 // Lexer
 
-enum class Tok { kEnd, kIdent, kNumber, kString, kLBrace, kRBrace, kLBracket, kRBracket, kInvReg };
+enum class Tok { kEnd, kIdent, kNumber, kString, kLBrace, kRBrace, kLBracket, kRBracket };
 
 struct Token {
   Tok kind = Tok::kEnd;
@@ -99,13 +100,6 @@ class Lexer {
       t.text = std::move(out);
       return t;
     }
-    if (c == '#') {  // only "#@inverseRegistration" reaches here (SkipSpace drops other comments)
-      const std::string_view kw = "#@inverseRegistration";
-      t.kind = Tok::kInvReg;
-      t.text = std::string(kw);
-      Advance(kw.size());
-      return t;
-    }
     if ((c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.') {
       size_t e = pos_;
       while (e < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[e])) || s_[e] == '+' || s_[e] == '-' ||
@@ -149,7 +143,6 @@ class Lexer {
       if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',') {
         Advance(1);
       } else if (c == '#') {
-        if (s_.substr(pos_).starts_with("#@inverseRegistration")) return;
         while (pos_ < s_.size() && s_[pos_] != '\n') Advance(1);
       } else {
         return;
@@ -349,9 +342,7 @@ class Parser {
       GField f;
       f.line = tok_.line;
       f.col = tok_.col;
-      if (tok_.kind == Tok::kInvReg) {
-        f.name = tok_.text;
-      } else if (tok_.kind == Tok::kIdent) {
+      if (tok_.kind == Tok::kIdent) {
         f.name = tok_.text;
       } else {
         return Err(tok_, n->type + ": expected a field name or '}', got '" + tok_.text + "'");
@@ -975,14 +966,6 @@ class Converter {
         BS_ASSIGN_OR_RETURN(b.ik_ty_limit, MFFloat(n, f));
       } else if (k == "ikTzLimit") {
         BS_ASSIGN_OR_RETURN(b.ik_tz_limit, MFFloat(n, f));
-      } else if (k == "#@inverseRegistration") {
-        BS_ASSIGN_OR_RETURN(std::vector<double> v, Doubles(n, f));
-        if (v.size() != 16) return Err(f, n, "expected 16 numbers (a column-major 4x4 matrix), got " + std::to_string(v.size()));
-        glm::dmat4 m;
-        for (int c = 0; c < 4; ++c) {
-          for (int r = 0; r < 4; ++r) m[c][r] = v[static_cast<size_t>(4 * c + r)];
-        }
-        b.inverse_registration = m;
       } else if (k == "children") {
         BS_RETURN_IF_ERROR(MFNode(n, f).status());
       } else {
@@ -1625,13 +1608,6 @@ class Writer {
     FloatList("ikTxLimit", b.ik_tx_limit);
     FloatList("ikTyLimit", b.ik_ty_limit);
     FloatList("ikTzLimit", b.ik_tz_limit);
-    if (b.inverse_registration) {
-      std::string s = "#@inverseRegistration";
-      for (int c = 0; c < 4; ++c) {
-        for (int r = 0; r < 4; ++r) s += " " + Num((*b.inverse_registration)[c][r]);
-      }
-      Line(s);
-    }
     // children: bones, muscles, segments, sites, shapes of this bone
     std::vector<size_t> kids, muscles, segments, sites;
     for (size_t k = 0; k < m_.bones.size(); ++k) {
@@ -1769,12 +1745,16 @@ Result<SBSkinnedModel> ReadSBText(const std::string& path) {
 }
 
 std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& options, std::vector<std::string>* warnings) {
-  Writer w(model, options, warnings);
-  return w.Run();
+  SBScene scene;
+  scene.model = model;
+  return FormatSBScene(scene, options, warnings);
 }
 
 std::string FormatSBScene(const SBScene& scene, const SBTextOptions& options, std::vector<std::string>* warnings) {
-  Writer w(scene.model, options, warnings, &scene);
+  // The registration travels in the SB rest fields (MPEG-4 has no other place for it).
+  BindPoseResult bind = BindPoseModel(scene.model);
+  if (warnings) warnings->insert(warnings->end(), bind.warnings.begin(), bind.warnings.end());
+  Writer w(bind.model, options, warnings, &scene);
   return w.Run();
 }
 

@@ -26,8 +26,8 @@
 //    of shapes that all index into skinCoord, each with its own triangle list and appearance.
 //  * SBBone::inverse_registration: an optional explicit inverse of the bone's rest world matrix
 //    (glTF's inverse bind matrix). When present it replaces World_j(rest)^-1 in the skinning
-//    matrix K_j = World_j(animated) * World_j(rest)^-1. Not an MPEG-4 field: the text format
-//    carries it in a "#@inverseRegistration" comment that other tools ignore.
+//    matrix K_j = World_j(animated) * World_j(rest)^-1. Not an MPEG-4 field: the text writer
+//    moves it into the rest fields (registration.hpp BindPoseModel); .sbm keeps it.
 #pragma once
 
 #include <cstdint>

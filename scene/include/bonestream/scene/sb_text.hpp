@@ -14,8 +14,8 @@
 // * Faces: IndexedFaceSet.coordIndex polygons (-1 separated) are split into triangle fans.
 //   normalIndex / texCoordIndex must be empty (per-vertex data indexed like the coordinates).
 // * Skin shapes must use the skinCoord node (USE, or a Coordinate with the same points).
-// * "#@inverseRegistration m00 m10 ... m33" (16 numbers, column-major) inside an SBBone gives
-//   SBBone::inverse_registration; other tools see a comment.
+// * Comments carry no data. The writer writes bind poses (SBBone::inverse_registration) as the
+//   bones' rest fields (registration.hpp BindPoseModel).
 // Errors name the file, line and column: "model.bt:12:7: SBBone.boneID: expected ...".
 //
 // Writing: an SBSkinnedModel node with every non-default field (SBBone.scale always), the
