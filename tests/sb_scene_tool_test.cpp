@@ -93,4 +93,24 @@ TEST_F(SbSceneTool, WrittenSceneWithTheGltfStreamPosesAsTheGltf) {
   }
 }
 
+TEST_F(SbSceneTool, XmtConvertsBothWays) {
+  const std::string xmt = Path("a.xmt"), bt1 = Path("b.bt"), bt2 = Path("c.bt"), a = Path("a.obj"), b = Path("b.obj");
+  ASSERT_EQ(RunTool("sb_convert " + kData + "Testwuson.glb -o " + xmt), 0);
+  ASSERT_EQ(RunTool("sb_convert " + xmt + " -o " + bt1), 0);
+  ASSERT_EQ(RunTool("sb_convert " + kData + "Testwuson.glb -o " + bt2), 0);
+  EXPECT_EQ(*ReadFileText(bt1), *ReadFileText(bt2));
+  EXPECT_EQ(ReadFileText(xmt)->rfind("<?xml", 0), 0u);
+  ASSERT_EQ(RunTool("sb_pose " + xmt + " -o " + a), 0);
+  ASSERT_EQ(RunTool("sb_pose " + bt2 + " -o " + b), 0);
+  EXPECT_EQ(ObjPoints(a), ObjPoints(b));
+  // A bad value in an XMT file: exit 1, the message names the XML line.
+  const std::string bad = Path("bad.xmt");
+  ASSERT_TRUE(WriteFileAtomic(bad, "<XMT-A><Body><Replace><Scene><Group><children>\n<SBSkinnedModel>\n<skeleton>\n"
+                                   "<SBBone boneID=\"x\"/></skeleton></SBSkinnedModel></children></Group></Scene></Replace></Body></XMT-A>\n").ok());
+  const auto r = RunToolCaptured("sb_convert " + bad + " -o " + Path("o.bt"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("bad.xmt:4: SBBone.boneID: expected numbers"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(Path("o.bt")));
+}
+
 }  // namespace

@@ -18,8 +18,8 @@ int Run(int argc, char** argv) {
   CLI::App app{"Convert a Skin&Bones model between .gltf/.glb, .sbm and the text format (.bt, .wrl)."};
   std::string input, output;
   SaveOptions opt;
-  app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
-  app.add_option("-o,--output", output, "output: .gltf, .glb, .sbm, .bt or .wrl")->required();
+  app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt, .wrl or .xmt")->required();
+  app.add_option("-o,--output", output, "output: .gltf, .glb, .sbm, .bt, .wrl or .xmt")->required();
   app.add_flag("--lossless", opt.sbm.lossless, ".sbm: raw arrays, exact round trip (no Draco)");
   app.add_option("--position-bits", opt.sbm.position_bits, ".sbm: Draco position quantization bits")->check(CLI::Range(1, 30));
   app.add_option("--normal-bits", opt.sbm.normal_bits, ".sbm: Draco normal quantization bits")->check(CLI::Range(1, 30));
@@ -33,7 +33,7 @@ int Run(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitUsage;
   }
   if (ModelKind(output).empty())
-    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": unknown model file type (expected .gltf, .glb, .sbm, .bt, .wrl)"));
+    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": unknown model file type (expected .gltf, .glb, .sbm, .bt, .wrl, .xmt)"));
   auto model = LoadModel(input);
   if (!model.ok()) return ReportError(kTool, model.error());
   for (const auto& w : model->warnings) Warn(kTool, w);

@@ -152,7 +152,7 @@ int Run(int argc, char** argv) {
   long frame = -1;
   bool dqs = false;
   std::vector<std::string> sets;
-  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
+  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl or .xmt")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
   auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
   app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);

@@ -13,6 +13,7 @@
 
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/registration.hpp"
+#include "sb_text_tree.hpp"
 
 namespace bonestream::scene {
 namespace {
@@ -1696,6 +1697,45 @@ class Writer {
 };
 
 }  // namespace
+
+namespace text_tree {
+namespace {
+
+NodePtr ToTree(const GNodePtr& g, std::map<const GNode*, NodePtr>& done) {
+  if (auto it = done.find(g.get()); it != done.end()) return it->second;
+  auto n = std::make_shared<Node>();
+  n->type = g->type;
+  n->def = g->def;
+  for (const GField& f : g->fields) {
+    Field out;
+    out.name = f.name;
+    out.bracketed = f.value.bracketed;
+    out.null = f.value.null;
+    for (const Token& t : f.value.atoms) {
+      out.atoms.push_back({t.kind == Tok::kNumber ? Atom::kNumber : t.kind == Tok::kString ? Atom::kString : Atom::kBool, t.text});
+    }
+    for (const GNodePtr& c : f.value.nodes) out.nodes.push_back(ToTree(c, done));
+    n->fields.push_back(std::move(out));
+  }
+  done[g.get()] = n;
+  return n;
+}
+
+}  // namespace
+
+std::string Quote(const std::string& s) { return scene::Quote(s); }
+
+Result<std::vector<NodePtr>> ParseTree(std::string_view text, const std::string& name) {
+  Parser p(text, name);
+  BS_RETURN_IF_ERROR(p.Init());
+  BS_ASSIGN_OR_RETURN(std::vector<GNodePtr> roots, p.ParseFile());
+  std::map<const GNode*, NodePtr> done;
+  std::vector<NodePtr> out;
+  for (const auto& r : roots) out.push_back(ToTree(r, done));
+  return out;
+}
+
+}  // namespace text_tree
 
 Result<SBScene> ParseSBScene(std::string_view text, const std::string& name) {
   Parser p(text, name);

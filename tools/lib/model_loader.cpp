@@ -3,6 +3,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "bonestream/scene/sb_xmt.hpp"
 #include "tool_common.hpp"
 
 namespace bonestream::tools {
@@ -12,6 +13,7 @@ std::string ModelKind(const std::string& path) {
   if (ext == "gltf" || ext == "glb") return "gltf";
   if (ext == "sbm") return "sbm";
   if (ext == "bt" || ext == "wrl") return "text";
+  if (ext == "xmt") return "xmt";
   return "";
 }
 
@@ -26,11 +28,14 @@ Result<LoadedModel> LoadModel(const std::string& path) {
     out.warnings = std::move(s.warnings);
   } else if (kind == "sbm") {
     BS_ASSIGN_OR_RETURN(out.model, scene::ReadSbm(path, &out.animations));
-  } else if (kind == "text") {
-    BS_ASSIGN_OR_RETURN(out.model, scene::ReadSBText(path));
+  } else if (kind == "text" || kind == "xmt") {
+    BS_ASSIGN_OR_RETURN(scene::SBScene s, kind == "xmt" ? scene::ReadSBXmt(path) : scene::ReadSBScene(path));
+    out.model = std::move(s.model);
+    out.warnings = std::move(s.notes);
+    out.scene_animations = std::move(s.animations);
   } else {
     return MakeError(ErrorCode::kInvalidArgument, path + ": unknown model file type '." + Extension(path) +
-                                                      "' (expected .gltf, .glb, .sbm, .bt, .wrl)");
+                                                      "' (expected .gltf, .glb, .sbm, .bt, .wrl, .xmt)");
   }
   BS_RETURN_IF_ERROR(scene::ValidateModel(out.model).WithContext(path + ": "));
   return out;
@@ -51,17 +56,21 @@ Status SaveModel(const std::string& path, const LoadedModel& m, const SaveOption
     o.animations = &m.animations;
     return scene::WriteSbm(path, m.model, o);
   }
-  if (kind == "text") {
+  if (kind == "text" || kind == "xmt") {
     if (!m.animations.empty() && warnings)
       warnings->push_back(path + ": the text format carries no animation; " + std::to_string(m.animations.size()) +
                           " animation(s) dropped");
     scene::SBTextOptions o;
     o.vrml_header = Extension(path) == "wrl";
     o.mpeg4_strict = options.mpeg4_strict;
-    return scene::WriteSBText(path, m.model, o, warnings);
+    scene::SBScene s;
+    s.model = m.model;
+    s.animations = m.scene_animations;
+    if (kind == "xmt") return scene::WriteSBXmt(path, s, o, warnings);
+    return WriteFileAtomic(path, scene::FormatSBScene(s, o, warnings));
   }
   return MakeError(ErrorCode::kInvalidArgument, path + ": unknown model file type '." + Extension(path) +
-                                                    "' (expected .gltf, .glb, .sbm, .bt, .wrl)");
+                                                    "' (expected .gltf, .glb, .sbm, .bt, .wrl, .xmt)");
 }
 
 }  // namespace bonestream::tools

@@ -1,6 +1,7 @@
 // Loading and saving an SB model in any of the formats the tools take, by file extension:
 // .gltf / .glb (glTF 2.0, with its animations), .sbm (compact model, with the animations it
-// carries), .bt / .wrl (the MPEG-4 BT / VRML97 text format; no animations).
+// carries), .bt / .wrl (the MPEG-4 BT / VRML97 text format) and .xmt (XMT-A); no animations
+// in these three, only SBVCAnimation nodes naming streams.
 #pragma once
 
 #include <string>
@@ -9,6 +10,7 @@
 #include "bonestream/codec/status.hpp"
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_nodes.hpp"
+#include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sbm_io.hpp"
 
 namespace bonestream::tools {
@@ -18,10 +20,11 @@ struct LoadedModel {
   scene::SBSkinnedModel model;
   std::vector<scene::GltfAnimation> animations;  // tracks name bones by model.bones index
   std::vector<std::string> warnings;
+  std::vector<scene::SBVCAnimation> scene_animations;  // .bt / .wrl / .xmt: the SBVCAnimation nodes
 };
 
 // The model file kinds, from the extension ("" for an unknown one).
-// Returns "gltf", "sbm" or "text".
+// Returns "gltf", "sbm", "text" (.bt / .wrl) or "xmt".
 std::string ModelKind(const std::string& path);
 
 // Loads by extension and validates the model (scene::ValidateModel). Errors: unknown
