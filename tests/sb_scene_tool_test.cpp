@@ -113,4 +113,56 @@ TEST_F(SbSceneTool, XmtConvertsBothWays) {
   EXPECT_FALSE(fs::exists(Path("o.bt")));
 }
 
+TEST_F(SbSceneTool, SbvcAnimationPlaysItsStream) {
+  // A scene that names its stream: sb_pose scene.bt --time T poses the frame at T of walk.bba.
+  const std::string bba = Path("walk.bba"), bt = Path("m.bt"), scene = Path("scene.bt");
+  ASSERT_EQ(RunTool("bap_encode " + kData + "animation_with_skeleton.glb -o " + bba), 0);
+  ASSERT_EQ(RunTool("sb_convert " + kData + "animation_with_skeleton.glb -o " + bt), 0);
+  std::string text = *ReadFileText(bt);
+  const size_t model = text.find("    SBSkinnedModel {");
+  const size_t end = text.rfind("  ]\n}");
+  ASSERT_NE(model, std::string::npos);
+  ASSERT_NE(end, std::string::npos);
+  text = text.substr(0, end) + "    SBVCAnimation { url [ \"walk.bba\" ] virtualCharacters [ USE hero ] }\n" + text.substr(end);
+  text.replace(model, 20, "    DEF hero SBSkinnedModel {");
+  ASSERT_TRUE(WriteFileAtomic(scene, text).ok());
+  const std::string a = Path("a.obj"), b = Path("b.obj"), c = Path("c.obj");
+  ASSERT_EQ(RunTool("sb_pose " + kData + "animation_with_skeleton.glb --stream " + bba + " --frame 12 -o " + a), 0);
+  const auto r = RunToolCaptured("sb_pose " + scene + " --time 0.4 -o " + b);  // 30 fps: frame 12
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("frame 12 of"), std::string::npos) << r.out;
+  const auto va = ObjPoints(a);
+  EXPECT_LT(Worst(va, ObjPoints(b)), 1e-5 * Size(va));
+  // The scene keeps its SBVCAnimation through sb_convert (to XMT and back), and plays from there.
+  const std::string xmt = Path("scene.xmt");
+  ASSERT_EQ(RunTool("sb_convert " + scene + " -o " + xmt), 0);
+  EXPECT_NE(ReadFileText(xmt)->find("<SBVCAnimation url=\"&quot;walk.bba&quot;\">"), std::string::npos);
+  ASSERT_EQ(RunTool("sb_pose " + xmt + " --time 0.4 -o " + c), 0);
+  EXPECT_EQ(ObjPoints(b), ObjPoints(c));
+  // Past the end: the last frame. A missing stream: an I/O error, no output.
+  ASSERT_EQ(RunTool("sb_pose " + scene + " --time 100 -o " + c), 0);
+  fs::remove(bba);
+  EXPECT_EQ(RunTool("sb_pose " + scene + " --time 0.4 -o " + Path("d.obj")), 3);
+  EXPECT_FALSE(fs::exists(Path("d.obj")));
+}
+
+TEST_F(SbSceneTool, Mpeg4StrictDropsWeighsComputationSkinCoordAndSaysSo) {
+  const std::string in = Path("w.bt"), paper = Path("paper.bt"), strict = Path("strict.bt");
+  ASSERT_TRUE(WriteFileAtomic(in, "Group { children [ SBSkinnedModel {\n"
+                                  "  skinCoord Coordinate { point [ 0 0 0, 0 1 0 ] }\n"
+                                  "  weighsComputationSkinCoord Coordinate { point [ 0 0 0, 0 1.5 0 ] }\n"
+                                  "  skeleton [ SBBone { boneID 0 sectionPosition [ 0 1 ] sectionInner [ 1 1 ] sectionOuter [ 2 2 ] } ] } ] }\n")
+                  .ok());
+  // Default: what the paper means (a Coordinate), no warning about it.
+  auto r = RunToolCaptured("sb_convert " + in + " -o " + paper);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("weighsComputationSkinCoord"), std::string::npos) << r.out;
+  EXPECT_NE(ReadFileText(paper)->find("weighsComputationSkinCoord Coordinate {"), std::string::npos);
+  // --mpeg4-strict: what GPAC accepts (the field left out), and the tool says so.
+  r = RunToolCaptured("sb_convert " + in + " -o " + strict + " --mpeg4-strict");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: weighsComputationSkinCoord left out"), std::string::npos) << r.out;
+  EXPECT_EQ(ReadFileText(strict)->find("weighsComputationSkinCoord"), std::string::npos);
+}
+
 }  // namespace

@@ -237,6 +237,33 @@ TEST(SbTextMpeg4, GpacStyleSceneParsesAndPoses) {
   EXPECT_EQ(bs::FormatSBScene(*again), text);
 }
 
+TEST(SbTextMpeg4, SbvcAnimationReadAndWritten) {
+  auto sc = bs::ParseSBScene(
+      "Group { children [ DEF Hero SBSkinnedModel { skeleton [ SBBone { boneID 1 } ] }\n"
+      "  DEF Other SBSkinnedModel { }\n"
+      "  SBVCAnimation { url [ \"walk.bba\" od:4 ] virtualCharacters [ USE Hero USE Other ] }\n"
+      "  SBVCAnimation { url \"idle.bba\" } ] }",
+      "vc.bt");
+  ASSERT_TRUE(sc.ok()) << sc.error().ToString();
+  ASSERT_EQ(sc->animations.size(), 2u);
+  EXPECT_EQ(sc->animations[0], (bs::SBVCAnimation{{"walk.bba", "od:4"}, true, 1}));
+  EXPECT_EQ(sc->animations[1], (bs::SBVCAnimation{{"idle.bba"}, false, 0}));
+  std::vector<std::string> warnings;
+  const std::string text = bs::FormatSBScene(*sc, {}, &warnings);
+  EXPECT_NE(text.find("DEF model SBSkinnedModel {"), std::string::npos) << text;
+  EXPECT_NE(text.find("SBVCAnimation {\n      url [ \"walk.bba\" \"od:4\" ]\n      virtualCharacters [ USE model ]"),
+            std::string::npos)
+      << text;
+  ASSERT_EQ(warnings.size(), 1u);  // the second character is not kept
+  auto back = bs::ParseSBScene(text, "vc2.bt");
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(back->animations[0], (bs::SBVCAnimation{{"walk.bba", "od:4"}, true, 0}));
+  EXPECT_EQ(back->animations[1], sc->animations[1]);
+  EXPECT_TRUE(back->model == sc->model);
+  // An unknown field is an error, as in every SB node.
+  EXPECT_FALSE(bs::ParseSBScene("Group { children [ SBSkinnedModel { } SBVCAnimation { speed 2 } ] }", "e.bt").ok());
+}
+
 TEST(SbTextMpeg4, BooleansInEitherCaseAndOdUrls) {
   // TRUE / true / True as MP4Box reads them; an od: URL alone or in a list.
   auto m = bs::ParseSBText(

@@ -8,7 +8,9 @@
 // Without --time / --set / --stream the rest pose is written.
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -144,6 +146,25 @@ std::string FormatWeights(const scene::SBSkinnedModel& m, const scene::SkinWeigh
   return out;
 }
 
+// The stream that --time plays on a scene: the url of its first SBVCAnimation that lists the
+// model, relative to the scene's folder ("" when the scene has none).
+Result<std::string> SceneStreamPath(const LoadedModel& m, const std::string& scene_path) {
+  for (const auto& a : m.scene_animations) {
+    if (!a.animates_model) continue;
+    for (const std::string& url : a.url) {
+      if (url.rfind("od:", 0) == 0) continue;  // an object descriptor: no file of its own
+      const std::string ext = Extension(url);
+      if (ext == "fba")
+        return MakeError(ErrorCode::kUnsupported, scene_path + ": SBVCAnimation url \"" + url +
+                                                      "\": an .fba stream animates an FBA body, not a Skin&Bones model");
+      if (ext != "bba") continue;
+      const std::filesystem::path p(url);
+      return p.is_absolute() ? url : (std::filesystem::path(scene_path).parent_path() / p).string();
+    }
+  }
+  return std::string();
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"Pose a Skin&Bones model (glTF, .sbm, .bt, .wrl) and write the posed skin or its weights."};
   std::string input, output, weights_path, stream_path;
@@ -154,7 +175,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> sets;
   app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl or .xmt")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
-  auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
+  auto* time_opt = app.add_option("--time", time, "pose at this time (seconds): the model's own animation, or the stream a scene's SBVCAnimation names");
   app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
   auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
@@ -193,7 +214,18 @@ int Run(int argc, char** argv) {
 
   Result<scene::PosedModel> posed = Usage("no pose");
   std::string what = "rest pose";
-  if (time_opt->count() > 0) {
+  // --time on a scene (.bt / .wrl / .xmt) plays the stream its SBVCAnimation names.
+  bool scene_stream = false;
+  if (time_opt->count() > 0 && loaded->animations.empty()) {
+    auto url = SceneStreamPath(*loaded, input);
+    if (!url.ok()) return ReportError(kTool, url.error());
+    if (!url->empty()) {
+      if (!std::isfinite(time) || time < 0) return ReportError(kTool, Usage("--time must be finite and >= 0"));
+      stream_path = *url;
+      scene_stream = true;
+    }
+  }
+  if (time_opt->count() > 0 && !scene_stream) {
     if (loaded->animations.empty())
       return ReportError(kTool, MakeError(ErrorCode::kUnsupported, input + ": the model has no animation for --time"));
     if (static_cast<size_t>(animation) >= loaded->animations.size())
@@ -212,11 +244,15 @@ int Run(int argc, char** argv) {
     }
     posed = poser->PoseFields(animated);
     what = std::to_string(sets.size()) + " field change(s)";
-  } else if (stream_opt->count() > 0) {
+  } else if (stream_opt->count() > 0 || scene_stream) {
     auto file = codec::ReadBbaFile(stream_path);
     if (!file.ok()) return ReportError(kTool, file.error());
     auto clip = DecodeBbaToClip(*file);
     if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
+    if (scene_stream) {  // the frame at --time, the last one past the end
+      const double f = clip->motion.frame_time > 0 ? std::floor(time / clip->motion.frame_time + 0.5) : 0.0;
+      frame = static_cast<long>(std::min(f, static_cast<double>(clip->motion.frames.empty() ? 0 : clip->motion.frames.size() - 1)));
+    }
     // Stream bones -> model bones by boneID.
     std::vector<int> model_bone(clip->skeleton.bones.size(), -1);
     size_t matched = 0;

@@ -1412,8 +1412,8 @@ class Writer {
       if (o_.mpeg4_strict) {
         if (warnings_) {
           warnings_->push_back(
-              "weighsComputationSkinCoord left out: the MPEG-4 node tables type it SF3DNode, so a Coordinate there is "
-              "not valid BIFS");
+              "weighsComputationSkinCoord left out (--mpeg4-strict): GPAC's node table types it SF3DNode and MP4Box "
+              "rejects the Coordinate the paper means; readers compute plane-based weights on skinCoord instead");
         }
       } else {
         Open("weighsComputationSkinCoord Coordinate {");
