@@ -18,6 +18,7 @@
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
+#include "bonestream/scene/sb_xmt.hpp"
 #include "bonestream/scene/sbm_io.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 
@@ -96,7 +97,10 @@ inline void FuzzGltf(const uint8_t* data, size_t size) {
 }
 
 // Scene text (MPEG-4 BT / VRML97 Skin&Bones nodes).
-inline void FuzzSbText(const uint8_t* data, size_t size) { (void)scene::ParseSBText(Text(data, size), "fuzz.bt"); }
+inline void FuzzSbText(const uint8_t* data, size_t size) {
+  (void)scene::ParseSBText(Text(data, size), "fuzz.bt");
+  (void)scene::ParseSBXmt(Text(data, size), "fuzz.xmt");  // XMT-A, through the same reader
+}
 
 // .sbm compact model and the skeleton model chunk.
 inline void FuzzSbm(const uint8_t* data, size_t size) {
