@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "bonestream/codec/file_io.hpp"
+#include "gltf_reference.hpp"
 #include "tool_test_support.hpp"
 
 namespace {
@@ -24,36 +25,9 @@ using SbSceneTool = tool_test::ScratchTest;
 
 const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
 
-// The "v x y z" lines of an .obj file.
-std::vector<glm::dvec3> ObjPoints(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<glm::dvec3> v;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("v ", 0) != 0) continue;
-    std::istringstream s(line.substr(2));
-    glm::dvec3 p;
-    s >> p.x >> p.y >> p.z;
-    v.push_back(p);
-  }
-  return v;
-}
-
-double Size(const std::vector<glm::dvec3>& v) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const auto& p : v) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  return glm::length(hi - lo);
-}
-
-double Worst(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
-  EXPECT_EQ(a.size(), b.size());
-  double m = 0.0;
-  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, glm::length(a[i] - b[i]));
-  return m;
-}
+using gltf_reference::Extent;
+using gltf_reference::MaxDiff;
+using tool_test::ObjVertices;
 
 TEST_F(SbSceneTool, SceneRefusedForABadValueExitsOne) {
   const std::string out = Path("out.glb");
@@ -86,9 +60,9 @@ TEST_F(SbSceneTool, WrittenSceneWithTheGltfStreamPosesAsTheGltf) {
       const auto r = RunToolCaptured("sb_pose " + bt + " --stream " + bba + " --frame " + std::to_string(frame) + " -o " + b);
       ASSERT_EQ(r.code, 0) << r.out;
       EXPECT_NE(r.out.find("values rebased"), std::string::npos) << r.out;
-      const auto va = ObjPoints(a), vb = ObjPoints(b);
+      const auto va = ObjVertices(a), vb = ObjVertices(b);
       ASSERT_FALSE(va.empty());
-      EXPECT_LT(Worst(va, vb), 1e-5 * Size(va)) << frame;
+      EXPECT_LT(MaxDiff(va, vb), 1e-5 * Extent(va)) << frame;
     }
   }
 }
@@ -102,7 +76,7 @@ TEST_F(SbSceneTool, XmtConvertsBothWays) {
   EXPECT_EQ(ReadFileText(xmt)->rfind("<?xml", 0), 0u);
   ASSERT_EQ(RunTool("sb_pose " + xmt + " -o " + a), 0);
   ASSERT_EQ(RunTool("sb_pose " + bt2 + " -o " + b), 0);
-  EXPECT_EQ(ObjPoints(a), ObjPoints(b));
+  EXPECT_EQ(ObjVertices(a), ObjVertices(b));
   // A bad value in an XMT file: exit 1, the message names the XML line.
   const std::string bad = Path("bad.xmt");
   ASSERT_TRUE(WriteFileAtomic(bad, "<XMT-A><Body><Replace><Scene><Group><children>\n<SBSkinnedModel>\n<skeleton>\n"
@@ -131,14 +105,14 @@ TEST_F(SbSceneTool, SbvcAnimationPlaysItsStream) {
   const auto r = RunToolCaptured("sb_pose " + scene + " --time 0.4 -o " + b);  // 30 fps: frame 12
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("frame 12 of"), std::string::npos) << r.out;
-  const auto va = ObjPoints(a);
-  EXPECT_LT(Worst(va, ObjPoints(b)), 1e-5 * Size(va));
+  const auto va = ObjVertices(a);
+  EXPECT_LT(MaxDiff(va, ObjVertices(b)), 1e-5 * Extent(va));
   // The scene keeps its SBVCAnimation through sb_convert (to XMT and back), and plays from there.
   const std::string xmt = Path("scene.xmt");
   ASSERT_EQ(RunTool("sb_convert " + scene + " -o " + xmt), 0);
   EXPECT_NE(ReadFileText(xmt)->find("<SBVCAnimation url=\"&quot;walk.bba&quot;\">"), std::string::npos);
   ASSERT_EQ(RunTool("sb_pose " + xmt + " --time 0.4 -o " + c), 0);
-  EXPECT_EQ(ObjPoints(b), ObjPoints(c));
+  EXPECT_EQ(ObjVertices(b), ObjVertices(c));
   // Past the end: the last frame. A missing stream: an I/O error, no output.
   ASSERT_EQ(RunTool("sb_pose " + scene + " --time 100 -o " + c), 0);
   fs::remove(bba);
@@ -163,6 +137,19 @@ TEST_F(SbSceneTool, Mpeg4StrictDropsWeighsComputationSkinCoordAndSaysSo) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("warning: weighsComputationSkinCoord left out"), std::string::npos) << r.out;
   EXPECT_EQ(ReadFileText(strict)->find("weighsComputationSkinCoord"), std::string::npos);
+}
+
+TEST_F(SbSceneTool, GpacStyleSceneNotesWhatItSkipsAndKeepsTheLineSet) {
+  const std::string in = std::string(BONESTREAM_SOURCE_DIR) + "/tests/data/scenes/gpac_style.bt";
+  auto r = RunToolCaptured("sb_pose " + in + " -o " + Path("p.obj"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: " + in + ":51:9: skin Shape: Box has no skinCoord points"), std::string::npos) << r.out;
+  EXPECT_EQ(ObjVertices(Path("p.obj")).size(), 6u);
+  const std::string xmt = Path("g.xmt"), bt = Path("g.bt");
+  ASSERT_EQ(RunTool("sb_convert " + in + " -o " + xmt), 0);
+  ASSERT_EQ(RunTool("sb_convert " + xmt + " -o " + bt), 0);
+  EXPECT_NE(ReadFileText(xmt)->find("<IndexedLineSet coordIndex=\"2 4 -1 3 5 -1\">"), std::string::npos);
+  EXPECT_NE(ReadFileText(bt)->find("geometry IndexedLineSet {"), std::string::npos);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "gltf_reference.hpp"
 
 namespace bs = bonestream::scene;
 using bonestream::ErrorCode;
@@ -279,21 +280,8 @@ TEST(SbTextMpeg4, BooleansInEitherCaseAndOdUrls) {
   EXPECT_NE(bad.error().message.find("x.bt:1:"), std::string::npos) << bad.error().message;
 }
 
-double Extent(const std::vector<glm::dvec3>& v) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const auto& p : v) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  return glm::length(hi - lo);
-}
-
-double MaxDiff(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
-  EXPECT_EQ(a.size(), b.size());
-  double m = 0.0;
-  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, glm::length(a[i] - b[i]));
-  return m;
-}
+using gltf_reference::Extent;
+using gltf_reference::MaxDiff;
 
 TEST(SbTextMpeg4, DecomposeTransformRebuildsTheMatrix) {
   std::mt19937 rng(13);

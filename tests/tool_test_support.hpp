@@ -9,7 +9,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
 
 namespace tool_test {
 
@@ -51,6 +56,21 @@ inline ToolRun RunToolCaptured(const std::string& args) {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// The "v x y z" lines of an .obj file (what sb_pose writes).
+inline std::vector<glm::dvec3> ObjVertices(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<glm::dvec3> v;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream s(line.substr(2));
+    glm::dvec3 p;
+    s >> p.x >> p.y >> p.z;
+    v.push_back(p);
+  }
+  return v;
 }
 
 }  // namespace tool_test

@@ -33,6 +33,7 @@ Result<LoadedModel> LoadModel(const std::string& path) {
     out.model = std::move(s.model);
     out.warnings = std::move(s.notes);
     out.scene_animations = std::move(s.animations);
+    out.scene_other_skin = std::move(s.other_skin);
   } else {
     return MakeError(ErrorCode::kInvalidArgument, path + ": unknown model file type '." + Extension(path) +
                                                       "' (expected .gltf, .glb, .sbm, .bt, .wrl, .xmt)");
@@ -66,6 +67,7 @@ Status SaveModel(const std::string& path, const LoadedModel& m, const SaveOption
     scene::SBScene s;
     s.model = m.model;
     s.animations = m.scene_animations;
+    s.other_skin = m.scene_other_skin;
     if (kind == "xmt") return scene::WriteSBXmt(path, s, o, warnings);
     return WriteFileAtomic(path, scene::FormatSBScene(s, o, warnings));
   }

@@ -21,6 +21,7 @@ struct LoadedModel {
   std::vector<scene::GltfAnimation> animations;  // tracks name bones by model.bones index
   std::vector<std::string> warnings;
   std::vector<scene::SBVCAnimation> scene_animations;  // .bt / .wrl / .xmt: the SBVCAnimation nodes
+  std::vector<scene::SBOtherSkinShape> scene_other_skin;  // .bt / .wrl / .xmt: line / point skin shapes
 };
 
 // The model file kinds, from the extension ("" for an unknown one).
