@@ -265,6 +265,21 @@ TEST(SbTextMpeg4, SbvcAnimationReadAndWritten) {
   EXPECT_FALSE(bs::ParseSBScene("Group { children [ SBSkinnedModel { } SBVCAnimation { speed 2 } ] }", "e.bt").ok());
 }
 
+TEST(SbTextMpeg4, EveryPrefixOfTheGpacStyleFileFailsCleanlyOrParses) {
+  auto text = bonestream::ReadFileText(kScenes + "gpac_style.bt");
+  ASSERT_TRUE(text.ok());
+  size_t parsed = 0;
+  for (size_t n = 0; n <= text->size(); n += 3) {
+    auto r = bs::ParseSBScene(std::string_view(*text).substr(0, n), "p.bt");
+    if (r.ok()) {
+      ++parsed;
+    } else {
+      EXPECT_EQ(r.error().message.rfind("p.bt", 0), 0u) << r.error().message;
+    }
+  }
+  EXPECT_GT(parsed, 0u);  // the whole file, and prefixes that end between commands
+}
+
 TEST(SbTextMpeg4, BooleansInEitherCaseAndOdUrls) {
   // TRUE / true / True as MP4Box reads them; an od: URL alone or in a list.
   auto m = bs::ParseSBText(

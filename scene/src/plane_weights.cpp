@@ -71,7 +71,7 @@ Result<SkinWeights> ComputeSkinWeights(const SBSkinnedModel& model) {
   const size_t nv = model.skin_coord.size();
   const bool use_wcsc = !model.weighs_computation_skin_coord.empty();
   if (use_wcsc && model.weighs_computation_skin_coord.size() != nv) {
-    return MakeError(ErrorCode::kInvalidArgument,
+    return MakeError(ErrorCode::kCorrupt,  // model content: bad input, as in ValidateModel
                      "SBSkinnedModel.weighsComputationSkinCoord: " +
                          std::to_string(model.weighs_computation_skin_coord.size()) + " points, expected " +
                          std::to_string(nv) + " (one per skinCoord point)");
@@ -81,7 +81,7 @@ Result<SkinWeights> ComputeSkinWeights(const SBSkinnedModel& model) {
   for (size_t j = 0; j < model.bones.size(); ++j) {
     const SBBone& b = model.bones[j];
     if (b.skin_coord_weight.size() != b.skin_coord_index.size()) {
-      return MakeError(ErrorCode::kInvalidArgument,
+      return MakeError(ErrorCode::kCorrupt,
                        "SBBone boneID " + std::to_string(b.bone_id) + ": " +
                            std::to_string(b.skin_coord_weight.size()) + " skinCoordWeight values for " +
                            std::to_string(b.skin_coord_index.size()) + " skinCoordIndex values (expected equal counts)");
