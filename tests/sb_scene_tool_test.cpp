@@ -51,7 +51,10 @@ TEST_F(SbSceneTool, WrittenSceneWithTheGltfStreamPosesAsTheGltf) {
     SCOPED_TRACE(f);
     const std::string bba = Path("s.bba"), bt = Path("m.bt"), a = Path("a.obj"), b = Path("b.obj");
     ASSERT_EQ(RunTool("bap_encode " + kData + f + " -o " + bba), 0);
-    ASSERT_EQ(RunTool("sb_convert " + kData + f + " -o " + bt), 0);
+    const auto conv = RunToolCaptured("sb_convert " + kData + f + " -o " + bt);
+    ASSERT_EQ(conv.code, 0) << conv.out;
+    // Where the glTF rest pose is not the bind pose, the tool says so; float rounding is not news.
+    EXPECT_EQ(conv.out.find("written with their bind pose") != std::string::npos, std::string(f) != "Testwuson.glb") << conv.out;
     const std::string text = *ReadFileText(bt);
     EXPECT_EQ(text.find("#@"), std::string::npos);
     EXPECT_NE(text.find("\nGroup {"), std::string::npos);

@@ -128,7 +128,9 @@ BindPoseResult BindPoseModel(const SBSkinnedModel& model) {
     bool same = true;
     if (b.inverse_registration) {
       const glm::dmat4 k = rest[i] * *b.inverse_registration;
-      same = MaxAbs(glm::dmat3(k) - glm::dmat3(1.0)) <= 1e-12 && glm::length(glm::dvec3(k[3])) <= 1e-12 * size;
+      const double lin = MaxAbs(glm::dmat3(k) - glm::dmat3(1.0)), trans = glm::length(glm::dvec3(k[3])) / size;
+      out.rest_to_bind = std::max({out.rest_to_bind, lin, trans});
+      same = lin <= 1e-12 && trans <= 1e-12;
       target = glm::inverse(*b.inverse_registration);
     }
     b.inverse_registration.reset();

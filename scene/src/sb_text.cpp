@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -1793,7 +1794,17 @@ std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& optio
 std::string FormatSBScene(const SBScene& scene, const SBTextOptions& options, std::vector<std::string>* warnings) {
   // The registration travels in the SB rest fields (MPEG-4 has no other place for it).
   BindPoseResult bind = BindPoseModel(scene.model);
-  if (warnings) warnings->insert(warnings->end(), bind.warnings.begin(), bind.warnings.end());
+  if (warnings) {
+    warnings->insert(warnings->end(), bind.warnings.begin(), bind.warnings.end());
+    if (bind.rest_to_bind > 1e-5) {
+      char by[32];
+      std::snprintf(by, sizeof by, "%.3g", bind.rest_to_bind);
+      warnings->push_back(std::to_string(bind.rewritten_bones) +
+                          " bone(s) written with their bind pose as rest fields; the model's rest pose differs from it "
+                          "(by up to " + std::string(by) +
+                          "): it is the initial state of a stream made from the model (sb_pose rebases such streams)");
+    }
+  }
   Writer w(bind.model, options, warnings, &scene);
   return w.Run();
 }

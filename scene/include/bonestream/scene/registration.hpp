@@ -29,6 +29,10 @@ struct BindPoseResult {
   SBSkinnedModel model;               // rest fields = the bind pose, no inverse_registration
   std::vector<std::string> warnings;
   int rewritten_bones = 0;            // bones whose rest fields changed
+  // The largest |World_rest * inverse_registration - I| entry (the translation column divided
+  // by the skin's size): how far the rest pose is from the bind pose (0 = identical, ~1e-7 =
+  // float rounding of glTF matrices).
+  double rest_to_bind = 0.0;
 };
 
 // The same model with its registration in the SB rest fields: every bone with an
