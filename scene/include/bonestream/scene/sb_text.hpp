@@ -2,9 +2,11 @@
 // field names and types of ../shared/reference/sb-nodes.md. scene/README.md "Text scene format".
 //
 // Reading: VRML97 lexical rules (# comments, commas are white space, DEF/USE, "strings",
-// TRUE/FALSE/NULL, decimal and 0x hexadecimal integers). The first SBSkinnedModel found in
-// the file (at top level or inside any other node, e.g. a BT OrderedGroup) is the model;
-// other top-level nodes, BT "AT t { ... }" commands and ROUTE statements are skipped. Inside
+// TRUE/FALSE in any case, NULL, decimal and 0x hexadecimal integers, unquoted od:N URLs). The
+// first SBSkinnedModel found in the file (at top level or inside any other node: a BT Group,
+// OrderedGroup ...) is the model. InitialObjectDescriptor / ObjectDescriptor blocks and the OD
+// commands of "AT t { UPDATE OD [...] }" give SBScene::streams; other BT commands and ROUTEs
+// are skipped (SBScene::notes says what). SBVCAnimation nodes give SBScene::animations. Inside
 // the SB nodes every field name must be one of the node's fields (an unknown field is an
 // error); inside the standard geometry nodes (Shape, Appearance, Material, ImageTexture,
 // IndexedFaceSet, Coordinate, Normal, TextureCoordinate) unknown fields are ignored.
@@ -14,14 +16,17 @@
 // * Faces: IndexedFaceSet.coordIndex polygons (-1 separated) are split into triangle fans.
 //   normalIndex / texCoordIndex must be empty (per-vertex data indexed like the coordinates).
 // * Skin shapes must use the skinCoord node (USE, or a Coordinate with the same points).
+//   IndexedLineSet / PointSet skin shapes go to SBScene::other_skin; other geometry is noted.
 // * Comments carry no data. The writer writes bind poses (SBBone::inverse_registration) as the
 //   bones' rest fields (registration.hpp BindPoseModel).
 // Errors name the file, line and column: "model.bt:12:7: SBBone.boneID: expected ...".
 //
-// Writing: an SBSkinnedModel node with every non-default field (SBBone.scale always), the
-// skeleton as a tree of DEF'd bones (children in `bones` order), the `bones`, `muscles`,
-// `segments` and `sites` fields in array order with USE, doubles printed as the shortest text
-// that reads back to the same double, so read -> write -> read gives an equal model.
+// Writing: a Group top node holding the SBSkinnedModel node with every non-default field
+// (SBBone.scale always; the bind pose in the rest fields), the skeleton as a tree of DEF'd
+// bones (children in `bones` order), the `bones`, `muscles`, `segments` and `sites` fields in
+// array order with USE, unique DEF names, then the SBVCAnimation nodes; doubles printed as the
+// shortest text that reads back to the same double, so read -> write -> read gives an equal
+// model (BindPoseModel(model) when it has inverse registrations).
 #pragma once
 
 #include <string>
