@@ -1,5 +1,7 @@
 #include "bonestream/scene/sb_nodes.hpp"
 
+#include <algorithm>
+
 #include "bonestream/scene/rotation.hpp"
 
 namespace bonestream::scene {
@@ -48,6 +50,24 @@ TransformFields ModelTransformFields(const SBSkinnedModel& m) {
   return t;
 }
 
+IkFields IkFieldsOf(const SBBone& b) {
+  IkFields ik;
+  ik.chain_position = b.ik_chain_position;
+  const std::vector<double>* rot[3] = {&b.ik_yaw_limit, &b.ik_pitch_limit, &b.ik_roll_limit};
+  const std::vector<double>* tr[3] = {&b.ik_tx_limit, &b.ik_ty_limit, &b.ik_tz_limit};
+  for (int k = 0; k < 3; ++k) {
+    if (rot[k]->size() >= 2) {
+      ik.has_rotation[k] = true;
+      ik.rotation[k] = {std::min((*rot[k])[0], (*rot[k])[1]), std::max((*rot[k])[0], (*rot[k])[1])};
+    }
+    if (tr[k]->size() >= 2) {
+      ik.has_translation[k] = true;
+      ik.translation[k] = {std::min((*tr[k])[0], (*tr[k])[1]), std::max((*tr[k])[0], (*tr[k])[1])};
+    }
+  }
+  return ik;
+}
+
 Skeleton SkeletonOf(const SBSkinnedModel& model) {
   Skeleton s;
   s.bones.reserve(model.bones.size());
@@ -58,6 +78,7 @@ Skeleton SkeletonOf(const SBSkinnedModel& model) {
     out.parent = b.parent;
     out.rest = BoneTransformFields(b);
     out.rotation_order = b.rotation_order;
+    out.ik = IkFieldsOf(b);
     s.bones.push_back(std::move(out));
   }
   return s;

@@ -220,9 +220,12 @@ TransformFields SiteTransformFields(const SBSite& s);
 TransformFields ModelTransformFields(const SBSkinnedModel& m);
 
 // The model's skeleton as a scene::Skeleton: bone order = `bones` order, id = boneID,
-// name, parent, rest = the SBBone transform fields, rotation_order copied. Posing goes through
-// scene::WorldTransforms(SkeletonOf(model), pose).
+// name, parent, rest = the SBBone transform fields, rotation_order and the IK fields
+// (IkFieldsOf) copied. Posing goes through scene::WorldTransforms(SkeletonOf(model), pose).
 Skeleton SkeletonOf(const SBSkinnedModel& model);
+// ikChainPosition and the six limits of `b` (a limit list of fewer than 2 values is absent;
+// min and max are sorted).
+IkFields IkFieldsOf(const SBBone& b);
 
 }  // namespace bonestream::scene
 

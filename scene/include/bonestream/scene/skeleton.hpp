@@ -2,6 +2,7 @@
 // plus the motion that animates it, and forward kinematics. DESIGN.md §3.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,23 @@ namespace bonestream::scene {
 // BVH channel kinds, kept so that a decoded stream can be written back as the same BVH.
 enum class BvhChannel : uint8_t { kXposition = 0, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
 
+// The IK fields of an SBBone (DESIGN.md §3 "IK", scene/include/bonestream/scene/ik_job.hpp).
+// Rotation limits bound the bone's rotation relative to its rest registration (the value a
+// BBA stream carries), decomposed into Euler angles of its rotationOrder: `rotation[0]`
+// (ikYawLimit) every angle about X, `rotation[1]` (ikPitchLimit) about Y, `rotation[2]`
+// (ikRollLimit) about Z. Translation limits bound the translation delta along X, Y, Z
+// (ikTxLimit, ikTyLimit, ikTzLimit). An absent limit (`has_*` false: the SBBone list is
+// empty) leaves a rotation axis free and a translation axis fixed (IK does not translate it).
+struct IkFields {
+  int chain_position = 0;                    // ikChainPosition: 0 none, 1 root, 2 end, 3 middle
+  std::array<bool, 3> has_rotation{};        // yaw (X), pitch (Y), roll (Z) limit present
+  std::array<glm::dvec2, 3> rotation{};      // min, max (rad)
+  std::array<bool, 3> has_translation{};     // tx, ty, tz limit present
+  std::array<glm::dvec2, 3> translation{};   // min, max (model units)
+
+  bool operator==(const IkFields&) const = default;
+};
+
 struct Bone {
   int id = 0;                 // SBBone.boneID, 0..1023, unique in the skeleton
   std::string name;
@@ -26,6 +44,7 @@ struct Bone {
   bool end_site = false;      // a BVH End Site (never animated)
   std::vector<BvhChannel> channels;  // BVH channel layout, in file order (may be empty)
   codec::BoneMask animated = 0;      // components the source animates (the encoder's mask)
+  IkFields ik;                       // SBBone ikChainPosition and limits
 };
 
 struct Skeleton {
