@@ -134,6 +134,11 @@ std::array<int32_t, codec::kNumBaps> BapValues(const codec::BapFrame& frame) {
   return v;
 }
 
+void HoldBapValues(const codec::BapFrame& frame, std::array<int32_t, codec::kNumBaps>* values) {
+  for (size_t i = 0; i < values->size(); ++i)
+    if (frame.mask[i]) (*values)[i] = frame.value[i];
+}
+
 // ---- text ------------------------------------------------------------------------------
 
 namespace {

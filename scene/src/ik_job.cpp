@@ -46,6 +46,13 @@ codec::BoneValues PoseValuesOf(const Bone& b, const TransformFields& t, const co
 }
 
 Result<std::vector<IkChain>> FindIkChains(const Skeleton& s) {
+  std::vector<std::string> problems;
+  std::vector<IkChain> chains = FindIkChains(s, &problems);
+  if (!problems.empty()) return MakeError(ErrorCode::kInvalidArgument, problems.front());
+  return chains;
+}
+
+std::vector<IkChain> FindIkChains(const Skeleton& s, std::vector<std::string>* skipped) {
   std::vector<IkChain> chains;
   std::vector<int> owner(s.bones.size(), -1);
   auto name = [&](int i) { return "bone " + std::to_string(s.bones[static_cast<size_t>(i)].id) + " \"" + s.bones[static_cast<size_t>(i)].name + "\""; };
@@ -53,34 +60,43 @@ Result<std::vector<IkChain>> FindIkChains(const Skeleton& s) {
     if (s.bones[e].ik.chain_position != 2) continue;
     std::vector<int> up{static_cast<int>(e)};
     int p = s.bones[e].parent;
-    while (true) {
-      if (p < 0)
-        return MakeError(ErrorCode::kInvalidArgument, "IK: the chain of end effector " + name(static_cast<int>(e)) +
-                                                          " reaches the skeleton root without a chain root (ikChainPosition 1)");
+    std::string problem;
+    while (problem.empty()) {
+      if (p < 0) {
+        problem = "IK: the chain of end effector " + name(static_cast<int>(e)) +
+                  " reaches the skeleton root without a chain root (ikChainPosition 1)";
+        break;
+      }
       const int code = s.bones[static_cast<size_t>(p)].ik.chain_position;
-      if (code != 1 && code != 3)
-        return MakeError(ErrorCode::kInvalidArgument, "IK: the chain of end effector " + name(static_cast<int>(e)) + " meets " + name(p) +
-                                                          " with ikChainPosition " + std::to_string(code) + ", expected 3 (middle) or 1 (root)");
+      if (code != 1 && code != 3) {
+        problem = "IK: the chain of end effector " + name(static_cast<int>(e)) + " meets " + name(p) + " with ikChainPosition " +
+                  std::to_string(code) + ", expected 3 (middle) or 1 (root)";
+        break;
+      }
       up.push_back(p);
       if (code == 1) break;
       p = s.bones[static_cast<size_t>(p)].parent;
     }
+    for (size_t k = 0; problem.empty() && k < up.size(); ++k) {
+      const int b = up[k];
+      if (owner[static_cast<size_t>(b)] >= 0)
+        problem = "IK: " + name(b) + " is in two chains (end effectors " +
+                  name(chains[static_cast<size_t>(owner[static_cast<size_t>(b)])].bones.back()) + " and " + name(static_cast<int>(e)) + ")";
+    }
+    if (!problem.empty()) {
+      skipped->push_back(problem + "; the chain is posed without IK");
+      continue;
+    }
     IkChain c;
     c.bones.assign(up.rbegin(), up.rend());
-    for (int b : c.bones) {
-      if (owner[static_cast<size_t>(b)] >= 0)
-        return MakeError(ErrorCode::kInvalidArgument, "IK: " + name(b) + " is in two chains (end effectors " +
-                                                          name(chains[static_cast<size_t>(owner[static_cast<size_t>(b)])].bones.back()) + " and " +
-                                                          name(static_cast<int>(e)) + ")");
-      owner[static_cast<size_t>(b)] = static_cast<int>(chains.size());
-    }
+    for (int b : c.bones) owner[static_cast<size_t>(b)] = static_cast<int>(chains.size());
     chains.push_back(std::move(c));
   }
   for (size_t i = 0; i < s.bones.size(); ++i) {
     const int code = s.bones[i].ik.chain_position;
     if ((code == 1 || code == 3) && owner[i] < 0)
-      return MakeError(ErrorCode::kInvalidArgument, "IK: " + name(static_cast<int>(i)) + " has ikChainPosition " + std::to_string(code) +
-                                                        " but no end effector (2) below it uses it");
+      skipped->push_back("IK: " + name(static_cast<int>(i)) + " has ikChainPosition " + std::to_string(code) +
+                         " but no end effector (2) below it uses it");
   }
   std::stable_sort(chains.begin(), chains.end(), [](const IkChain& a, const IkChain& b) { return a.bones.front() < b.bones.front(); });
   return chains;

@@ -53,6 +53,10 @@ struct BodyDefTable {
 
 // The BAP values a frame sets (0 elsewhere).
 std::array<int32_t, codec::kNumBaps> BapValues(const codec::BapFrame& frame);
+// The FBA path (ModelPoser with BDTs over a sequence): the BAPs `frame` sets overwrite
+// `values`, the others keep their value from the previous frames (as hanim_body.hpp's
+// BapFrameToPose holds joint angles). Start from all zero.
+void HoldBapValues(const codec::BapFrame& frame, std::array<int32_t, codec::kNumBaps>* values);
 
 Result<std::vector<BodyDefTable>> ParseBodyDefTables(std::string_view text, const std::string& name);
 Result<std::vector<BodyDefTable>> ReadBodyDefTables(const std::string& path);

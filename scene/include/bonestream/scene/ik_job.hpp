@@ -36,6 +36,7 @@
 // `result`.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -83,6 +84,9 @@ struct IkChain {
 // not 3 before a 1, for a root or middle bone no end uses, and for a bone in two chains.
 // Chains come in increasing root index (a chain inside another's subtree after it).
 Result<std::vector<IkChain>> FindIkChains(const Skeleton& skeleton);
+// The lenient form the poser uses: malformed chains are left out (posed by forward
+// kinematics) and each problem is appended to `skipped` as a message.
+std::vector<IkChain> FindIkChains(const Skeleton& skeleton, std::vector<std::string>* skipped);
 
 // World matrices from a local pose (world = parent world * ComposeTransform(local)).
 std::vector<glm::dmat4> WorldFromLocal(const Skeleton& skeleton, const std::vector<TransformFields>& local);
