@@ -5,6 +5,8 @@
 //   sb_pose MODEL --stream IN.bba --frame N -o OUT.obj
 //   sb_pose MODEL --stream IN.bba -o OUT.glb        (the model animated by the whole stream)
 //   sb_pose MODEL --weights OUT.csv
+//   sb_pose MODEL --set "bone:ID.position=X Y Z" --joints OUT.json   (IK: an end effector's target)
+// --joints OUT.json (with any pose) writes every bone's world position and rotation.
 // Without --time / --set / --stream the rest pose is written.
 #include <algorithm>
 #include <cstdio>
@@ -21,6 +23,7 @@
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "joints_json.hpp"
 #include "model_loader.hpp"
 #include "tool_common.hpp"
 
@@ -51,7 +54,8 @@ Result<std::vector<double>> ParseNumbers(const std::string& text, const std::str
 }
 
 // Applies one --set "bone:ID.FIELD=VALUES" / "muscle:ID.FIELD=VALUES" to `m`.
-Status ApplySet(scene::SBSkinnedModel* m, const std::string& spec) {
+// "bone:ID.position=X Y Z" adds an IK target for an end effector (ikChainPosition 2) instead.
+Status ApplySet(scene::SBSkinnedModel* m, const std::string& spec, std::vector<std::pair<int, glm::dvec3>>* targets) {
   const auto colon = spec.find(':'), dot = spec.find('.'), eq = spec.find('=');
   if (colon == std::string::npos || dot == std::string::npos || eq == std::string::npos || !(colon < dot && dot < eq))
     return Usage("--set \"" + spec + "\": expected bone:ID.FIELD=VALUES or muscle:ID.FIELD=VALUES");
@@ -70,6 +74,14 @@ Status ApplySet(scene::SBSkinnedModel* m, const std::string& spec) {
     const int b = m->BoneIndexOfId(id);
     if (b < 0) return Usage("--set \"" + spec + "\": the model has no bone with boneID " + std::to_string(id));
     scene::SBBone& bone = m->bones[static_cast<size_t>(b)];
+    if (field == "position") {
+      BS_RETURN_IF_ERROR(need(3));
+      if (bone.ik_chain_position != scene::kIkEndEffector)
+        return Usage("--set \"" + spec + "\": bone " + std::to_string(id) + " has ikChainPosition " +
+                     std::to_string(bone.ik_chain_position) + "; position (an IK target) needs an end effector (2)");
+      targets->push_back({b, {v[0], v[1], v[2]}});
+      return Status::Ok();
+    }
     if (field == "translation" || field == "center" || field == "scale") {
       BS_RETURN_IF_ERROR(need(3));
       glm::dvec3& f = field == "translation" ? bone.translation : field == "center" ? bone.center : bone.scale;
@@ -79,7 +91,7 @@ Status ApplySet(scene::SBSkinnedModel* m, const std::string& spec) {
       (field == "rotation" ? bone.rotation : bone.scale_orientation) = {v[0], v[1], v[2], v[3]};
     } else {
       return Usage("--set \"" + spec + "\": bone field \"" + field +
-                   "\" cannot be posed (translation, rotation, scale, scaleOrientation, center)");
+                   "\" cannot be posed (translation, rotation, scale, scaleOrientation, center, position)");
     }
     return Status::Ok();
   }
@@ -145,7 +157,7 @@ std::string FormatWeights(const scene::SBSkinnedModel& m, const scene::SkinWeigh
 
 int Run(int argc, char** argv) {
   CLI::App app{"Pose a Skin&Bones model (glTF, .sbm, .bt, .wrl) and write the posed skin or its weights."};
-  std::string input, output, weights_path, stream_path;
+  std::string input, output, weights_path, stream_path, joints_path;
   double time = 0.0;
   int animation = 0;
   long frame = -1;
@@ -161,6 +173,7 @@ int Run(int argc, char** argv) {
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
+  app.add_option("--joints", joints_path, "write every bone's world position and rotation (.json), IK results included");
   app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
@@ -170,7 +183,8 @@ int Run(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitUsage;
   }
-  if (output.empty() && weights_path.empty()) return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf and/or --weights OUT.csv"));
+  if (output.empty() && weights_path.empty() && joints_path.empty())
+    return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf, --weights OUT.csv and/or --joints OUT.json"));
   const std::string out_ext = Extension(output);
   if (!output.empty() && out_ext != "obj" && out_ext != "glb" && out_ext != "gltf")
     return ReportError(kTool, Usage(output + ": the output must be .obj, .glb or .gltf"));
@@ -183,12 +197,13 @@ int Run(int argc, char** argv) {
   po.method = dqs ? scene::SkinningMethod::kDualQuaternion : scene::SkinningMethod::kLinear;
   auto poser = scene::ModelPoser::Create(model, po);
   if (!poser.ok()) return ReportError(kTool, MakeError(poser.error().code, input + ": " + poser.error().message));
+  for (const auto& w : poser->ik_warnings()) Warn(kTool, input + ": " + w);
 
   if (!weights_path.empty()) {
     const Status st = WriteFileAtomic(weights_path, FormatWeights(model, poser->weights()));
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  if (output.empty()) return kExitOk;
+  if (output.empty() && joints_path.empty()) return kExitOk;
 
   Result<scene::PosedModel> posed = Usage("no pose");
   std::string what = "rest pose";
@@ -205,11 +220,12 @@ int Run(int argc, char** argv) {
     what = "animation \"" + loaded->animations[static_cast<size_t>(animation)].name + "\" at " + std::to_string(time) + " s";
   } else if (!sets.empty()) {
     scene::SBSkinnedModel animated = model;
+    std::vector<std::pair<int, glm::dvec3>> targets;
     for (const std::string& s : sets) {
-      const Status st = ApplySet(&animated, s);
+      const Status st = ApplySet(&animated, s, &targets);
       if (!st.ok()) return ReportError(kTool, st.error());
     }
-    posed = poser->PoseFields(animated);
+    posed = poser->PoseFields(animated, targets);
     what = std::to_string(sets.size()) + " field change(s)";
   } else if (stream_opt->count() > 0) {
     auto file = codec::ReadBbaFile(stream_path);
@@ -232,6 +248,10 @@ int Run(int argc, char** argv) {
       return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
     if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
                                           std::to_string(unknown.front()) + ") ignored");
+    // the stream's mask per model bone: an IK chain end whose translation it carries is solved
+    std::vector<codec::BoneMask> mask(model.bones.size(), 0);
+    for (size_t i = 0; i < model_bone.size(); ++i)
+      if (model_bone[i] >= 0) mask[static_cast<size_t>(model_bone[i])] = clip->skeleton.bones[i].animated;
     auto to_model = [&](const scene::Pose& values) {
       scene::Pose pose = scene::RestPose(poser->skeleton());
       for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i)
@@ -239,7 +259,7 @@ int Run(int argc, char** argv) {
       return pose;
     };
     if (frame < 0) {
-      if (out_ext == "obj") return ReportError(kTool, Usage("--stream with an .obj output needs --frame N"));
+      if (out_ext == "obj" || output.empty()) return ReportError(kTool, Usage("--stream with an .obj or --joints output needs --frame N"));
       scene::Motion motion;
       motion.frame_time = clip->motion.frame_time;
       for (const auto& f : clip->motion.frames) motion.frames.push_back(to_model(f));
@@ -259,12 +279,25 @@ int Run(int argc, char** argv) {
     if (static_cast<size_t>(frame) >= clip->motion.frames.size())
       return ReportError(kTool, Usage(stream_path + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
                                       std::to_string(clip->motion.frames.size()) + " frames)"));
-    posed = poser->PoseDeltas(to_model(clip->motion.frames[static_cast<size_t>(frame)]));
+    posed = poser->PoseStream(to_model(clip->motion.frames[static_cast<size_t>(frame)]), mask);
     what = "frame " + std::to_string(frame) + " of " + stream_path;
   } else {
     posed = poser->PoseDeltas(scene::RestPose(poser->skeleton()));
   }
   if (!posed.ok()) return ReportError(kTool, posed.error());
+  if (!joints_path.empty()) {
+    const Status js = WriteJson(joints_path, JointsJson(model, *posed));
+    if (!js.ok()) return ReportError(kTool, js.error());
+    for (const auto& [end, r] : posed->ik)
+      if (!r.reached)
+        Warn(kTool, "IK: the target of bone " + std::to_string(model.bones[static_cast<size_t>(end)].bone_id) + " is out of reach (" +
+                        std::to_string(r.distance) + " away)");
+    if (output.empty()) {
+      std::fprintf(stderr, "%s: %s (%s) -> %s: %zu bones\n", kTool, input.c_str(), what.c_str(), joints_path.c_str(),
+                   posed->bone_world.size());
+      return kExitOk;
+    }
+  }
   const Status st = out_ext == "obj" ? WriteFileAtomic(output, FormatObj(model, posed->positions))
                                      : scene::WritePosedGltf(output, model, posed->positions, posed->normals);
   if (!st.ok()) return ReportError(kTool, st.error());
