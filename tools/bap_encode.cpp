@@ -7,6 +7,7 @@
 #include "bba_jobs.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/scene/joint_limits.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -40,7 +41,7 @@ nlohmann::json ReportJson(const BbaEncodeReport& r) {
 int main(int argc, char** argv) {
   CLI::App app{"Encode motion (BVH, glTF/GLB, MPEG-4 .bap) into a bone-based animation stream (.bba) or an "
                "MPEG-4 FBA body animation stream (.fba)."};
-  std::string input, output, stats_path;
+  std::string input, output, stats_path, clamp_joints;
   BbaEncodeSettings settings;
   std::string mode = "predictive";
   double gltf_fps = 30.0;
@@ -60,6 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--translation-step", settings.translation_step, "base translation step (default 2e-5 of the height)");
   app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled")->check(CLI::PositiveNumber);
   app.add_option("--stats", stats_path, "write statistics as JSON");
+  app.add_option("--clamp-joints", clamp_joints,
+                 "clamp every frame to joint limits before encoding: LIMITS.json (anatomical joint models, scene/README.md) "
+                 "on top of the skeleton's SBBone limits (.bvh / glTF input)");
   app.add_flag("--embed-model", settings.embed_model,
                "carry the whole Skin&Bones model (.sbm: skin, weights, bones) as the model chunk (glTF input)");
   // FBA-HOOK: options of the .bap -> .fba path
@@ -76,6 +80,7 @@ int main(int argc, char** argv) {
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
     fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;
     fba.dct = mode == "dct";
+    if (!clamp_joints.empty()) return ReportError(kTool, MakeError(ErrorCode::kUnsupported, "--clamp-joints applies to .bvh / glTF input, not .bap"));
     if (in_ext != "bap") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba stream is encoded from a .bap file"));
     if (out_ext == "fba") return RunBapToFba(fba);
     if (out_ext == "bba") return RunBapToBba(fba, settings);
@@ -86,6 +91,12 @@ int main(int argc, char** argv) {
   auto clip = LoadSkeletalClip(input, gltf_fps);
   if (!clip.ok()) return ReportError(kTool, clip.error());
   for (const auto& w : clip->warnings) Warn(kTool, w);
+  if (!clamp_joints.empty()) {
+    auto models = scene::ReadJointModels(clamp_joints, clip->skeleton);
+    if (!models.ok()) return ReportError(kTool, models.error());
+    const size_t n = scene::ClampMotion(clip->skeleton, *models, &clip->motion);
+    std::fprintf(stderr, "%s: --clamp-joints %s: %zu bone-frame(s) clamped\n", kTool, clamp_joints.c_str(), n);
+  }
   auto report = EncodeClipToBba(*clip, settings);
   if (!report.ok()) return ReportError(kTool, MakeError(report.error().code, input + ": " + report.error().message));
   Status st = codec::WriteBbaFile(output, report->file);
