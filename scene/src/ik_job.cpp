@@ -158,15 +158,28 @@ class Solver {
     std::vector<int> up;
     for (int p = s_.bones[static_cast<size_t>(job.chain[0])].parent; p >= 0; p = s_.bones[static_cast<size_t>(p)].parent) up.push_back(p);
     for (auto it = up.rbegin(); it != up.rend(); ++it) parent_world_ = parent_world_ * ComposeTransform(local[static_cast<size_t>(*it)]);
+    parent_affine_ = {glm::dmat3(parent_world_), glm::dvec3(parent_world_[3])};
     base_.resize(n_);
+    fixed_.resize(n_);
     state_.euler.resize(n_, glm::dvec3(0.0));
     state_.trans.resize(n_, glm::dvec3(0.0));
     models_.resize(n_);
+    order_names_.resize(n_);
     for (size_t j = 0; j < n_; ++j) {
       const int bi = job.chain[j];
       const Bone& b = s_.bones[static_cast<size_t>(bi)];
       base_[j] = local[static_cast<size_t>(bi)];
+      {
+        // K = C^-1 * (C * SR * S * SR^-1 * C^-1)
+        TransformFields k = base_[j];
+        k.translation = glm::dvec3(0.0);
+        k.rotation = glm::dquat(1, 0, 0, 0);
+        glm::dmat4 km = ComposeTransform(k);
+        km[3] -= glm::dvec4(k.center, 0.0);
+        fixed_[j] = {glm::dmat3(km), glm::dvec3(km[3])};
+      }
       state_.trans[j] = base_[j].translation - b.rest.translation;
+      order_names_[j] = RotationOrderName(b.rotation_order);
       if (j + 1 < n_) {
         state_.euler[j] = QuatToEuler(glm::conjugate(b.rest.rotation) * base_[j].rotation, b.rotation_order);
         const std::string order = RotationOrderName(b.rotation_order);
@@ -208,6 +221,7 @@ class Solver {
       }
     };
     bool analytic = false;
+    const State start = state_;
     if (best_d > tol && n_ == 3 && !has_translation_dofs_) {
       State a = state_;
       if (TwoBone(&a)) {
@@ -232,6 +246,20 @@ class Solver {
         Dls(&c, tol, &out->iterations);
         consider(c, IkMethod::kCcd);
       }
+      // still away (a local minimum at a limit, or out of reach): deterministic restarts from
+      // the start pose, the rest pose and two spread poses
+      for (int restart = 0; restart < 4 && best_d > tol; ++restart) {
+        State r = start;
+        if (restart > 0) {
+          for (size_t j = 0; j + 1 < n_; ++j) {
+            const double sign = (j % 2 == 0) == (restart == 2) ? 1.0 : -1.0;
+            r.euler[j] = restart == 1 ? glm::dvec3(0.0) : glm::dvec3(0.5 * sign, -0.4 * sign, 0.3 * sign);
+          }
+          Project(&r);
+        }
+        Dls(&r, tol, &out->iterations);
+        consider(r, IkMethod::kDampedLeastSquares);
+      }
     }
     state_ = best;
     out->distance = best_d;
@@ -251,20 +279,36 @@ class Solver {
     return t;
   }
 
+  // An affine map (linear part, translation): the chain's forward kinematics without 4x4
+  // products. local_j = Translate(T + C) * R * K_j with K_j = SR * S * SR^-1 * C^-1 fixed.
+  struct Affine {
+    glm::dmat3 l{1.0};
+    glm::dvec3 t{0.0};
+    Affine operator*(const Affine& b) const { return {l * b.l, t + l * b.t}; }
+  };
+
+  Affine Local(const State& st, size_t j) const {
+    const TransformFields f = Fields(st, j);
+    const glm::dmat3 r = glm::mat3_cast(f.rotation);
+    return {r * fixed_[j].l, f.translation + f.center + r * fixed_[j].t};
+  }
+
   // World matrices of the chain entries.
   void Chain(const State& st, std::vector<glm::dmat4>* w) const {
     w->resize(n_);
-    glm::dmat4 m = parent_world_;
+    Affine m = parent_affine_;
     for (size_t j = 0; j < n_; ++j) {
-      m = m * ComposeTransform(Fields(st, j));
-      (*w)[j] = m;
+      m = m * Local(st, j);
+      glm::dmat4 x(m.l);
+      x[3] = glm::dvec4(m.t, 1.0);
+      (*w)[j] = x;
     }
   }
 
   glm::dvec3 End(const State& st) const {
-    glm::dmat4 m = parent_world_;
-    for (size_t j = 0; j < n_; ++j) m = m * ComposeTransform(Fields(st, j));
-    return glm::dvec3(m[3]);
+    Affine m = parent_affine_;
+    for (size_t j = 0; j < n_; ++j) m = m * Local(st, j);
+    return m.t;
   }
 
   double Distance(const State& st) const { return glm::length(job_.target - End(st)); }
@@ -402,6 +446,47 @@ class Solver {
     return true;
   }
 
+  // d(end position) / d(dof), exact: a rotation angle of joint j turns about the axis v
+  // (in the parent's frame P, through the pivot): J = P_lin * (v x P_lin^-1 (end - pivot));
+  // a translation along axis k moves by P_lin * e_k.
+  void Jacobian(const State& st, std::vector<glm::dvec3>* J) const {
+    std::vector<glm::dmat4> w;
+    Chain(st, &w);
+    const glm::dvec3 end = glm::dvec3(w[n_ - 1][3]);
+    size_t cached = n_;
+    glm::dmat3 pl(1.0);
+    glm::dvec3 arm(0.0);  // P_lin^-1 (end - pivot)
+    for (size_t k = 0; k < dofs_.size(); ++k) {
+      const Dof& d = dofs_[k];
+      const size_t j = static_cast<size_t>(d.joint);
+      if (cached != j) {
+        cached = j;
+        pl = glm::dmat3(j == 0 ? parent_world_ : w[j - 1]);
+        arm = glm::inverse(pl) * (end - Pivot(w, st, j));
+      }
+      if (d.kind >= 3) {
+        glm::dvec3 ax(0.0);
+        ax[d.kind - 3] = 1.0;
+        (*J)[k] = pl * ax;
+        continue;
+      }
+      const Bone& b = s_.bones[static_cast<size_t>(job_.chain[j])];
+      const std::string& name = order_names_[j];
+      const glm::dvec3 a = st.euler[j];
+      const bool rotating = name[3] == 'r';
+      glm::dvec3 partial_angles(0.0);
+      if (rotating) {
+        for (int i = 0; i < d.kind; ++i) partial_angles[i] = a[i];
+      } else {
+        for (int i = d.kind + 1; i < 3; ++i) partial_angles[i] = a[i];
+      }
+      glm::dvec3 axis(0.0);
+      axis[name[static_cast<size_t>(d.kind)] - 'X'] = 1.0;
+      const glm::dvec3 v = b.rest.rotation * (EulerToQuat(partial_angles, b.rotation_order) * axis);
+      (*J)[k] = pl * glm::cross(v, arm);
+    }
+  }
+
   // Levenberg-Marquardt on the DOFs.
   void Dls(State* st, double tol, int* iterations) const {
     const size_t m = dofs_.size();
@@ -415,13 +500,9 @@ class Solver {
     for (int it = 0; it < job_.max_iterations && err > tol; ++it) {
       ++*iterations;
       const glm::dvec3 e = job_.target - End(*st);
+      Jacobian(*st, &J);
       for (size_t k = 0; k < m; ++k) {
         const Dof& d = dofs_[k];
-        const double h = d.kind < 3 ? 1e-6 : 1e-6 * len;
-        State p = *st, q = *st;
-        Set(&p, d, Get(*st, d) + h);
-        Set(&q, d, Get(*st, d) - h);
-        J[k] = (End(p) - End(q)) / (2 * h);
         const double g = glm::dot(J[k], e);
         const double v = Get(*st, d);
         frozen[k] = d.bounded && ((v <= d.lo + 1e-12 && g < 0) || (v >= d.hi - 1e-12 && g > 0));
@@ -477,11 +558,14 @@ class Solver {
   const Skeleton& s_;
   size_t n_;
   glm::dmat4 parent_world_{1.0};
+  Affine parent_affine_;
+  std::vector<Affine> fixed_;
   std::vector<TransformFields> base_;
   State state_;
   std::vector<Dof> dofs_;
   std::vector<std::vector<const JointModel*>> models_;
   bool has_translation_dofs_ = false;
+  std::vector<std::string> order_names_;
 };
 
 }  // namespace
