@@ -106,6 +106,21 @@ glm::dvec3 EndOf(const Skeleton& s, const std::vector<TransformFields>& local) {
   return glm::dvec3(WorldFromLocal(s, local).back()[3]);
 }
 
+// Runs the job on the whole chain of a MakeChain skeleton.
+IkResult Solve(const Skeleton& s, std::vector<TransformFields>* local, const glm::dvec3& target,
+               const JointModels* models = nullptr) {
+  IkJob job;
+  job.skeleton = &s;
+  job.chain = ChainOf(s);
+  job.local = local;
+  job.target = target;
+  job.models = models;
+  IkResult r;
+  job.result = &r;
+  EXPECT_TRUE(job.Run().ok());
+  return r;
+}
+
 // Solves a sequence of FK-made targets, each frame starting from the previous solution.
 void SolveSequence(const Skeleton& s, int frames, IkMethod expect_method, const JointModels* models = nullptr) {
   Lcg rng;
@@ -115,15 +130,7 @@ void SolveSequence(const Skeleton& s, int frames, IkMethod expect_method, const 
   for (int f = 0; f < frames; ++f) {
     const Pose goal = RandomPose(s, &rng);
     const glm::dvec3 target = EndOf(s, LocalFromPose(s, goal));
-    IkJob job;
-    job.skeleton = &s;
-    job.chain = ChainOf(s);
-    job.local = &local;
-    job.target = target;
-    job.models = models;
-    IkResult r;
-    job.result = &r;
-    ASSERT_TRUE(job.Run().ok());
+    const IkResult r = Solve(s, &local, target, models);
     EXPECT_NEAR(r.chain_length, length, 1e-9);
     EXPECT_TRUE(r.reached) << "frame " << f << " distance " << r.distance;
     EXPECT_LE(glm::distance(EndOf(s, local), target), 1e-4 * length) << "frame " << f;
@@ -164,14 +171,7 @@ TEST(IkJob, UnreachableTargetStretchesTheChainTowardIt) {
     const glm::dvec3 root = glm::dvec3(WorldFromLocal(s, local)[1][3]);
     const glm::dvec3 dir = glm::normalize(glm::dvec3(1, -0.5, 2));
     const double reach = 0.3 * n;
-    IkJob job;
-    job.skeleton = &s;
-    job.chain = ChainOf(s);
-    job.local = &local;
-    job.target = root + dir * (3 * reach);
-    IkResult r;
-    job.result = &r;
-    ASSERT_TRUE(job.Run().ok());
+    const IkResult r = Solve(s, &local, root + dir * (3 * reach));
     EXPECT_FALSE(r.reached);
     const glm::dvec3 end = EndOf(s, local);
     // on the ray toward the target at full reach
@@ -192,14 +192,7 @@ TEST(IkJob, LimitBoundTargetGivesTheClosestPoseAtTheLimit) {
   Pose bent = RestPose(s);
   bent[2][codec::kRa] = kPi / 2;
   const glm::dvec3 target = EndOf(s, LocalFromPose(s, bent));
-  IkJob job;
-  job.skeleton = &s;
-  job.chain = ChainOf(s);
-  job.local = &local;
-  job.target = target;
-  IkResult r;
-  job.result = &r;
-  ASSERT_TRUE(job.Run().ok());
+  const IkResult r = Solve(s, &local, target);
   const glm::dvec3 e = QuatToEuler(local[2].rotation, 0);
   EXPECT_NEAR(e.x, kPi / 4, 1e-6);
   EXPECT_NEAR(e.y, 0, 1e-12);
@@ -226,12 +219,7 @@ TEST(IkJob, YawPitchRollLimitsBindRotationsAboutXYZ) {
       axis[free_axis] = 1.0;
       const glm::dvec3 world_axis = glm::dmat3(w[0]) * axis;
       const glm::dvec3 target = root + glm::angleAxis(0.7, world_axis) * (glm::dvec3(w[3][3]) - root) * 0.9;
-      IkJob job;
-      job.skeleton = &s;
-      job.chain = ChainOf(s);
-      job.local = &local;
-      job.target = target;
-      ASSERT_TRUE(job.Run().ok());
+      Solve(s, &local, target);
       for (size_t i = 1; i <= 2; ++i) {
         const glm::dquat d = local[i].rotation;
         for (int k = 0; k < 3; ++k)
@@ -252,14 +240,7 @@ TEST(IkJob, TranslationLimitsStretchWithinTheirRange) {
   const glm::dvec3 dir = glm::normalize(glm::dvec3(0.2, 1, 0.3));
   for (double extra : {0.3, 0.8}) {
     std::vector<TransformFields> local = LocalFromPose(s, RestPose(s));
-    IkJob job;
-    job.skeleton = &s;
-    job.chain = ChainOf(s);
-    job.local = &local;
-    job.target = root + dir * (1.0 + extra);
-    IkResult r;
-    job.result = &r;
-    ASSERT_TRUE(job.Run().ok());
+    const IkResult r = Solve(s, &local, root + dir * (1.0 + extra));
     ExpectLimits(s, local, "stretch");
     EXPECT_NEAR(r.distance, std::max(0.0, extra - 0.5), 1e-4) << extra;
     // 0.3 out needs at least 0.3 of slide (any bend only shortens); 0.8 needs the full 0.5
@@ -290,13 +271,7 @@ TEST(IkJob, JointModelsHoldInEveryFrame) {
   for (int f = 0; f < 20; ++f) {
     const double a = 0.3 * f;
     const glm::dvec3 target = root + glm::dvec3(0.4 * std::cos(a), 0.5 + 0.2 * std::sin(a), 0.3 * std::sin(2 * a));
-    IkJob job;
-    job.skeleton = &s;
-    job.chain = ChainOf(s);
-    job.local = &local;
-    job.target = target;
-    job.models = &models;
-    ASSERT_TRUE(job.Run().ok());
+    Solve(s, &local, target, &models);
     EXPECT_TRUE(hinge.Contains(local[2].rotation, 1e-9)) << f;
     EXPECT_TRUE(ball.Contains(local[1].rotation, 1e-9)) << f;
   }
@@ -306,12 +281,7 @@ TEST(IkJob, IsDeterministic) {
   const Skeleton s = MakeChain(5, 0.2);
   auto solve = [&] {
     std::vector<TransformFields> local = LocalFromPose(s, RestPose(s));
-    IkJob job;
-    job.skeleton = &s;
-    job.chain = ChainOf(s);
-    job.local = &local;
-    job.target = {0.9, 1.7, 0.2};
-    EXPECT_TRUE(job.Run().ok());
+    Solve(s, &local, {0.9, 1.7, 0.2});
     return local;
   };
   const auto a = solve(), b = solve();

@@ -79,10 +79,8 @@ TEST(SbPoseIk, StreamDrivenEndPosesLikeTheForwardKinematicsItCameFrom) {
   for (auto& b : clip.skeleton.bones) b.animated = Bits({kRa, kRb, kRc});
   clip.skeleton.bones[4].animated = Bits({kTx, kTy, kTz, kRa, kRb, kRc});
   clip.motion = fk;
-  for (size_t f = 0; f < fk.frames.size(); ++f) {
-    const glm::dvec3 end = JointPositions(sk, fk.frames[f])[4];
-    clip.motion.frames[f][4][kTx] = end.x, clip.motion.frames[f][4][kTy] = end.y, clip.motion.frames[f][4][kTz] = end.z;
-  }
+  WriteIkTargets(sk, poser->ik_chains(), &clip.motion);
+  EXPECT_EQ(clip.motion.frames[7][4][kTy], JointPositions(sk, fk.frames[7])[4].y);
   tools::BbaEncodeSettings settings;
   settings.quant = 0;
   auto enc = tools::EncodeClipToBba(clip, settings);

@@ -8,6 +8,7 @@
 
 #include "bba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/scene/ik_job.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "tool_test_support.hpp"
@@ -101,10 +102,7 @@ TEST_F(SbPoseJoints, StreamDrivenEndIsSolved) {
     fk.frames.push_back(p);
   }
   clip.motion = fk;
-  for (size_t f = 0; f < fk.frames.size(); ++f) {
-    const glm::dvec3 e = JointPositions(sk, fk.frames[f])[3];
-    clip.motion.frames[f][3][kTx] = e.x, clip.motion.frames[f][3][kTy] = e.y, clip.motion.frames[f][3][kTz] = e.z;
-  }
+  WriteIkTargets(sk, FindIkChains(sk).value(), &clip.motion);
   tools::BbaEncodeSettings s;
   s.quant = 0;
   auto enc = tools::EncodeClipToBba(clip, s);

@@ -45,6 +45,17 @@ codec::BoneValues PoseValuesOf(const Bone& b, const TransformFields& t, const co
   return v;
 }
 
+void WriteIkTargets(const Skeleton& s, const std::vector<IkChain>& chains, Motion* motion) {
+  for (Pose& p : motion->frames) {
+    const std::vector<glm::dvec3> joints = JointPositions(s, p);
+    for (const IkChain& c : chains) {
+      const size_t end = static_cast<size_t>(c.bones.back());
+      if (end >= p.size()) continue;
+      for (int k = 0; k < 3; ++k) p[end][static_cast<size_t>(codec::kTx + k)] = joints[end][k];
+    }
+  }
+}
+
 Result<std::vector<IkChain>> FindIkChains(const Skeleton& s) {
   std::vector<std::string> problems;
   std::vector<IkChain> chains = FindIkChains(s, &problems);

@@ -88,6 +88,11 @@ Result<std::vector<IkChain>> FindIkChains(const Skeleton& skeleton);
 // kinematics) and each problem is appended to `skipped` as a message.
 std::vector<IkChain> FindIkChains(const Skeleton& skeleton, std::vector<std::string>* skipped);
 
+// Encoder side of SPEC.md §6.8: rewrites every chain end's translation values, in every
+// frame of `motion`, as its world position in that frame's forward kinematics (the stream then
+// drives the end by position; mark the end's translation as animated in the encoder's mask).
+void WriteIkTargets(const Skeleton& skeleton, const std::vector<IkChain>& chains, Motion* motion);
+
 // World matrices from a local pose (world = parent world * ComposeTransform(local)).
 std::vector<glm::dmat4> WorldFromLocal(const Skeleton& skeleton, const std::vector<TransformFields>& local);
 // The local fields of every bone in a delta pose (AnimatedFields of each bone).
