@@ -155,6 +155,30 @@ TEST(SbPoseIk, RootValuesAreIgnoredAndUndrivenChainsAreForwardKinematics) {
   for (size_t i = 0; i < sk.bones.size(); ++i) EXPECT_EQ(d->bone_world[i], e->bone_world[i]);
 }
 
+TEST(SbPoseIk, SolveStreamPoseGivesFkValuesOfTheSolvedPose) {
+  using namespace codec;
+  auto poser = ModelPoser::Create(ChainModel());
+  ASSERT_TRUE(poser.ok());
+  const Skeleton& sk = poser->skeleton();
+  Pose p = RestPose(sk);
+  p[0][kRb] = 0.3;
+  p[1][kRa] = 2.0;  // ignored root value
+  p[3][kRc] = 0.2;
+  p[4][kTx] = 0.4, p[4][kTy] = 2.0, p[4][kTz] = 0.3;
+  p[5][kRa] = 0.7;  // below the end: follows it
+  std::vector<BoneMask> mask(sk.bones.size(), Bits({kRa, kRb, kRc}));
+  mask[4] = Bits({kTx, kTy, kTz});
+  auto posed = poser->PoseStream(p, mask);
+  auto values = poser->SolveStreamPose(p, mask);
+  ASSERT_TRUE(posed.ok() && values.ok());
+  const auto w = WorldTransforms(sk, *values);
+  for (size_t i = 0; i < sk.bones.size(); ++i)
+    EXPECT_LT(glm::distance(glm::dvec3(w[i][3]), glm::dvec3(posed->bone_world[i][3])), 1e-9) << i;
+  EXPECT_LT(glm::distance(glm::dvec3(w[4][3]), glm::dvec3(0.4, 2.0, 0.3)), 1e-6);
+  EXPECT_EQ((*values)[5], p[5]);
+  EXPECT_EQ((*values)[0], p[0]);
+}
+
 TEST(SbPoseIk, PoseFieldsSolvesTargetsAndRejectsBonesThatAreNotChainEnds) {
   const SBSkinnedModel m = ChainModel();
   auto poser = ModelPoser::Create(m);

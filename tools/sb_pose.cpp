@@ -262,7 +262,11 @@ int Run(int argc, char** argv) {
       if (out_ext == "obj" || output.empty()) return ReportError(kTool, Usage("--stream with an .obj or --joints output needs --frame N"));
       scene::Motion motion;
       motion.frame_time = clip->motion.frame_time;
-      for (const auto& f : clip->motion.frames) motion.frames.push_back(to_model(f));
+      for (const auto& f : clip->motion.frames) {
+        auto solved = poser->SolveStreamPose(to_model(f), mask);  // IK chains as FK values
+        if (!solved.ok()) return ReportError(kTool, solved.error());
+        motion.frames.push_back(std::move(solved).value());
+      }
       std::vector<std::string> warnings;
       scene::GltfExportOptions o;
       o.binary = out_ext == "glb";

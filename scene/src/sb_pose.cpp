@@ -125,9 +125,8 @@ Status ModelPoser::SolveChains(const std::vector<std::pair<size_t, glm::dvec3>>&
   return Status::Ok();
 }
 
-Result<PosedModel> ModelPoser::PoseStream(const Pose& pose, const std::vector<codec::BoneMask>& mask,
-                                          const std::vector<codec::MuscleValues>& muscles,
-                                          const std::array<int32_t, codec::kNumBaps>* baps) const {
+Result<std::vector<TransformFields>> ModelPoser::StreamLocal(const Pose& pose, const std::vector<codec::BoneMask>& mask,
+                                                             std::vector<std::pair<int, IkResult>>* results) const {
   using namespace codec;
   static const BoneValues kZero{};
   std::vector<TransformFields> local = LocalFromPose(skeleton_, pose);
@@ -150,12 +149,39 @@ Result<PosedModel> ModelPoser::PoseStream(const Pose& pose, const std::vector<co
     targets.push_back({c, target});
     // chains are solved in order; a later chain below this one sees its solved pose
   }
+  BS_RETURN_IF_ERROR(SolveChains(targets, &local, results));
+  return local;
+}
+
+Result<PosedModel> ModelPoser::PoseStream(const Pose& pose, const std::vector<codec::BoneMask>& mask,
+                                          const std::vector<codec::MuscleValues>& muscles,
+                                          const std::array<int32_t, codec::kNumBaps>* baps) const {
   std::vector<std::pair<int, IkResult>> results;
-  BS_RETURN_IF_ERROR(SolveChains(targets, &local, &results));
+  BS_ASSIGN_OR_RETURN(std::vector<TransformFields> local, StreamLocal(pose, mask, &results));
   std::vector<NurbsCurve> storage;
   BS_ASSIGN_OR_RETURN(std::vector<const NurbsCurve*> curves, Curves(muscles, &storage));
   BS_ASSIGN_OR_RETURN(PosedModel out, PoseWorld(WorldFromLocal(skeleton_, local), curves, baps));
   out.ik = std::move(results);
+  return out;
+}
+
+Result<Pose> ModelPoser::SolveStreamPose(const Pose& pose, const std::vector<codec::BoneMask>& mask,
+                                         std::vector<std::pair<int, IkResult>>* results) const {
+  std::vector<std::pair<int, IkResult>> r;
+  BS_ASSIGN_OR_RETURN(std::vector<TransformFields> local, StreamLocal(pose, mask, &r));
+  Pose out = pose;
+  out.resize(skeleton_.bones.size(), codec::BoneValues{});
+  for (const auto& [end, res] : r) {
+    size_t c = 0;
+    while (c < ik_chains_.size() && ik_chains_[c].bones.back() != end) ++c;
+    for (int b : ik_chains_[c].bones) {
+      const size_t i = static_cast<size_t>(b);
+      codec::BoneValues base = out[i];
+      if (b == ik_chains_[c].bones.front()) base = codec::BoneValues{};  // the root's values were ignored
+      out[i] = PoseValuesOf(skeleton_.bones[i], local[i], base);
+    }
+  }
+  if (results) *results = std::move(r);
   return out;
 }
 

@@ -102,6 +102,13 @@ class ModelPoser {
   // The skin as `animated` says: the same bones and muscles as the model (same count, same
   // order), with other field values (e.g. bone rotations, muscle curves). World_j(animated)
   // comes from animated's SBBone fields, the curves from animated's muscles.
+  // The values PoseStream poses with, as forward-kinematics values: `pose` with the solved
+  // chains' bones rewritten (rotation and translation deltas; an end's translation is then
+  // its local delta, no longer the target). WorldTransforms(skeleton(), result) = the bones of
+  // PoseStream. For exporting a stream with IK as plain FK animation (sb_pose --stream -o .glb).
+  Result<Pose> SolveStreamPose(const Pose& pose, const std::vector<codec::BoneMask>& mask,
+                               std::vector<std::pair<int, IkResult>>* results = nullptr) const;
+
   // `targets`: (end effector bone index, world position in the skeleton frame) pairs; each
   // one's chain is solved from animated's fields (the root keeps its translation).
   Result<PosedModel> PoseFields(const SBSkinnedModel& animated,
@@ -127,6 +134,9 @@ class ModelPoser {
                                const std::array<int32_t, codec::kNumBaps>* baps) const;
   Result<std::vector<const NurbsCurve*>> Curves(const std::vector<codec::MuscleValues>& muscles,
                                                 std::vector<NurbsCurve>* storage) const;
+  // The local pose of a stream frame with its driven chains solved.
+  Result<std::vector<TransformFields>> StreamLocal(const Pose& pose, const std::vector<codec::BoneMask>& mask,
+                                                   std::vector<std::pair<int, IkResult>>* results) const;
   // Solves the chains that have a target (index into ik_chains_ -> position) in `local`.
   Status SolveChains(const std::vector<std::pair<size_t, glm::dvec3>>& targets, std::vector<TransformFields>* local,
                      std::vector<std::pair<int, IkResult>>* results) const;
