@@ -85,6 +85,26 @@ TEST_F(SbPoseJoints, SetPositionSolvesTheChain) {
   EXPECT_FALSE(std::ifstream(Path("k.json")).good());
 }
 
+TEST_F(SbPoseJoints, JointLimitsFileBindsTheSolver) {
+  ASSERT_TRUE(WriteSBText(Path("arm.bt"), Model()).ok());
+  // the middle bone may not bend at all: the chain stays straight and points at the target
+  { std::ofstream(Path("limits.json")) << R"({"joints": [{"bone": "j2", "kind": "hinge", "range": [0, 0]}]})"; }
+  const auto r = tool_test::RunToolCaptured("sb_pose " + Path("arm.bt") + " --set \"bone:13.position=0.4 1.9 0.3\" --joints " +
+                                            Path("j.json") + " --joint-limits " + Path("limits.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = ReadJson(Path("j.json"));
+  EXPECT_NEAR(glm::distance(PositionOf(j, 13), PositionOf(j, 11)), 1.0, 1e-9);
+  EXPECT_FALSE(j["ik"][0]["reached"].get<bool>());
+  const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4, 1.9, 0.3) - PositionOf(j, 11));
+  EXPECT_LT(glm::distance(PositionOf(j, 13), PositionOf(j, 11) + dir), 1e-5);
+  // a bad limits file: error naming it, no output
+  { std::ofstream(Path("bad.json")) << R"({"joints": [{"bone": "j2", "kind": "hinge"}]})"; }
+  const auto b = tool_test::RunToolCaptured("sb_pose " + Path("arm.bt") + " --joints " + Path("k.json") + " --joint-limits " + Path("bad.json"));
+  EXPECT_NE(b.code, 0);
+  EXPECT_NE(b.out.find("bad.json"), std::string::npos) << b.out;
+  EXPECT_FALSE(std::ifstream(Path("k.json")).good());
+}
+
 TEST_F(SbPoseJoints, StreamDrivenEndIsSolved) {
   using namespace codec;
   const SBSkinnedModel m = Model();

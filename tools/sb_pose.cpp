@@ -6,6 +6,7 @@
 //   sb_pose MODEL --stream IN.bba -o OUT.glb        (the model animated by the whole stream)
 //   sb_pose MODEL --weights OUT.csv
 //   sb_pose MODEL --set "bone:ID.position=X Y Z" --joints OUT.json   (IK: an end effector's target)
+//   ... --joint-limits LIMITS.json   (anatomical joint models for the IK solver)
 // --joints OUT.json (with any pose) writes every bone's world position and rotation.
 // Without --time / --set / --stream the rest pose is written.
 #include <algorithm>
@@ -157,7 +158,7 @@ std::string FormatWeights(const scene::SBSkinnedModel& m, const scene::SkinWeigh
 
 int Run(int argc, char** argv) {
   CLI::App app{"Pose a Skin&Bones model (glTF, .sbm, .bt, .wrl) and write the posed skin or its weights."};
-  std::string input, output, weights_path, stream_path, joints_path;
+  std::string input, output, weights_path, stream_path, joints_path, joint_limits;
   double time = 0.0;
   int animation = 0;
   long frame = -1;
@@ -174,6 +175,7 @@ int Run(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
   app.add_option("--joints", joints_path, "write every bone's world position and rotation (.json), IK results included");
+  app.add_option("--joint-limits", joint_limits, "anatomical joint models (.json, scene/README.md) the IK solver honours");
   app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
@@ -198,6 +200,12 @@ int Run(int argc, char** argv) {
   auto poser = scene::ModelPoser::Create(model, po);
   if (!poser.ok()) return ReportError(kTool, MakeError(poser.error().code, input + ": " + poser.error().message));
   for (const auto& w : poser->ik_warnings()) Warn(kTool, input + ": " + w);
+  if (!joint_limits.empty()) {
+    auto models = scene::ReadJointModels(joint_limits, poser->skeleton());
+    if (!models.ok()) return ReportError(kTool, models.error());
+    const Status st = poser->SetJointModels(std::move(models).value());
+    if (!st.ok()) return ReportError(kTool, MakeError(st.error().code, joint_limits + ": " + st.error().message));
+  }
 
   if (!weights_path.empty()) {
     const Status st = WriteFileAtomic(weights_path, FormatWeights(model, poser->weights()));
