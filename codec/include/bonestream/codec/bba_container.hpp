@@ -1,8 +1,21 @@
-// The .bba file: magic + version, then chunks (tag, length, payload, CRC-32): the stream
-// header, the model (a skeleton or an .sbm model), the access units with their frame
-// numbers, and an index of the intra frames for seeking. SPEC.md §2.
+// The .bba container, version 2 (conformance/SPEC.md §2): a preamble, then a sequence of
+// self-delimiting records that can be written and read front to back (files, pipes,
+// sockets). Every record starts with a sync byte, says its kind and length and ends with a
+// CRC-16, so a damaged record loses only itself and a reader resynchronizes on the next one:
+//
+//   preamble  magic (8) version = 2 (1) reserved 0 0 0 (3)
+//   HEADER    the stream header (§4), always the first record; may be repeated (identical)
+//   MODEL     the model (skeleton record / .sbm), optional; may be repeated before intra units
+//   UNIT      one per access unit: intra flag, continuity counter, frame number, payload
+//   INDEX     optional, after the last unit: frame -> byte offset of every intra unit
+//   END       last record: where the INDEX record starts (0 = none)
+//
+// This header holds the writer (BbaMuxer: bytes into a caller-owned vector, no file I/O),
+// the record constants, the in-memory BbaFile and the whole-buffer parse (version 1 and 2).
+// The incremental reader is bba_demuxer.hpp.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,7 +25,26 @@
 
 namespace bonestream::codec {
 
-inline constexpr uint8_t kBbaFileVersion = 1;
+inline constexpr uint8_t kBbaFileVersion = 2;        // what the writer writes
+inline constexpr uint8_t kBbaFileVersionLegacy = 1;  // still read by ParseBbaFile
+inline constexpr size_t kBbaPreambleSize = 12;
+inline constexpr uint8_t kBbaMagic[8] = {0x89, 'B', 'B', 'A', '\r', '\n', 0x1A, '\n'};
+
+// Record syntax (SPEC.md §2.2).
+inline constexpr uint8_t kBbaSyncByte = 0xB5;
+inline constexpr uint32_t kBbaMaxRecordPayload = 1u << 24;  // 16 MiB: larger is an error
+inline constexpr size_t kBbaEndRecordSize = 13;             // sync, kind, length, 8, CRC-16
+
+enum class BbaRecordKind : uint8_t {
+  kPredictedUnit = 0,  // byte-1 bits 7..6
+  kIntraUnit = 1,
+  kControl = 2,  // bits 5..0 = BbaControlType
+  kReserved = 3,  // skipped by readers (room for later versions)
+};
+enum class BbaControlType : uint8_t { kHeader = 0, kModel = 1, kIndex = 2, kEnd = 3 };
+
+// CRC-16/CCITT-FALSE (polynomial 0x1021, initial 0xFFFF, no reflection, no final XOR).
+uint16_t Crc16(const uint8_t* data, size_t size, uint16_t crc = 0xFFFF);
 
 enum class BbaModelType : uint8_t {
   kNone = 0,      // the model travels elsewhere
@@ -25,26 +57,85 @@ struct BbaModelChunk {
   std::vector<uint8_t> bytes;
 };
 
+// One intra unit of the INDEX record.
 struct BbaIndexEntry {
   uint32_t frame_number = 0;
-  uint32_t unit = 0;  // index into BbaFile::units
+  uint64_t byte_offset = 0;  // of the unit record's sync byte, from the start of the stream
 };
 
+// The INDEX record: every intra unit of the stream, in order.
+struct BbaIndex {
+  std::vector<BbaIndexEntry> entries;
+  // The last entry whose frame_number <= frame (the first entry when there is none);
+  // nullptr when the index is empty.
+  const BbaIndexEntry* Lookup(uint32_t frame) const;
+  std::vector<uint8_t> Serialize() const;
+  static Result<BbaIndex> Parse(const uint8_t* data, size_t size);
+};
+
+// Writes a version-2 stream record by record into a caller-owned byte vector (append). A
+// live writer calls WritePreamble + WriteHeader once, then WriteUnit per access unit (and
+// WriteModel before an intra unit when repeating the model), then Finish. Byte offsets
+// count from the first byte of the preamble.
+struct BbaMuxerOptions {
+  bool write_index = true;   // INDEX record at Finish (set false for pipes)
+  bool repeat_model = false; // write the MODEL record again (and a HEADER) before every intra unit
+};
+
+class BbaMuxer {
+ public:
+  explicit BbaMuxer(BbaMuxerOptions options = {}) : options_(options) {}
+  // Preamble + HEADER record (+ MODEL record when model.type != kNone).
+  Status Start(const BbaHeader& header, const BbaModelChunk& model, std::vector<uint8_t>* out);
+  // One UNIT record. Frame numbers must increase; the first unit must be intra.
+  Status WriteUnit(const BbaAccessUnit& unit, std::vector<uint8_t>* out);
+  // INDEX (when asked) and END records.
+  Status Finish(std::vector<uint8_t>* out);
+
+  uint64_t bytes_written() const { return offset_; }
+  uint64_t unit_overhead_bytes() const { return unit_overhead_; }  // record bytes beyond payloads
+  const BbaIndex& index() const { return index_; }
+
+ private:
+  void Emit(std::vector<uint8_t>* out, const std::vector<uint8_t>& record);
+  BbaMuxerOptions options_;
+  bool started_ = false;
+  bool finished_ = false;
+  bool have_unit_ = false;
+  uint32_t last_frame_ = 0;
+  uint8_t continuity_ = 0;
+  uint64_t offset_ = 0;
+  uint64_t unit_overhead_ = 0;
+  std::vector<uint8_t> header_record_;
+  std::vector<uint8_t> model_record_;
+  BbaIndex index_;
+};
+
+// A whole stream in memory (what tools and tests hold; a player uses the demuxer).
 struct BbaFile {
   BbaHeader header;
   BbaModelChunk model;
   std::vector<BbaAccessUnit> units;
 
-  // The intra units in order (what the INDX chunk holds).
-  std::vector<BbaIndexEntry> IntraIndex() const;
+  // The intra units in order: frame numbers and unit positions.
+  struct IntraUnit {
+    uint32_t frame_number = 0;
+    uint32_t unit = 0;  // index into units
+  };
+  std::vector<IntraUnit> IntraUnits() const;
   // The unit to start decoding at to reach `frame_number`: the last intra unit at or before
   // it (0 when there is none).
   uint32_t SeekUnit(uint32_t frame_number) const;
 };
 
-std::vector<uint8_t> SerializeBbaFile(const BbaFile& file);
-// `name` prefixes messages ("walk.bba: chunk UNIT at byte 120: ...").
+// Serializes as version 2 (INDEX when options.write_index).
+std::vector<uint8_t> SerializeBbaFile(const BbaFile& file, const BbaMuxerOptions& options = {});
+
+// Strict whole-buffer parse of version 1 or 2: any damaged record is an error naming its
+// byte offset. `name` prefixes messages ("walk.bba: byte 120: ..."). For damaged input use
+// the demuxer (it skips damaged records).
 Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string& name);
+// File versions of the above (codec/src/file_io.cpp does the I/O).
 Result<BbaFile> ReadBbaFile(const std::string& path);
 Status WriteBbaFile(const std::string& path, const BbaFile& file);
 

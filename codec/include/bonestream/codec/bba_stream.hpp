@@ -131,13 +131,31 @@ struct BbaAccessUnit {
   std::vector<uint8_t> bytes;
 };
 
+// An access unit whose bytes the caller (or the demuxer) owns: what decoders take.
+struct BbaUnitView {
+  uint32_t frame_number = 0;
+  bool intra = false;
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+};
+inline BbaUnitView ViewOf(const BbaAccessUnit& u) { return {u.frame_number, u.intra, u.bytes.data(), u.bytes.size()}; }
+
 // A decoded output frame: the complete state (dense, like BbaSourceFrame) of every bone
 // and muscle. Components never sent are 0 (the rest registration).
 struct BbaDecodedFrame {
   uint32_t frame_number = 0;
-  bool interpolated = false;           // emitted for a KeyFrameIndex gap
+  bool interpolated = false;  // emitted for a KeyFrameIndex gap (or by Sample between frames)
+  bool concealed = false;     // not decoded: made up for a lost unit (SPEC.md §6.8)
   std::vector<BoneValues> bones;
   std::vector<MuscleValues> muscles;
+};
+
+// How long a live encoder holds frames before their units come out (SPEC.md §7.1).
+enum class BbaLatency : uint8_t {
+  kNormal = 0,  // one intra period: per-period mask optimization and value-coding choice
+                // (predictive); 16 frames (DCT: a segment is coded when complete)
+  kLow = 1,     // predictive: 0 frames (each unit out with its frame): class ranges fixed at
+                // Start, escapes beyond them; DCT mode has no low-latency form (refused)
 };
 
 struct BbaEncoderOptions {
@@ -147,6 +165,7 @@ struct BbaEncoderOptions {
   // period, the values that do not change: from predicted frames those equal to their
   // intra level, and from the intra frame those that stay 0 (the intra default).
   bool keep_masks = false;
+  BbaLatency latency = BbaLatency::kNormal;  // live encoding (Start / PushFrame) only
 };
 
 struct BbaEncodeStats {
@@ -156,34 +175,38 @@ struct BbaEncodeStats {
   uint64_t bits = 0;
 };
 
-// Encodes frames into access units. The header's steps, Q, period, mode and ID sets are the
-// caller's; the encoder fills header->ranges from the data. Decoding the units with the
-// same header gives exactly Reconstruct(...) of the encoder (no drift).
+class BbaModeEncoder;
+
+// Encodes frames into access units, through the encoder of the header's coding mode
+// (bba_mode_codec.hpp). Two ways:
+// * whole clip: Encode(&header, frames): the ranges are chosen from every frame and written
+//   into header->ranges (the best compression; what files made from a whole BVH use);
+// * live: Start(header), PushFrame per frame (units come out with the latency
+//   options.latency names; memory stays bounded by one intra period), Finish. header() is
+//   the stream header to write before the first unit (valid after Start).
+// Decoding the units with the header gives exactly the encoder's reconstruction (no drift).
+// Move-only.
 class BbaEncoder {
  public:
-  explicit BbaEncoder(BbaEncoderOptions options = {}) : options_(options) {}
+  explicit BbaEncoder(BbaEncoderOptions options = {});
+  ~BbaEncoder();
+  BbaEncoder(BbaEncoder&&) noexcept;
+  BbaEncoder& operator=(BbaEncoder&&) noexcept;
+
   Result<std::vector<BbaAccessUnit>> Encode(BbaHeader* header, const std::vector<BbaSourceFrame>& frames);
-  const BbaEncodeStats& stats() const { return stats_; }
+
+  Status Start(const BbaHeader& header);
+  Status PushFrame(const BbaSourceFrame& frame, std::vector<BbaAccessUnit>* out);
+  Status Finish(std::vector<BbaAccessUnit>* out);
+  const BbaHeader& header() const;
+
+  const BbaEncodeStats& stats() const;
 
  private:
   BbaEncoderOptions options_;
-  BbaEncodeStats stats_;
-};
-
-// Streaming decoder: feed access units in order; each call appends the frames it completes
-// (interpolated frames of a KeyFrameIndex gap first, then the key frame). After Reset() (a
-// seek or a lost unit) units are skipped until the next intra unit.
-class BbaDecoder {
- public:
-  Status Init(const BbaHeader& header);
-  Status Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame>* out);
-  void Reset();
-  const BbaHeader& header() const { return header_; }
-
- private:
-  struct State;
-  BbaHeader header_;
-  std::shared_ptr<State> state_;
+  std::unique_ptr<BbaModeEncoder> mode_;
+  BbaEncodeStats empty_stats_;
+  BbaHeader empty_header_;
 };
 
 // What the fixed-length part of an access unit says (bba_info): no arithmetic decoding.
@@ -196,7 +219,10 @@ struct BbaUnitSummary {
   uint32_t value_coding = 0;  // intra: 0 class ranges, 1 per-value ranges, 2 magnitude classes
   uint64_t bits = 0;          // the unit's size in bits (byte aligned)
 };
-Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaAccessUnit& unit);
+Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaUnitView& unit);
+inline Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaAccessUnit& unit) {
+  return InspectBbaUnit(header, ViewOf(unit));
+}
 
 // Key-frame interpolation as the decoder performs it (SPEC.md §6): linear for translation,
 // scale and center; slerp (shortest arc) of the rotation in the bone's rotationOrder and of
@@ -208,4 +234,3 @@ std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& header);
 Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size);
 
 }  // namespace bonestream::codec
-// BBA-API-READY: BbaEncoder / BbaDecoder / BbaLevelFrame are stable; the DCT mode plugs in at the lines marked DCT-HOOK in codec/src/bba_encoder.cpp and bba_decoder.cpp.
