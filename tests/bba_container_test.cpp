@@ -48,7 +48,7 @@ TEST(BbaContainer, RoundTrip) {
   EXPECT_EQ(back->model.bytes, file.model.bytes);
   ASSERT_EQ(back->units.size(), 12u);
   EXPECT_EQ(back->units[11].frame_number, 22u);
-  const auto index = back->IntraIndex();
+  const auto index = back->IntraUnits();
   ASSERT_EQ(index.size(), 4u);  // intra at frames 0, 6, 12, 18: the first key frame >= 5 frames after the last intra
   EXPECT_EQ(back->SeekUnit(0), 0u);
   EXPECT_EQ(back->SeekUnit(11), index[1].unit);

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "bba_jobs.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/dct_segment_coder.hpp"
@@ -75,7 +76,7 @@ std::vector<BbaDecodedFrame> DecodeAll(const BbaHeader& h, const std::vector<Bba
   EXPECT_TRUE(d.Init(h).ok());
   std::vector<BbaDecodedFrame> out;
   for (size_t i = first; i < units.size(); ++i) {
-    Status st = d.Decode(units[i], &out);
+    Status st = DecodeUnitInto(d, units[i], &out);
     EXPECT_TRUE(st.ok()) << st.error().ToString();
   }
   return out;
@@ -317,14 +318,14 @@ TEST(BbaDct, LostUnitIsAnErrorAndTheDecoderResumesAtTheNextIntraSegment) {
   BbaDecoder d;
   ASSERT_TRUE(d.Init(h).ok());
   std::vector<BbaDecodedFrame> out;
-  ASSERT_TRUE(d.Decode((*units)[0], &out).ok());
-  ASSERT_TRUE(d.Decode((*units)[1], &out).ok());
+  ASSERT_TRUE(DecodeUnitInto(d, (*units)[0], &out).ok());
+  ASSERT_TRUE(DecodeUnitInto(d, (*units)[1], &out).ok());
   // unit 2 (intra) is lost; unit 3 does not follow unit 1
-  Status st = d.Decode((*units)[3], &out);
+  Status st = DecodeUnitInto(d, (*units)[3], &out);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, ErrorCode::kCorrupt);
   EXPECT_EQ(out.size(), 32u);
-  for (size_t u = 4; u < units->size(); ++u) ASSERT_TRUE(d.Decode((*units)[u], &out).ok());
+  for (size_t u = 4; u < units->size(); ++u) ASSERT_TRUE(DecodeUnitInto(d, (*units)[u], &out).ok());
   ASSERT_EQ(out.size(), 32u + 16u * 4u);
   for (size_t i = 32; i < out.size(); ++i) EXPECT_EQ(out[i].bones, full[i + 32].bones);
 }
@@ -340,11 +341,11 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
       BbaDecoder d;
       ASSERT_TRUE(d.Init(h).ok());
       std::vector<BbaDecodedFrame> out;
-      for (size_t i = 0; i < u; ++i) ASSERT_TRUE(d.Decode((*units)[i], &out).ok());
+      for (size_t i = 0; i < u; ++i) ASSERT_TRUE(DecodeUnitInto(d, (*units)[i], &out).ok());
       BbaAccessUnit bad = (*units)[u];
       bad.bytes.resize(cut);
       const size_t before = out.size();
-      Status st = d.Decode(bad, &out);
+      Status st = DecodeUnitInto(d, bad, &out);
       if (u > 0 && !(*units)[u].intra && cut == 0) {
         EXPECT_FALSE(st.ok());
       }
@@ -359,7 +360,7 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
   BbaDecoder d;
   ASSERT_TRUE(d.Init(h).ok());
   std::vector<BbaDecodedFrame> out;
-  Status st = d.Decode(longer, &out);
+  Status st = DecodeUnitInto(d, longer, &out);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, ErrorCode::kCorrupt);
   // random bit flips
@@ -374,7 +375,7 @@ TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {
     ASSERT_TRUE(dd.Init(h).ok());
     std::vector<BbaDecodedFrame> o;
     for (const auto& unit : bad) {
-      if (!dd.Decode(unit, &o).ok()) ++errors;
+      if (!DecodeUnitInto(dd, unit, &o).ok()) ++errors;
     }
     for (const auto& f : o) {
       for (const auto& b : f.bones) {

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/euler.hpp"
 
@@ -55,7 +56,7 @@ std::vector<BbaDecodedFrame> DecodeAll(const BbaHeader& h, const std::vector<Bba
   EXPECT_TRUE(d.Init(h).ok());
   std::vector<BbaDecodedFrame> out;
   for (size_t i = first; i < units.size(); ++i) {
-    Status st = d.Decode(units[i], &out);
+    Status st = DecodeUnitInto(d, units[i], &out);
     EXPECT_TRUE(st.ok()) << st.error().ToString();
   }
   return out;
@@ -327,7 +328,7 @@ TEST(BbaStream, CorruptAndTruncatedUnitsFailCleanly) {
       ASSERT_TRUE(d.Init(h).ok());
       std::vector<BbaDecodedFrame> out;
       bool failed = false;
-      for (const auto& unit : mutated) failed |= !d.Decode(unit, &out).ok();
+      for (const auto& unit : mutated) failed |= !DecodeUnitInto(d, unit, &out).ok();
       errors += failed;
       EXPECT_LE(out.size(), frames.size());
     }

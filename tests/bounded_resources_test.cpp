@@ -204,7 +204,7 @@ TEST(BoundedResources, FrameMaskClaiming2047EntriesFailsBeforeReading) {
   codec::BbaAccessUnit u{0, true, w.TakeBytes()};
   std::vector<codec::BbaDecodedFrame> out;
   Status st;
-  EXPECT_LT(Largest([&] { st = d.Decode(u, &out); }), kCap);
+  EXPECT_LT(Largest([&] { st = DecodeUnitInto(d, u, &out); }), kCap);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().message.find("2047 bone entries"), std::string::npos) << st.error().message;
 }
@@ -236,9 +236,9 @@ TEST(BoundedResources, KeyFrameIndexOf1e9IsRejectedWithoutInterpolating) {
   codec::BbaDecoder d;
   ASSERT_TRUE(d.Init(h).ok());
   std::vector<codec::BbaDecodedFrame> out;
-  ASSERT_TRUE(d.Decode((*units)[0], &out).ok());
+  ASSERT_TRUE(DecodeUnitInto(d, (*units)[0], &out).ok());
   Status st;
-  EXPECT_LT(Largest([&] { st = d.Decode(p, &out); }), kCap);
+  EXPECT_LT(Largest([&] { st = DecodeUnitInto(d, p, &out); }), kCap);
   EXPECT_FALSE(st.ok());
   EXPECT_EQ(out.size(), 1u);
 }

@@ -1,89 +1,140 @@
+// The .bba container version 2: index, muxer, whole-buffer parse (SPEC.md §2).
 #include "bonestream/codec/bba_container.hpp"
 
 #include <cstring>
 
-#include "bonestream/codec/crc32.hpp"
-#include "bonestream/codec/file_io.hpp"
+#include "bba_records.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
+#include "bonestream/codec/bba_demuxer.hpp"
 
 namespace bonestream::codec {
-namespace {
 
-constexpr uint8_t kMagic[8] = {0x89, 'B', 'B', 'A', '\r', '\n', 0x1A, '\n'};
-constexpr size_t kPreamble = 12;  // magic, version, 3 reserved bytes
+using records::MakeRecord;
+using records::PutVarint;
 
-void PutU32(std::vector<uint8_t>& out, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<uint8_t>(v >> s));
-}
-
-// LEB128: 7 bits a byte, low first, high bit = more.
-void PutVarint(std::vector<uint8_t>& out, uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<uint8_t>(v | 0x80));
-    v >>= 7;
+const BbaIndexEntry* BbaIndex::Lookup(uint32_t frame) const {
+  if (entries.empty()) return nullptr;
+  const BbaIndexEntry* best = &entries.front();
+  for (const auto& e : entries) {
+    if (e.frame_number <= frame) best = &e;
   }
-  out.push_back(static_cast<uint8_t>(v));
+  return best;
 }
 
-uint32_t GetU32(const uint8_t* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-
-void PutChunk(std::vector<uint8_t>& out, const char tag[4], const std::vector<uint8_t>& payload) {
-  out.insert(out.end(), tag, tag + 4);
-  PutU32(out, static_cast<uint32_t>(payload.size()));
-  out.insert(out.end(), payload.begin(), payload.end());
-  uint32_t crc = Crc32(reinterpret_cast<const uint8_t*>(tag), 4);
-  crc = Crc32(payload.data(), payload.size(), crc);
-  PutU32(out, crc);
-}
-
-// Reads fixed-size fields from a chunk payload, never past its end.
-class Cursor {
- public:
-  Cursor(const uint8_t* p, size_t n, std::string where) : p_(p), n_(n), where_(std::move(where)) {}
-  Result<uint32_t> U32() {
-    if (n_ - pos_ < 4) return Short(4);
-    const uint32_t v = GetU32(p_ + pos_);
-    pos_ += 4;
-    return v;
+std::vector<uint8_t> BbaIndex::Serialize() const {
+  std::vector<uint8_t> out;
+  PutVarint(out, entries.size());
+  uint32_t frame = 0;
+  uint64_t offset = 0;
+  for (const auto& e : entries) {
+    PutVarint(out, e.frame_number - frame);
+    PutVarint(out, e.byte_offset - offset);
+    frame = e.frame_number;
+    offset = e.byte_offset;
   }
-  Result<uint64_t> Varint() {
-    uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      if (pos_ >= n_) return Short(1);
-      const uint8_t b = p_[pos_++];
-      v |= static_cast<uint64_t>(b & 0x7f) << shift;
-      if (!(b & 0x80)) return v;
+  return out;
+}
+
+Result<BbaIndex> BbaIndex::Parse(const uint8_t* data, size_t size) {
+  BbaIndex index;
+  size_t pos = 0;
+  auto next = [&](uint64_t* v) -> Status {
+    const int n = records::GetVarint(data + pos, size - pos, 10, v);
+    if (n <= 0) return MakeError(ErrorCode::kCorrupt, "INDEX record byte " + std::to_string(pos) + ": a malformed number");
+    pos += static_cast<size_t>(n);
+    return Status::Ok();
+  };
+  uint64_t count = 0;
+  BS_RETURN_IF_ERROR(next(&count));
+  if (count > size / 2) return MakeError(ErrorCode::kCorrupt, "INDEX record: " + std::to_string(count) + " entries cannot fit in it");
+  uint64_t frame = 0, offset = 0;
+  for (uint64_t i = 0; i < count; ++i) {
+    uint64_t df = 0, dof = 0;
+    BS_RETURN_IF_ERROR(next(&df));
+    BS_RETURN_IF_ERROR(next(&dof));
+    if (i > 0 && (df == 0 || dof == 0)) return MakeError(ErrorCode::kCorrupt, "INDEX record: entry " + std::to_string(i) + " does not increase");
+    frame += df;
+    offset += dof;
+    if (frame > 0xffffffffu) return MakeError(ErrorCode::kCorrupt, "INDEX record: a frame number beyond 2^32 - 1");
+    index.entries.push_back({static_cast<uint32_t>(frame), offset});
+  }
+  if (pos != size) return MakeError(ErrorCode::kCorrupt, "INDEX record: " + std::to_string(size - pos) + " bytes after the last entry");
+  return index;
+}
+
+void BbaMuxer::Emit(std::vector<uint8_t>* out, const std::vector<uint8_t>& record) {
+  out->insert(out->end(), record.begin(), record.end());
+  offset_ += record.size();
+}
+
+Status BbaMuxer::Start(const BbaHeader& header, const BbaModelChunk& model, std::vector<uint8_t>* out) {
+  if (started_) return MakeError(ErrorCode::kInvalidArgument, "BbaMuxer::Start called twice");
+  BS_RETURN_IF_ERROR(header.Validate());
+  const auto preamble = records::Preamble(kBbaFileVersion);
+  Emit(out, preamble);
+  const auto head = SerializeBbaHeader(header);
+  header_record_ = MakeRecord(records::ControlKindByte(BbaControlType::kHeader), false, 0, head.data(), head.size());
+  Emit(out, header_record_);
+  if (model.type != BbaModelType::kNone) {
+    std::vector<uint8_t> payload{static_cast<uint8_t>(model.type)};
+    payload.insert(payload.end(), model.bytes.begin(), model.bytes.end());
+    if (payload.size() > kBbaMaxRecordPayload) return MakeError(ErrorCode::kLimit, "the model is larger than a record holds (16 MiB)");
+    model_record_ = MakeRecord(records::ControlKindByte(BbaControlType::kModel), false, 0, payload.data(), payload.size());
+    Emit(out, model_record_);
+  }
+  started_ = true;
+  return Status::Ok();
+}
+
+Status BbaMuxer::WriteUnit(const BbaAccessUnit& unit, std::vector<uint8_t>* out) {
+  if (!started_ || finished_) return MakeError(ErrorCode::kInvalidArgument, "BbaMuxer::WriteUnit before Start or after Finish");
+  if (!have_unit_ && !unit.intra) return MakeError(ErrorCode::kInvalidArgument, "the first access unit must be intra");
+  if (have_unit_ && unit.frame_number <= last_frame_) {
+    return MakeError(ErrorCode::kInvalidArgument, "access unit frame numbers must increase (frame " + std::to_string(unit.frame_number) + ")");
+  }
+  if (unit.bytes.size() > kBbaMaxRecordPayload) return MakeError(ErrorCode::kLimit, "an access unit larger than 16 MiB");
+  if (unit.intra && have_unit_ && options_.repeat_model) {
+    Emit(out, header_record_);
+    if (!model_record_.empty()) Emit(out, model_record_);
+  }
+  std::vector<uint8_t> record;
+  if (unit.intra) {
+    record = MakeRecord(records::UnitKindByte(true, continuity_, 0), true, unit.frame_number, unit.bytes.data(), unit.bytes.size());
+    index_.entries.push_back({unit.frame_number, offset_});
+  } else {
+    const uint32_t delta = unit.frame_number - last_frame_;
+    if (delta <= 3) {
+      record = MakeRecord(records::UnitKindByte(false, continuity_, static_cast<uint8_t>(delta - 1)), false, 0, unit.bytes.data(), unit.bytes.size());
+    } else {
+      record = MakeRecord(records::UnitKindByte(false, continuity_, 3), true, delta - 4, unit.bytes.data(), unit.bytes.size());
     }
-    return MakeError(ErrorCode::kCorrupt, Where() + "a variable-length number longer than 10 bytes");
   }
-  Result<uint8_t> U8() {
-    if (n_ - pos_ < 1) return Short(1);
-    return p_[pos_++];
-  }
-  Result<std::vector<uint8_t>> Bytes(uint32_t count) {
-    if (n_ - pos_ < count) return Short(count);
-    std::vector<uint8_t> v(p_ + pos_, p_ + pos_ + count);
-    pos_ += count;
-    return v;
-  }
-  size_t left() const { return n_ - pos_; }
-  std::string Where() const { return where_ + " byte " + std::to_string(pos_) + ": "; }
+  unit_overhead_ += record.size() - unit.bytes.size();
+  Emit(out, record);
+  continuity_ = static_cast<uint8_t>((continuity_ + 1) & 15);
+  have_unit_ = true;
+  last_frame_ = unit.frame_number;
+  return Status::Ok();
+}
 
- private:
-  Error Short(size_t wanted) const {
-    return MakeError(ErrorCode::kTruncated, Where() + std::to_string(wanted) + " more byte(s) expected, " + std::to_string(left()) + " left");
+Status BbaMuxer::Finish(std::vector<uint8_t>* out) {
+  if (!started_ || finished_) return MakeError(ErrorCode::kInvalidArgument, "BbaMuxer::Finish before Start or twice");
+  uint64_t index_offset = 0;
+  if (options_.write_index) {
+    index_offset = offset_;
+    const auto payload = index_.Serialize();
+    Emit(out, MakeRecord(records::ControlKindByte(BbaControlType::kIndex), false, 0, payload.data(), payload.size()));
   }
-  const uint8_t* p_;
-  size_t n_;
-  size_t pos_ = 0;
-  std::string where_;
-};
+  std::vector<uint8_t> end;
+  records::PutU64(end, index_offset);
+  end.push_back(continuity_);  // what the next unit would carry: lost last units show
+  Emit(out, MakeRecord(records::ControlKindByte(BbaControlType::kEnd), false, 0, end.data(), end.size()));
+  finished_ = true;
+  return Status::Ok();
+}
 
-}  // namespace
-
-std::vector<BbaIndexEntry> BbaFile::IntraIndex() const {
-  std::vector<BbaIndexEntry> index;
+std::vector<BbaFile::IntraUnit> BbaFile::IntraUnits() const {
+  std::vector<IntraUnit> index;
   for (size_t i = 0; i < units.size(); ++i) {
     if (units[i].intra) index.push_back({units[i].frame_number, static_cast<uint32_t>(i)});
   }
@@ -92,159 +143,80 @@ std::vector<BbaIndexEntry> BbaFile::IntraIndex() const {
 
 uint32_t BbaFile::SeekUnit(uint32_t frame_number) const {
   uint32_t best = 0;
-  for (const auto& e : IntraIndex()) {
+  for (const auto& e : IntraUnits()) {
     if (e.frame_number <= frame_number) best = e.unit;
   }
   return best;
 }
 
-std::vector<uint8_t> SerializeBbaFile(const BbaFile& file) {
-  std::vector<uint8_t> out(kMagic, kMagic + 8);
-  out.push_back(kBbaFileVersion);
-  out.insert(out.end(), 3, 0);
-  PutChunk(out, "HEAD", SerializeBbaHeader(file.header));
-  if (file.model.type != BbaModelType::kNone) {
-    std::vector<uint8_t> model{static_cast<uint8_t>(file.model.type)};
-    model.insert(model.end(), file.model.bytes.begin(), file.model.bytes.end());
-    PutChunk(out, "MODL", model);
+std::vector<uint8_t> SerializeBbaFile(const BbaFile& file, const BbaMuxerOptions& options) {
+  std::vector<uint8_t> out;
+  BbaMuxer mux(options);
+  // The callers hold validated headers and increasing units; errors here are programming
+  // errors and leave a stream that the parser rejects.
+  if (!mux.Start(file.header, file.model, &out).ok()) return out;
+  for (const auto& u : file.units) {
+    if (!mux.WriteUnit(u, &out).ok()) return out;
   }
-  std::vector<uint8_t> units;
-  PutVarint(units, file.units.size());
-  uint32_t previous = 0;
-  for (size_t i = 0; i < file.units.size(); ++i) {
-    const auto& u = file.units[i];
-    const uint64_t delta = i == 0 ? u.frame_number : u.frame_number - previous;
-    PutVarint(units, (delta << 1) | (u.intra ? 1u : 0u));
-    PutVarint(units, u.bytes.size());
-    units.insert(units.end(), u.bytes.begin(), u.bytes.end());
-    previous = u.frame_number;
-  }
-  PutChunk(out, "UNIT", units);
-  std::vector<uint8_t> index;
-  const auto entries = file.IntraIndex();
-  PutU32(index, static_cast<uint32_t>(entries.size()));
-  for (const auto& e : entries) {
-    PutU32(index, e.frame_number);
-    PutU32(index, e.unit);
-  }
-  PutChunk(out, "INDX", index);
-  PutChunk(out, "END ", {});
+  (void)mux.Finish(&out);
   return out;
 }
 
 Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string& name) {
-  if (size < kPreamble || std::memcmp(data, kMagic, 8) != 0) {
+  if (size < kBbaPreambleSize || std::memcmp(data, kBbaMagic, 8) != 0) {
     return MakeError(ErrorCode::kCorrupt, name + ": not a .bba file (bad magic)");
   }
-  if (data[8] != kBbaFileVersion) {
-    return MakeError(ErrorCode::kUnsupported, name + ": .bba file version " + std::to_string(data[8]) + " (this reader reads version " +
-                                                  std::to_string(kBbaFileVersion) + ")");
-  }
-  if (data[9] != 0 || data[10] != 0 || data[11] != 0) {
-    return MakeError(ErrorCode::kCorrupt, name + ": reserved bytes 9..11 of the file header must be 0");
-  }
+  if (data[8] == kBbaFileVersionLegacy) return records::ParseBbaFileV1(data, size, name);
+  BbaDemuxer demux;
+  demux.Push(data, size);
+  demux.PushEnd();
   BbaFile file;
-  bool have_head = false, have_units = false, have_index = false, have_end = false;
-  std::vector<BbaIndexEntry> index;
-  size_t pos = kPreamble;
-  while (pos < size && !have_end) {
-    const std::string at = name + ": byte " + std::to_string(pos) + ": ";
-    if (size - pos < 12) return MakeError(ErrorCode::kTruncated, at + "a chunk header needs 12 bytes, " + std::to_string(size - pos) + " left");
-    const std::string tag(reinterpret_cast<const char*>(data + pos), 4);
-    const uint32_t length = GetU32(data + pos + 4);
-    if (length > size - pos - 12) {
-      return MakeError(ErrorCode::kTruncated, at + "chunk " + tag + " claims " + std::to_string(length) + " bytes, " +
-                                                  std::to_string(size - pos - 12) + " left");
+  BbaDemuxEvent ev;
+  std::vector<uint64_t> intra_offsets;
+  bool have_index = false;
+  while (demux.Next(&ev) == BbaDemuxStatus::kEvent) {
+    switch (ev.type) {
+      case BbaDemuxEventType::kHeader:
+        file.header = demux.header();
+        break;
+      case BbaDemuxEventType::kModel:
+        if (file.model.type == BbaModelType::kNone) file.model = {ev.model_type, std::vector<uint8_t>(ev.data, ev.data + ev.data_size)};
+        break;
+      case BbaDemuxEventType::kUnit:
+        file.units.push_back({ev.unit.frame_number, ev.unit.intra, std::vector<uint8_t>(ev.unit.data, ev.unit.data + ev.unit.size)});
+        if (ev.unit.intra) intra_offsets.push_back(ev.offset);
+        break;
+      case BbaDemuxEventType::kIndex:
+        have_index = true;
+        break;
+      case BbaDemuxEventType::kEnd:
+        break;
+      case BbaDemuxEventType::kDamage:
+        return MakeError(ev.error, name + ": " + ev.message);
+      case BbaDemuxEventType::kUnitsLost:
+        return MakeError(ErrorCode::kCorrupt, name + ": access units are missing after frame " + std::to_string(ev.last_frame));
     }
-    const uint8_t* payload = data + pos + 8;
-    const uint32_t crc = GetU32(payload + length);
-    if (Crc32(payload, length, Crc32(data + pos, 4)) != crc) {
-      return MakeError(ErrorCode::kCorrupt, at + "chunk " + tag + " fails its CRC-32 check");
-    }
-    const std::string where = name + ": chunk " + tag + " at byte " + std::to_string(pos);
-    Cursor c(payload, length, where);
-    if (tag == "HEAD") {
-      auto h = ParseBbaHeader(payload, length);
-      if (!h.ok()) return MakeError(h.error().code, where + ": " + h.error().message);
-      file.header = std::move(*h);
-      have_head = true;
-    } else if (tag == "MODL") {
-      BS_ASSIGN_OR_RETURN(uint8_t type, c.U8());
-      if (type > static_cast<uint8_t>(BbaModelType::kSbm)) {
-        return MakeError(ErrorCode::kUnsupported, where + ": unknown model type " + std::to_string(type));
-      }
-      file.model.type = static_cast<BbaModelType>(type);
-      BS_ASSIGN_OR_RETURN(file.model.bytes, c.Bytes(static_cast<uint32_t>(c.left())));
-    } else if (tag == "UNIT") {
-      BS_ASSIGN_OR_RETURN(uint64_t count, c.Varint());
-      if (count > c.left() / 2) {
-        return MakeError(ErrorCode::kLimit, c.Where() + "claims " + std::to_string(count) + " access units, more than the chunk can hold");
-      }
-      file.units.resize(static_cast<size_t>(count));
-      uint64_t frame = 0;
-      for (size_t i = 0; i < file.units.size(); ++i) {
-        BbaAccessUnit& u = file.units[i];
-        BS_ASSIGN_OR_RETURN(uint64_t head, c.Varint());
-        const uint64_t delta = head >> 1;
-        if (i > 0 && delta == 0) {
-          return MakeError(ErrorCode::kCorrupt, c.Where() + "access unit " + std::to_string(i) + " has the frame number of the one before");
-        }
-        frame += delta;
-        if (frame > 0xffffffffu) return MakeError(ErrorCode::kLimit, c.Where() + "frame number beyond 2^32 - 1");
-        u.frame_number = static_cast<uint32_t>(frame);
-        u.intra = head & 1;
-        BS_ASSIGN_OR_RETURN(uint64_t bytes, c.Varint());
-        if (bytes > c.left()) {
-          return MakeError(ErrorCode::kTruncated, c.Where() + "access unit " + std::to_string(i) + " claims " + std::to_string(bytes) +
-                                                      " bytes, " + std::to_string(c.left()) + " left");
-        }
-        BS_ASSIGN_OR_RETURN(u.bytes, c.Bytes(static_cast<uint32_t>(bytes)));
-      }
-      if (c.left() != 0) return MakeError(ErrorCode::kCorrupt, c.Where() + std::to_string(c.left()) + " bytes after the last access unit");
-      if (count > 0 && !file.units[0].intra) return MakeError(ErrorCode::kCorrupt, where + ": the first access unit is not intra");
-      have_units = true;
-    } else if (tag == "INDX") {
-      BS_ASSIGN_OR_RETURN(uint32_t count, c.U32());
-      if (count > c.left() / 8) return MakeError(ErrorCode::kLimit, c.Where() + "claims " + std::to_string(count) + " index entries, more than the chunk holds");
-      index.resize(count);
-      for (auto& e : index) {
-        BS_ASSIGN_OR_RETURN(e.frame_number, c.U32());
-        BS_ASSIGN_OR_RETURN(e.unit, c.U32());
-      }
-      have_index = true;
-    } else if (tag == "END ") {
-      have_end = true;
-    }  // other chunks: skipped (room for later versions)
-    pos += 12 + static_cast<size_t>(length);
   }
-  if (!have_head) return MakeError(ErrorCode::kCorrupt, name + ": no HEAD chunk");
-  if (!have_units) return MakeError(ErrorCode::kTruncated, name + ": no UNIT chunk");
-  if (!have_end) return MakeError(ErrorCode::kTruncated, name + ": the file ends before its END chunk");
+  if (!demux.have_header()) return MakeError(ErrorCode::kCorrupt, name + ": no HEADER record");
+  if (demux.truncated()) return MakeError(ErrorCode::kTruncated, name + ": the stream ends before its END record");
   if (have_index) {
-    const auto expected = file.IntraIndex();
-    bool same = expected.size() == index.size();
-    for (size_t i = 0; same && i < index.size(); ++i) {
-      same = expected[i].frame_number == index[i].frame_number && expected[i].unit == index[i].unit;
+    const auto& entries = demux.index().entries;
+    bool same = entries.size() == intra_offsets.size();
+    for (size_t i = 0, j = 0; same && i < file.units.size(); ++i) {
+      if (!file.units[i].intra) continue;
+      same = entries[j].frame_number == file.units[i].frame_number && entries[j].byte_offset == intra_offsets[j];
+      ++j;
     }
-    if (!same) return MakeError(ErrorCode::kCorrupt, name + ": the INDX chunk does not list the intra access units");
+    if (!same) return MakeError(ErrorCode::kCorrupt, name + ": the INDEX record does not list the intra access units");
   }
   return file;
 }
-
-Result<BbaFile> ReadBbaFile(const std::string& path) {
-  BS_ASSIGN_OR_RETURN(auto bytes, ReadFileBytes(path));
-  return ParseBbaFile(bytes.data(), bytes.size(), path);
-}
-
-Status WriteBbaFile(const std::string& path, const BbaFile& file) { return WriteFileAtomic(path, SerializeBbaFile(file)); }
 
 Result<std::vector<BbaDecodedFrame>> DecodeBbaUnits(const BbaFile& file, size_t first_unit) {
   BbaDecoder decoder;
   BS_RETURN_IF_ERROR(decoder.Init(file.header));
   std::vector<BbaDecodedFrame> frames;
-  for (size_t i = first_unit; i < file.units.size(); ++i) {
-    BS_RETURN_IF_ERROR(decoder.Decode(file.units[i], &frames));
-  }
+  for (size_t i = first_unit; i < file.units.size(); ++i) BS_RETURN_IF_ERROR(DecodeUnitInto(decoder, file.units[i], &frames));
   return frames;
 }
 

@@ -1,5 +1,8 @@
 #include "bba_syntax.hpp"
 
+#include <cmath>
+#include <numbers>
+
 #include <bit>
 #include <set>
 
@@ -68,6 +71,69 @@ int ClassOfKey(uint32_t key) {
   if (key < kMuscleKeyBase) return ClassOfBoneComponent(static_cast<int>(key % 16u));
   const uint32_t v = (key - kMuscleKeyBase) % 512u;
   return v < 189u ? kClassMuscleControlPoint : v < 252u ? kClassMuscleWeight : kClassMuscleKnot;
+}
+
+bool IsAngleKey(uint32_t key) {
+  if (key >= kMuscleKeyBase) return false;
+  const int c = static_cast<int>(key % 16u);
+  return (c >= kRa && c <= kRc) || c == kSoAngle;
+}
+
+namespace {
+struct MuscleSlot {
+  uint32_t muscle = 0;
+  int array = 0;  // 0 control points, 1 weights, 2 knots
+  size_t index = 0;
+};
+MuscleSlot MuscleSlotOf(uint32_t key) {
+  const uint32_t m = (key - kMuscleKeyBase) / 512u;
+  const uint32_t v = (key - kMuscleKeyBase) % 512u;
+  if (v < 189u) return {m, 0, v};
+  if (v < 252u) return {m, 1, v - 189u};
+  return {m, 2, v - 252u};
+}
+}  // namespace
+
+bool ValueOf(const BbaSourceFrame& f, uint32_t key, double* out) {
+  if (key < kMuscleKeyBase) {
+    const size_t b = key / 16u;
+    if (b >= f.bones.size()) return false;
+    *out = f.bones[b][key % 16u];
+    return true;
+  }
+  const MuscleSlot s = MuscleSlotOf(key);
+  if (s.muscle >= f.muscles.size()) return false;
+  const MuscleValues& mv = f.muscles[s.muscle];
+  const std::vector<double>& arr = s.array == 0 ? mv.control_points : s.array == 1 ? mv.weights : mv.knots;
+  if (s.index >= arr.size()) return false;
+  *out = arr[s.index];
+  return true;
+}
+
+void SetValue(BbaDecodedFrame& f, uint32_t key, double v) {
+  if (key < kMuscleKeyBase) {
+    f.bones[key / 16u][key % 16u] = v;
+    return;
+  }
+  const MuscleSlot s = MuscleSlotOf(key);
+  MuscleValues& mv = f.muscles[s.muscle];
+  (s.array == 0 ? mv.control_points : s.array == 1 ? mv.weights : mv.knots)[s.index] = v;
+}
+
+void SizeMuscles(BbaDecodedFrame& f, const BbaFrameMask& mask) {
+  for (const auto& e : mask.muscles) {
+    MuscleValues& mv = f.muscles[e.muscle];
+    mv.control_points.resize(3 * static_cast<size_t>(e.mask.num_control_points), 0.0);
+    mv.weights.resize(static_cast<size_t>(e.mask.num_control_points), 0.0);
+    mv.knots.resize(static_cast<size_t>(e.mask.num_knots), 0.0);
+  }
+}
+
+double Unwrap(std::map<uint32_t, double>& previous, uint32_t key, double v) {
+  auto it = previous.find(key);
+  if (it != previous.end()) v += 2 * std::numbers::pi * std::round((it->second - v) / (2 * std::numbers::pi));
+  previous[key] = v;
+  return v;
 }
 
 Status CheckSourceFrame(const BbaHeader& h, const BbaSourceFrame& src, const std::string& where,

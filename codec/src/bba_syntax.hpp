@@ -25,6 +25,21 @@ inline constexpr uint32_t kMuscleKeyBase = 1u << 24;
 std::vector<uint32_t> ValueKeys(const BbaFrameMask& mask);
 int ClassOfKey(uint32_t key);
 
+// Dense-frame access by key, shared by both coding modes.
+bool IsAngleKey(uint32_t key);  // an Euler angle or the scaleOrientation angle (unwrapped)
+// The value a key names in a dense source frame; false when the frame lacks it.
+bool ValueOf(const BbaSourceFrame& f, uint32_t key, double* out);
+void SetValue(BbaDecodedFrame& f, uint32_t key, double v);
+// Muscle value arrays take the sizes the mask entry gives (new entries 0).
+void SizeMuscles(BbaDecodedFrame& f, const BbaFrameMask& mask);
+// Unwraps an angle track: adds multiples of 2 pi so that consecutive values differ by less
+// than pi (DESIGN.md §4); `previous` holds the last unwrapped value per key.
+double Unwrap(std::map<uint32_t, double>& previous, uint32_t key, double v);
+
+// Interpolates every bone and muscle of two complete frames (SPEC.md §6.5) into *out
+// (t > 1 extrapolates: concealment).
+void InterpolateFrame(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out);
+
 // Checks what both encoders need of a source frame: one value set per bone and muscle of
 // the ID sets, mask entries inside the ID sets, muscle counts 0..63. Sets *counts_changed
 // when a muscle's counts differ from those in `counts` (muscle -> control points, knots).

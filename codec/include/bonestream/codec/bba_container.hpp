@@ -8,7 +8,7 @@
 //   MODEL     the model (skeleton record / .sbm), optional; may be repeated before intra units
 //   UNIT      one per access unit: intra flag, continuity counter, frame number, payload
 //   INDEX     optional, after the last unit: frame -> byte offset of every intra unit
-//   END       last record: where the INDEX record starts (0 = none)
+//   END       last record: where the INDEX record starts (0 = none), the unit counter
 //
 // This header holds the writer (BbaMuxer: bytes into a caller-owned vector, no file I/O),
 // the record constants, the in-memory BbaFile and the whole-buffer parse (version 1 and 2).
@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -33,7 +34,7 @@ inline constexpr uint8_t kBbaMagic[8] = {0x89, 'B', 'B', 'A', '\r', '\n', 0x1A, 
 // Record syntax (SPEC.md §2.2).
 inline constexpr uint8_t kBbaSyncByte = 0xB5;
 inline constexpr uint32_t kBbaMaxRecordPayload = 1u << 24;  // 16 MiB: larger is an error
-inline constexpr size_t kBbaEndRecordSize = 13;             // sync, kind, length, 8, CRC-16
+inline constexpr size_t kBbaEndRecordSize = 14;             // sync, kind, length, 9, CRC-16
 
 enum class BbaRecordKind : uint8_t {
   kPredictedUnit = 0,  // byte-1 bits 7..6

@@ -1,7 +1,8 @@
 // DCT coding mode of the BBA stream (header coding mode 1; conformance/SPEC-DCT.md §4): the
 // frames are cut into segments of up to 16 consecutive frames, every value track of a
 // segment is coded by the DCT segment coder (dct_segment_coder.hpp), one access unit per
-// segment. BbaEncoder / BbaDecoder call these when the header's mode is DCT.
+// segment. The encoder/decoder pair is MakeBbaDctEncoder / MakeBbaDctDecoder
+// (bba_mode_codec.hpp); this header keeps what bba_info reads of a DCT unit.
 //
 // Decisions (SPEC-DCT.md §4.3): every frame is a key frame (KeyFrameIndex is not sent; key-
 // frame dropping is a predictive-mode tool, and frame numbers must be consecutive); the mask
@@ -16,18 +17,12 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
 namespace bonestream::codec {
-
-// Encodes dense source frames in DCT mode. Fills header->ranges with zeros (DCT mode does not
-// use them). stats: intra_frames = intra segments, predicted_frames = the other frames.
-Result<std::vector<BbaAccessUnit>> EncodeBbaDct(BbaHeader* header, const std::vector<BbaSourceFrame>& frames,
-                                                const BbaEncoderOptions& options, BbaEncodeStats* stats);
 
 // What the fixed-length part of a DCT access unit says (bba_info), without decoding it.
 struct BbaDctUnitInfo {
@@ -39,21 +34,9 @@ struct BbaDctUnitInfo {
   BbaFrameMask mask;         // when has_mask
   uint64_t bits = 0;         // the unit's size in bits (byte aligned)
 };
-Result<BbaDctUnitInfo> InspectBbaDctUnit(const BbaHeader& header, const BbaAccessUnit& unit);
-
-// Streaming decoder of DCT access units: each Decode appends the unit's frames (dense, like
-// BbaDecoder). Units before the first intra unit are skipped; an error resets the decoder,
-// which then waits for the next intra unit.
-class BbaDctDecoder {
- public:
-  Status Init(const BbaHeader& header);
-  Status Decode(const BbaAccessUnit& unit, std::vector<BbaDecodedFrame>* out);
-  void Reset();
-
- private:
-  struct State;
-  BbaHeader header_;
-  std::shared_ptr<State> state_;
-};
+Result<BbaDctUnitInfo> InspectBbaDctUnit(const BbaHeader& header, const BbaUnitView& unit);
+inline Result<BbaDctUnitInfo> InspectBbaDctUnit(const BbaHeader& header, const BbaAccessUnit& unit) {
+  return InspectBbaDctUnit(header, ViewOf(unit));
+}
 
 }  // namespace bonestream::codec

@@ -124,4 +124,8 @@ class BbaDecoder {
   int history_count_ = 0;
 };
 
+// Convenience for whole-buffer callers: SendUnit, then every frame ReceiveFrame gives,
+// appended to *out. Returns SendUnit's status (frames of a later intra unit still come).
+Status DecodeUnitInto(BbaDecoder& decoder, const BbaAccessUnit& unit, std::vector<BbaDecodedFrame>* out);
+
 }  // namespace bonestream::codec

@@ -36,7 +36,7 @@ namespace bonestream::codec {
 enum class BbaDemuxStatus : uint8_t {
   kEvent = 0,  // *event is filled
   kAgain = 1,  // more bytes are needed (Push) or PushEnd
-  kEnd = 2,    // PushEnd was called and everything is consumed
+  kEnd = 2,    // the END record was read, or PushEnd was called and everything is consumed
 };
 
 enum class BbaDemuxEventType : uint8_t {
@@ -73,7 +73,8 @@ struct BbaDemuxerOptions {
 
 class BbaDemuxer {
  public:
-  explicit BbaDemuxer(BbaDemuxerOptions options = {}) : options_(options) {}
+  explicit BbaDemuxer(BbaDemuxerOptions options = {})
+      : options_(options), preamble_done_(!options.expect_preamble), silent_skip_(!options.expect_preamble) {}
 
   void Push(const uint8_t* data, size_t size);
   void PushEnd();
@@ -95,10 +96,12 @@ class BbaDemuxer {
   uint64_t offset() const { return base_ + pos_; }  // stream offset of the next unread byte
 
  private:
+  struct Record;  // one parsed record (bba_demuxer.cpp)
   enum class Parse : uint8_t { kRecord, kNeedMore, kBad };
-  Parse TryRecord(BbaDemuxEvent* event, bool* skip, std::string* why);
-  void Compact();
-  bool SkipToSync();
+  Parse TryRecord(size_t at, Record* rec, ErrorCode* error, std::string* why) const;
+  void StartDamage(ErrorCode error, const std::string& why);
+  bool TakeDamage(BbaDemuxEvent* event);  // ends a damaged region: fills *event
+  bool HandleRecord(const Record& rec, BbaDemuxEvent* event);  // true: *event filled
 
   BbaDemuxerOptions options_;
   std::vector<uint8_t> buf_;
@@ -106,25 +109,26 @@ class BbaDemuxer {
   uint64_t base_ = 0;  // stream offset of buf_[0]
   bool ended_ = false;
   bool preamble_done_ = false;
+  bool silent_skip_ = false;  // joining mid-stream / after Reset: skip to a valid record quietly
   uint8_t version_ = 0;
   bool have_header_ = false;
   BbaHeader header_;
+  std::vector<uint8_t> header_payload_;
   BbaIndex index_;
   bool saw_end_ = false;
   bool finished_ = false;
+  bool end_reported_ = false;  // the end-of-input loss report was made
   // damage / loss tracking
-  bool in_damage_ = false;        // skipping bytes since damage_start_
+  bool in_damage_ = false;  // skipping bytes since damage_start_
   uint64_t damage_start_ = 0;
   ErrorCode damage_error_ = ErrorCode::kCorrupt;
   std::string damage_message_;
   uint64_t damaged_bytes_ = 0;
   bool damage_since_unit_ = false;  // damage seen since the last delivered unit
   bool lost_ = false;               // units lost: drop predicted units until intra
-  bool lost_reported_ = false;
-  bool have_unit_ = false;
+  bool have_unit_ = false;          // a unit was delivered (since the start / Reset)
   uint8_t next_continuity_ = 0;
   uint32_t last_frame_ = 0;
-  bool have_last_frame_ = false;
   bool pending_unit_ = false;  // a unit event held back behind a kUnitsLost event
   BbaDemuxEvent pending_;
 };

@@ -54,7 +54,9 @@ class BbaModeDecoder {
   // Forget the prediction state: wait for an intra unit. The last decoded frame is kept.
   virtual void Resync() = 0;
   virtual bool synchronized() const = 0;  // decoded an intra unit since Init / Resync
-  // The frame number the next unit must start at (valid when synchronized), for checks.
+  // The last decoded frame (all zero after Init): what concealment holds.
+  virtual const BbaDecodedFrame& state() const = 0;
+  // What the fixed-length part of a unit says (bba_info).
   virtual Result<BbaUnitSummary> Inspect(const BbaUnitView& unit) const = 0;
 };
 
