@@ -234,7 +234,7 @@ inline Result<Decoded> DecodeBbaConformance(const std::vector<uint8_t>& bytes, c
   std::vector<std::string> lines;
   for (const auto& f : frames) lines.push_back(DumpBbaFrame(f));
   for (const auto& l : lines) out.dump += l;
-  for (const auto& e : file.IntraIndex()) {
+  for (const auto& e : file.IntraUnits()) {
     if (e.unit == 0) continue;
     BS_ASSIGN_OR_RETURN(std::vector<codec::BbaDecodedFrame> tail, codec::DecodeBbaUnits(file, e.unit));
     size_t first = 0;

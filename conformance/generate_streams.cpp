@@ -21,6 +21,7 @@
 
 #include "bonestream/codec/bap_table.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_demuxer.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/crc32.hpp"
@@ -778,7 +779,28 @@ std::vector<uint8_t> ValidHead() {
   return SerializeBbaHeader(h);
 }
 
+// Version 1 (chunks): the negative streams built on it exercise the version-1 reader and the
+// header / unit syntax checks.
 std::vector<uint8_t> ValidFile() { return Container(ValidHead(), ValidUnits()); }
+
+// Version 2 (records, SPEC.md §2.2) of the same stream, and the byte offsets of its unit records.
+std::vector<uint8_t> ValidFileV2(std::vector<uint64_t>* unit_offsets = nullptr) {
+  const auto head = ValidHead();
+  BbaFile file;
+  file.header = *ParseBbaHeader(head.data(), head.size());
+  for (auto& u : ValidUnits()) file.units.push_back({u.frame_number, u.intra, u.bytes});
+  auto bytes = SerializeBbaFile(file);
+  if (unit_offsets) {
+    BbaDemuxer demux;
+    demux.Push(bytes.data(), bytes.size());
+    demux.PushEnd();
+    BbaDemuxEvent ev;
+    while (demux.Next(&ev) == BbaDemuxStatus::kEvent) {
+      if (ev.type == BbaDemuxEventType::kUnit) unit_offsets->push_back(ev.offset);
+    }
+  }
+  return bytes;
+}
 
 struct NegCase {
   std::string file;
@@ -797,9 +819,39 @@ std::vector<NegCase> NegativeCases() {
                  b[1] = 'X';
                  return b;
                }});
-  n.push_back({"bad_file_version.bba", "unsupported", ".bba file version 2", "container version 2", [] {
-                 auto b = ValidFile();
-                 b[8] = 2;
+  n.push_back({"bad_file_version.bba", "unsupported", ".bba version 9", "container version 9", [] {
+                 auto b = ValidFileV2();
+                 b[8] = 9;
+                 return b;
+               }});
+  // container version 2 (records), strict reading: the first damage is the error
+  n.push_back({"v2_crc_mismatch.bba", "corrupt", "fails its CRC-16 check", "one payload byte of the second unit record flipped", [] {
+                 std::vector<uint64_t> at;
+                 auto b = ValidFileV2(&at);
+                 b[static_cast<size_t>(at[1]) + 4] ^= 0x40;
+                 return b;
+               }});
+  n.push_back({"v2_truncated_record.bba", "truncated", "the stream ends inside a predicted UNIT record", "cut inside the last unit record", [] {
+                 std::vector<uint64_t> at;
+                 auto b = ValidFileV2(&at);
+                 b.resize(static_cast<size_t>(at.back()) + 3);
+                 return b;
+               }});
+  n.push_back({"v2_no_end_record.bba", "truncated", "ends before its END record", "END record missing", [] {
+                 auto b = ValidFileV2();
+                 b.resize(b.size() - kBbaEndRecordSize);
+                 return b;
+               }});
+  n.push_back({"v2_unit_missing.bba", "corrupt", "access units are missing", "the second unit record removed (continuity counter)", [] {
+                 std::vector<uint64_t> at;
+                 auto b = ValidFileV2(&at);
+                 b.erase(b.begin() + static_cast<std::ptrdiff_t>(at[1]), b.begin() + static_cast<std::ptrdiff_t>(at[2]));
+                 return b;
+               }});
+  n.push_back({"v2_garbage_between_records.bba", "corrupt", "sync byte expected", "a byte inserted between two unit records", [] {
+                 std::vector<uint64_t> at;
+                 auto b = ValidFileV2(&at);
+                 b.insert(b.begin() + static_cast<std::ptrdiff_t>(at[2]), uint8_t{0x00});
                  return b;
                }});
   n.push_back({"empty.bba", "corrupt", "bad magic", "zero bytes", [] { return std::vector<uint8_t>{}; }});

@@ -4,6 +4,7 @@
 // every input: errors are fine, crashes, hangs, leaks and huge allocations are not.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,6 +13,8 @@
 
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_demuxer.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/crc32.hpp"
 #include "bonestream/codec/fba_stream.hpp"
@@ -29,15 +32,67 @@ namespace bonestream::fuzz {
 inline std::vector<uint8_t> FixBbaCrcs(const uint8_t* data, size_t size) {
   std::vector<uint8_t> b(data, data + size);
   size_t pos = 12;
-  while (b.size() >= 12 && pos <= b.size() - 12) {
-    const uint32_t length = (uint32_t{b[pos + 4]} << 24) | (uint32_t{b[pos + 5]} << 16) | (uint32_t{b[pos + 6]} << 8) | b[pos + 7];
-    if (length > b.size() - pos - 12) break;
-    uint32_t crc = codec::Crc32(b.data() + pos, 4);
-    crc = codec::Crc32(b.data() + pos + 8, length, crc);
-    for (int i = 0; i < 4; ++i) b[pos + 8 + length + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (24 - 8 * i));
-    pos += 12 + static_cast<size_t>(length);
+  if (b.size() > 8 && b[8] == 1) {  // version 1: chunks with CRC-32
+    while (b.size() >= 12 && pos <= b.size() - 12) {
+      const uint32_t length = (uint32_t{b[pos + 4]} << 24) | (uint32_t{b[pos + 5]} << 16) | (uint32_t{b[pos + 6]} << 8) | b[pos + 7];
+      if (length > b.size() - pos - 12) break;
+      uint32_t crc = codec::Crc32(b.data() + pos, 4);
+      crc = codec::Crc32(b.data() + pos + 8, length, crc);
+      for (int i = 0; i < 4; ++i) b[pos + 8 + length + static_cast<size_t>(i)] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+      pos += 12 + static_cast<size_t>(length);
+    }
+    return b;
+  }
+  // version 2: records (SPEC.md §2.2) with CRC-16
+  auto varint = [&](size_t* at, uint64_t* v) {
+    *v = 0;
+    for (int i = 0; i < 5 && *at < b.size(); ++i) {
+      const uint8_t c = b[(*at)++];
+      *v |= static_cast<uint64_t>(c & 0x7f) << (7 * i);
+      if (!(c & 0x80)) return true;
+    }
+    return false;
+  };
+  while (pos + 2 <= b.size() && b[pos] == codec::kBbaSyncByte) {
+    const uint8_t kind = b[pos + 1];
+    size_t at = pos + 2;
+    uint64_t v = 0;
+    const bool frame_field = (kind >> 6) == 1 || ((kind >> 6) == 0 && (kind & 3) == 3);
+    if (frame_field && !varint(&at, &v)) break;
+    uint64_t length = 0;
+    if (!varint(&at, &length) || length > b.size() || at + length + 2 > b.size()) break;
+    const uint16_t crc = codec::Crc16(b.data() + pos, at + length - pos);
+    b[at + length] = static_cast<uint8_t>(crc >> 8);
+    b[at + length + 1] = static_cast<uint8_t>(crc);
+    pos = at + length + 2;
   }
   return b;
+}
+
+// The streaming path: the demuxer fed in small chunks, the decoder recovering from damage.
+inline void DemuxBbaImage(const uint8_t* data, size_t size) {
+  codec::BbaDemuxer demux;
+  codec::BbaDecoder decoder;
+  bool ready = false;
+  codec::BbaDecodedFrame frame;
+  size_t frames = 0;
+  auto drain = [&] {
+    codec::BbaDemuxEvent ev;
+    while (demux.Next(&ev) == codec::BbaDemuxStatus::kEvent) {
+      if (ev.type == codec::BbaDemuxEventType::kHeader) ready = decoder.Init(demux.header()).ok();
+      if (!ready) continue;
+      if (ev.type == codec::BbaDemuxEventType::kUnit) (void)decoder.SendUnit(ev.unit);
+      if (ev.type == codec::BbaDemuxEventType::kUnitsLost) decoder.SendLost();
+      while (decoder.ReceiveFrame(&frame) == codec::BbaReceiveStatus::kFrame && ++frames < (1u << 16)) {
+      }
+    }
+  };
+  for (size_t pos = 0; pos < size; pos += 13) {
+    demux.Push(data + pos, std::min<size_t>(13, size - pos));
+    drain();
+  }
+  demux.PushEnd();
+  drain();
 }
 
 inline void DecodeBbaImage(const uint8_t* data, size_t size) {
@@ -49,7 +104,7 @@ inline void DecodeBbaImage(const uint8_t* data, size_t size) {
   if (decoder.Init(file->header).ok()) {
     std::vector<codec::BbaDecodedFrame> frames;
     for (const auto& u : file->units) {
-      (void)decoder.Decode(u, &frames);
+      (void)DecodeUnitInto(decoder, u, &frames);
       if (frames.size() > 4096) frames.clear();
     }
   }
@@ -65,6 +120,8 @@ inline void FuzzBbaFile(const uint8_t* data, size_t size) {
   DecodeBbaImage(data, size);
   const std::vector<uint8_t> fixed = FixBbaCrcs(data, size);
   DecodeBbaImage(fixed.data(), fixed.size());
+  DemuxBbaImage(data, size);
+  DemuxBbaImage(fixed.data(), fixed.size());
 }
 
 // .fba (MPEG-4 FBA object, BAP planes).

@@ -89,8 +89,9 @@ TEST(BbaContainer, MessagesNameTheProblem) {
   bytes[8] = 9;
   EXPECT_EQ(ParseBbaFile(bytes.data(), bytes.size(), "t.bba").error().code, ErrorCode::kUnsupported);
   bytes = SerializeBbaFile(MakeFile());
-  bytes[30] ^= 1;  // inside HEAD
+  bytes[30] ^= 1;  // inside the HEADER record
   const auto e = ParseBbaFile(bytes.data(), bytes.size(), "t.bba").error();
-  EXPECT_NE(e.message.find("CRC-32"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("CRC-16"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("byte 12"), std::string::npos) << e.message;  // where the record starts
   EXPECT_NE(e.message.find("t.bba"), std::string::npos);
 }

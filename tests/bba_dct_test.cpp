@@ -326,8 +326,18 @@ TEST(BbaDct, LostUnitIsAnErrorAndTheDecoderResumesAtTheNextIntraSegment) {
   EXPECT_EQ(st.error().code, ErrorCode::kCorrupt);
   EXPECT_EQ(out.size(), 32u);
   for (size_t u = 4; u < units->size(); ++u) ASSERT_TRUE(DecodeUnitInto(d, (*units)[u], &out).ok());
-  ASSERT_EQ(out.size(), 32u + 16u * 4u);
-  for (size_t i = 32; i < out.size(); ++i) EXPECT_EQ(out[i].bones, full[i + 32].bones);
+  // frames 32..63 (units 2 and 3) are concealed by holding frame 31 (SPEC.md §6.8); the
+  // next intra segment (frame 64) decodes as from the start
+  ASSERT_EQ(out.size(), 128u);
+  for (size_t i = 32; i < 64; ++i) {
+    EXPECT_TRUE(out[i].concealed);
+    EXPECT_EQ(out[i].frame_number, i);
+    EXPECT_EQ(out[i].bones, full[31].bones);
+  }
+  for (size_t i = 64; i < out.size(); ++i) {
+    EXPECT_FALSE(out[i].concealed);
+    EXPECT_EQ(out[i].bones, full[i].bones);
+  }
 }
 
 TEST(BbaDct, CorruptAndTruncatedUnitsAreErrorsNeverCrashes) {

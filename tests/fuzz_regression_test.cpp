@@ -65,10 +65,11 @@ TEST(FuzzHelpers, FixBbaCrcsRepairsChunkChecksums) {
   auto bytes = ReadFileBytes((kRoot / "conformance" / "streams" / "q1.bba").string());
   ASSERT_TRUE(bytes.ok());
   std::vector<uint8_t> b = *bytes;
-  b[12 + 8] ^= 0x01;  // first byte of the HEAD payload (the stream version)
+  ASSERT_LT(b[12 + 2], 0x80);  // a one-byte HEADER length
+  b[12 + 3] ^= 0x01;  // first byte of the HEADER payload (the stream version)
   auto broken = codec::ParseBbaFile(b.data(), b.size(), "x.bba");
   ASSERT_FALSE(broken.ok());
-  EXPECT_NE(broken.error().message.find("CRC-32"), std::string::npos);
+  EXPECT_NE(broken.error().message.find("CRC-16"), std::string::npos);
   const auto fixed = FixBbaCrcs(b.data(), b.size());
   auto reparsed = codec::ParseBbaFile(fixed.data(), fixed.size(), "x.bba");
   ASSERT_FALSE(reparsed.ok());

@@ -2,6 +2,7 @@
 #include "bonestream/codec/bba_container.hpp"
 
 #include <cstring>
+#include <optional>
 
 #include "bba_records.hpp"
 #include "bonestream/codec/bba_decoder.hpp"
@@ -174,6 +175,7 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
   BbaDemuxEvent ev;
   std::vector<uint64_t> intra_offsets;
   bool have_index = false;
+  std::optional<std::string> lost;
   while (demux.Next(&ev) == BbaDemuxStatus::kEvent) {
     switch (ev.type) {
       case BbaDemuxEventType::kHeader:
@@ -194,11 +196,13 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
       case BbaDemuxEventType::kDamage:
         return MakeError(ev.error, name + ": " + ev.message);
       case BbaDemuxEventType::kUnitsLost:
-        return MakeError(ErrorCode::kCorrupt, name + ": access units are missing after frame " + std::to_string(ev.last_frame));
+        if (!lost) lost = "access units are missing after frame " + std::to_string(ev.last_frame);
+        break;
     }
   }
   if (!demux.have_header()) return MakeError(ErrorCode::kCorrupt, name + ": no HEADER record");
   if (demux.truncated()) return MakeError(ErrorCode::kTruncated, name + ": the stream ends before its END record");
+  if (lost) return MakeError(ErrorCode::kCorrupt, name + ": " + *lost);
   if (have_index) {
     const auto& entries = demux.index().entries;
     bool same = entries.size() == intra_offsets.size();
