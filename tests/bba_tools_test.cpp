@@ -124,10 +124,15 @@ TEST(BbaTools, DamagedStreamFailsCleanly) {
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   WriteText(cut, bytes.substr(0, bytes.size() / 2));
   fs::remove(out);
-  ToolRun r = Exec("bba_decode " + cut.string() + " -o " + out.string());
+  // --strict: the cut is an error and nothing is written; without it the intact half is
+  // recovered (exit code 4, tests/bba_stream_tools_test.cpp)
+  ToolRun r = Exec("bba_decode " + cut.string() + " -o " + out.string() + " --strict");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("cut.bba"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out));
+  r = Exec("bba_decode " + cut.string() + " -o " + out.string());
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_TRUE(fs::exists(out));
   r = Exec("bba_info " + cut.string());
   EXPECT_EQ(r.code, 1);
   r = Exec("bap_encode " + kClip + " -o " + out.string() + " --q 40");

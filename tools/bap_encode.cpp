@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bba_jobs.hpp"
+#include "bba_stream_io.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "tool_common.hpp"
@@ -44,8 +45,13 @@ int main(int argc, char** argv) {
   BbaEncodeSettings settings;
   std::string mode = "predictive";
   double gltf_fps = 30.0;
-  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap")->required();
-  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap input)")->required();
+  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap; - = BVH on standard input")->required();
+  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap input); - = .bba on standard output (no index)")->required();
+  bool repeat_model = false;
+  std::string latency;
+  app.add_flag("--repeat-model", repeat_model, ".bba: repeat the header and model before every intra unit (receivers can join mid-stream)");
+  app.add_option("--latency", latency, ".bba: encode live: low (predictive: every unit out with its frame) or normal (one intra period; DCT: 16 frames)")
+      ->check(CLI::IsMember({"low", "normal"}));
   app.add_option("--q", settings.quant, "global quantizer Q, 0..31 (0 = lossless at the source precision)")
       ->check(CLI::Range(0, 31));
   app.add_option("--intra-period", settings.intra_period, "frames between intra frames (default: one second)")
@@ -70,7 +76,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
 
-  const std::string in_ext = Extension(input), out_ext = Extension(output);
+  settings.live = !latency.empty();
+  settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
+  const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
+  const std::string out_ext = IsStdio(output) ? "bba" : Extension(output);
   // FBA-HOOK: .bap input or .fba output dispatch
   if (in_ext == "bap" || out_ext == "fba") {
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
@@ -83,12 +92,15 @@ int main(int argc, char** argv) {
   if (out_ext != "bba") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba file for ." + in_ext + " input"));
   }
-  auto clip = LoadSkeletalClip(input, gltf_fps);
+  auto clip = LoadSkeletalClipOrStdin(input, gltf_fps);
   if (!clip.ok()) return ReportError(kTool, clip.error());
   for (const auto& w : clip->warnings) Warn(kTool, w);
   auto report = EncodeClipToBba(*clip, settings);
   if (!report.ok()) return ReportError(kTool, MakeError(report.error().code, input + ": " + report.error().message));
-  Status st = codec::WriteBbaFile(output, report->file);
+  codec::BbaMuxerOptions mux;
+  mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
+  mux.repeat_model = repeat_model;
+  Status st = WriteOutputBytes(output, codec::SerializeBbaFile(report->file, mux));
   if (!st.ok()) return ReportError(kTool, st.error());
   if (!stats_path.empty()) {
     st = WriteJson(stats_path, ReportJson(*report));

@@ -180,9 +180,18 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
     frames[k].mask = mask;
     frames[k].bones = clip.motion.frames[keys[k]];
   }
-  codec::BbaEncoder encoder;
+  codec::BbaEncoderOptions encoder_options;
+  encoder_options.latency = settings.latency;
+  codec::BbaEncoder encoder(encoder_options);
   BbaEncodeReport report;
-  BS_ASSIGN_OR_RETURN(report.file.units, encoder.Encode(&header, frames));
+  if (settings.live) {
+    BS_RETURN_IF_ERROR(encoder.Start(header));
+    for (const auto& f : frames) BS_RETURN_IF_ERROR(encoder.PushFrame(f, &report.file.units));
+    BS_RETURN_IF_ERROR(encoder.Finish(&report.file.units));
+    header = encoder.header();
+  } else {
+    BS_ASSIGN_OR_RETURN(report.file.units, encoder.Encode(&header, frames));
+  }
   report.file.header = header;
   if (settings.embed_model) {
     if (!clip.model) return MakeError(ErrorCode::kInvalidArgument, clip.source + ": --embed-model needs a source with a skinned model (glTF)");

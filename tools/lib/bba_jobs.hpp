@@ -39,6 +39,10 @@ struct BbaEncodeSettings {
   double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
   double translation_step = 0.0;    // base step in model units; 0 = default
   bool embed_model = false;         // model chunk = the clip's .sbm model (else the skeleton)
+  // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
+  // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
+  bool live = false;
+  codec::BbaLatency latency = codec::BbaLatency::kNormal;
 };
 
 // Joint-position error of a decoded motion against the source (DESIGN.md §4).

@@ -1,0 +1,205 @@
+#include "bba_stream_io.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
+#include "bonestream/codec/bba_demuxer.hpp"
+#include "bonestream/codec/file_io.hpp"
+#include "bonestream/scene/bvh.hpp"
+#include "bonestream/scene/sbm_io.hpp"
+#include "bonestream/scene/skeleton_chunk.hpp"
+
+namespace bonestream::tools {
+namespace {
+
+Result<std::vector<uint8_t>> ReadAll(std::FILE* in, const std::string& name) {
+  std::vector<uint8_t> bytes;
+  uint8_t buf[65536];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+  if (std::ferror(in)) return MakeError(ErrorCode::kIo, name + ": read error: " + std::strerror(errno));
+  return bytes;
+}
+
+Status WriteStdout(const void* data, size_t size) {
+  if (std::fwrite(data, 1, size, stdout) != size || std::fflush(stdout) != 0) {
+    return MakeError(ErrorCode::kIo, "standard output: write error: " + std::string(std::strerror(errno)));
+  }
+  return Status::Ok();
+}
+
+Result<scene::Skeleton> SkeletonOfModel(codec::BbaModelType type, const uint8_t* data, size_t size) {
+  if (type == codec::BbaModelType::kSkeleton) {
+    auto skeleton = scene::ParseSkeleton(data, size);
+    if (!skeleton.ok()) return MakeError(skeleton.error().code, "model record: " + skeleton.error().message);
+    return std::move(*skeleton);
+  }
+  if (type == codec::BbaModelType::kSbm) {
+    auto model = scene::DecodeSbm(std::vector<uint8_t>(data, data + size));
+    if (!model.ok()) return MakeError(model.error().code, "model record (.sbm): " + model.error().message);
+    return scene::SkeletonOf(*model);
+  }
+  return MakeError(ErrorCode::kUnsupported, "the stream carries no model (the model travels elsewhere)");
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> ReadInputBytes(const std::string& path) {
+  if (IsStdio(path)) return ReadAll(stdin, "standard input");
+  return ReadFileBytes(path);
+}
+
+Status WriteOutputBytes(const std::string& path, const std::string& bytes) {
+  if (IsStdio(path)) return WriteStdout(bytes.data(), bytes.size());
+  return WriteFileAtomic(path, bytes);
+}
+
+Status WriteOutputBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  if (IsStdio(path)) return WriteStdout(bytes.data(), bytes.size());
+  return WriteFileAtomic(path, bytes);
+}
+
+Result<SkeletalClip> LoadSkeletalClipOrStdin(const std::string& path, double gltf_fps) {
+  if (!IsStdio(path)) return LoadSkeletalClip(path, gltf_fps);
+  BS_ASSIGN_OR_RETURN(auto bytes, ReadAll(stdin, "standard input"));
+  const std::string text(bytes.begin(), bytes.end());
+  BS_ASSIGN_OR_RETURN(scene::BvhData bvh, scene::ParseBvh(text, "standard input"));
+  SkeletalClip clip;
+  clip.source = "standard input";
+  clip.skeleton = std::move(bvh.skeleton);
+  clip.motion = std::move(bvh.motion);
+  clip.decimals = bvh.decimals;
+  clip.warnings = std::move(bvh.warnings);
+  return clip;
+}
+
+Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& name, const StreamDecodeOptions& options) {
+  StreamDecodeReport report;
+  codec::BbaDemuxer demux;
+  codec::BbaDecoder decoder;
+  bool have_skeleton = false;
+  std::vector<int> target;  // stream bone -> skeleton bone
+  codec::BbaDecodedFrame frame;
+  uint32_t start_frame = 0;  // the last intra unit at or before from_frame
+  std::vector<uint8_t> head;  // the first bytes, kept to read a version-1 file whole
+  auto fail = [&](ErrorCode code, const std::string& message) { return MakeError(code, name + ": " + message); };
+  bool in_range = false;
+  uint32_t range_first = 0, range_last = 0;
+  auto close_range = [&]() {
+    if (!in_range) return;
+    report.messages.push_back("frames " + std::to_string(range_first) + "-" + std::to_string(range_last) + " lost: concealed (last pose held)");
+    in_range = false;
+  };
+  auto take_frames = [&]() {
+    while (decoder.ReceiveFrame(&frame) == codec::BbaReceiveStatus::kFrame) {
+      if (frame.concealed) {
+        if (!in_range) range_first = frame.frame_number;
+        in_range = true;
+        range_last = frame.frame_number;
+      } else {
+        close_range();
+      }
+      if (frame.frame_number < start_frame) continue;
+      scene::Pose pose = scene::RestPose(report.clip.skeleton);
+      for (size_t i = 0; i < frame.bones.size(); ++i) pose[static_cast<size_t>(target[i])] = frame.bones[i];
+      report.clip.motion.frames.push_back(std::move(pose));
+    }
+  };
+  uint32_t last_frame = 0;
+  bool any_frame = false;
+  auto drain = [&]() -> Status {
+    codec::BbaDemuxEvent ev;
+    while (demux.Next(&ev) == codec::BbaDemuxStatus::kEvent) {
+      switch (ev.type) {
+        case codec::BbaDemuxEventType::kHeader:
+          BS_RETURN_IF_ERROR(decoder.Init(demux.header()).WithContext(name + ": "));
+          report.clip.motion.frame_time = 1.0 / demux.header().frame_rate;
+          break;
+        case codec::BbaDemuxEventType::kModel: {
+          if (have_skeleton) break;  // repeated
+          auto skeleton = SkeletonOfModel(ev.model_type, ev.data, ev.data_size);
+          if (!skeleton.ok()) return fail(skeleton.error().code, skeleton.error().message);
+          report.clip.skeleton = std::move(*skeleton);
+          const auto& ids = demux.header().bones;
+          target.assign(ids.size(), -1);
+          for (size_t i = 0; i < ids.size(); ++i) {
+            target[i] = report.clip.skeleton.IndexOfId(ids[i].id);
+            if (target[i] < 0) {
+              return fail(ErrorCode::kCorrupt, "the stream animates boneID " + std::to_string(ids[i].id) + " that the model does not have");
+            }
+          }
+          have_skeleton = true;
+          break;
+        }
+        case codec::BbaDemuxEventType::kUnit: {
+          if (!have_skeleton) return fail(ErrorCode::kUnsupported, "the stream carries no model before its first unit");
+          if (ev.unit.intra && ev.unit.frame_number <= options.from_frame) start_frame = ev.unit.frame_number;
+          const Status st = decoder.SendUnit(ev.unit);
+          if (!st.ok()) {
+            if (options.strict) return fail(st.error().code, "byte " + std::to_string(ev.offset) + ": " + st.error().message);
+            report.recovered = true;
+            report.messages.push_back("byte " + std::to_string(ev.offset) + ": " + st.error().message + "; concealed to the next intra unit");
+          }
+          any_frame = true;
+          last_frame = ev.unit.frame_number;
+          break;
+        }
+        case codec::BbaDemuxEventType::kDamage:
+          if (ev.error == ErrorCode::kUnsupported || !demux.have_header()) return fail(ev.error, ev.message);
+          if (options.strict) return fail(ev.error, ev.message);
+          report.recovered = true;
+          report.messages.push_back(ev.message);
+          break;
+        case codec::BbaDemuxEventType::kUnitsLost:
+          if (options.strict) return fail(ErrorCode::kCorrupt, "access units are missing after frame " + std::to_string(ev.last_frame));
+          report.recovered = true;
+          decoder.SendLost();
+          report.messages.push_back(ev.have_last_frame ? "units lost after frame " + std::to_string(ev.last_frame) : "units lost at the start");
+          break;
+        default:
+          break;
+      }
+      take_frames();
+    }
+    return Status::Ok();
+  };
+  uint8_t buf[65536];
+  size_t n;
+  bool legacy = false;
+  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) {
+    report.bytes += n;
+    if (report.bytes == n && n >= 9 && buf[8] == codec::kBbaFileVersionLegacy) legacy = true;
+    if (legacy) {
+      head.insert(head.end(), buf, buf + n);
+      continue;
+    }
+    demux.Push(buf, n);
+    BS_RETURN_IF_ERROR(drain());
+  }
+  if (std::ferror(in)) return fail(ErrorCode::kIo, std::string("read error: ") + std::strerror(errno));
+  if (legacy) {
+    BS_ASSIGN_OR_RETURN(codec::BbaFile file, codec::ParseBbaFile(head.data(), head.size(), name));
+    BS_ASSIGN_OR_RETURN(report.clip, DecodeBbaToClip(file, file.SeekUnit(options.from_frame)));
+    return report;
+  }
+  demux.PushEnd();
+  BS_RETURN_IF_ERROR(drain());
+  if (!demux.have_header()) return fail(ErrorCode::kCorrupt, "no HEADER record");
+  decoder.Flush();
+  take_frames();
+  close_range();
+  if (demux.truncated()) {
+    if (options.strict) return fail(ErrorCode::kTruncated, "the stream ends before its END record");
+    report.recovered = true;
+    report.messages.push_back("the stream ends before its END record (cut short after frame " + std::to_string(last_frame) + ")");
+  }
+  if (report.recovered && any_frame && decoder.concealed_frames() == 0 && demux.truncated()) {
+    report.messages.push_back("frames after " + std::to_string(last_frame) + " lost (the stream is cut short; their number is unknown)");
+  }
+  report.concealed_frames = decoder.concealed_frames();
+  return report;
+}
+
+}  // namespace bonestream::tools

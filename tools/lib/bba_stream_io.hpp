@@ -1,0 +1,48 @@
+// The streaming paths of bap_encode and bba_decode: `-` for standard input / output, the
+// .bba stream read through the demuxer in small chunks (never whole), and damaged input
+// decoded as far as it is intact (concealing the rest, SPEC.md §6.8).
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bba_jobs.hpp"
+#include "bonestream/codec/status.hpp"
+
+namespace bonestream::tools {
+
+// Exit code of bba_decode when the input was damaged or cut short and the output holds
+// every intact unit plus concealed frames (README: "recovered from damaged input").
+inline constexpr int kExitRecovered = 4;
+
+inline bool IsStdio(const std::string& path) { return path == "-"; }
+
+// Whole standard input or a file ("-" = standard input).
+Result<std::vector<uint8_t>> ReadInputBytes(const std::string& path);
+// Standard output ("-") or an atomic file write.
+Status WriteOutputBytes(const std::string& path, const std::string& bytes);
+Status WriteOutputBytes(const std::string& path, const std::vector<uint8_t>& bytes);
+
+// A motion source for bap_encode: "-" is BVH text on standard input.
+Result<SkeletalClip> LoadSkeletalClipOrStdin(const std::string& path, double gltf_fps);
+
+struct StreamDecodeOptions {
+  bool strict = false;         // the first damaged unit is an error
+  uint32_t from_frame = 0;     // start at the last intra unit at or before this frame
+};
+
+struct StreamDecodeReport {
+  DecodedClip clip;
+  bool recovered = false;                // damage, loss or truncation was met (and survived)
+  std::vector<std::string> messages;     // damage and lost frame ranges, for stderr
+  uint64_t bytes = 0;                    // stream bytes read
+  uint64_t concealed_frames = 0;
+};
+
+// Decodes a .bba stream from `in` (read in 64 KiB chunks) into a skeleton and motion.
+// Version-1 files are read whole (their single UNIT chunk cannot be streamed).
+Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& name, const StreamDecodeOptions& options);
+
+}  // namespace bonestream::tools
