@@ -77,7 +77,7 @@ void BM_Decode(benchmark::State& state) {
     codec::BbaDecoder d;
     (void)d.Init(h);
     out.clear();
-    for (const auto& u : *units) (void)d.Decode(u, &out);
+    for (const auto& u : *units) (void)DecodeUnitInto(d, u, &out);
     benchmark::DoNotOptimize(out.data());
   }
   SetCounters(state);

@@ -63,7 +63,7 @@ void BbaDemuxer::Reset(uint64_t offset) {
 BbaDemuxer::Parse BbaDemuxer::TryRecord(size_t at, Record* rec, ErrorCode* error, std::string* why) const {
   const uint8_t* p = buf_.data() + at;
   const size_t n = buf_.size() - at;
-  const std::string where = "byte " + std::to_string(base_ + at) + ": ";
+  auto where = [&] { return "byte " + std::to_string(base_ + at) + ": "; };  // only on errors
   if (n < 2) return Parse::kNeedMore;
   rec->kind_byte = p[1];
   rec->kind = static_cast<BbaRecordKind>(p[1] >> 6);
@@ -72,7 +72,7 @@ BbaDemuxer::Parse BbaDemuxer::TryRecord(size_t at, Record* rec, ErrorCode* error
   if (rec->kind == BbaRecordKind::kIntraUnit) {
     if (code != 0) {
       *error = ErrorCode::kCorrupt;
-      *why = where + "an intra UNIT record with frame code " + std::to_string(code) + " (must be 0)";
+      *why = where() + "an intra UNIT record with frame code " + std::to_string(code) + " (must be 0)";
       return Parse::kBad;
     }
     rec->has_frame = true;
@@ -87,7 +87,7 @@ BbaDemuxer::Parse BbaDemuxer::TryRecord(size_t at, Record* rec, ErrorCode* error
     if (used == 0) return Parse::kNeedMore;
     if (used < 0 || rec->frame_value > 0xffffffffu) {
       *error = ErrorCode::kCorrupt;
-      *why = where + "a " + KindName(p[1]) + " record with a frame number beyond 2^32 - 1";
+      *why = where() + "a " + KindName(p[1]) + " record with a frame number beyond 2^32 - 1";
       return Parse::kBad;
     }
     pos += static_cast<size_t>(used);
@@ -97,20 +97,20 @@ BbaDemuxer::Parse BbaDemuxer::TryRecord(size_t at, Record* rec, ErrorCode* error
   if (used == 0) return Parse::kNeedMore;
   if (used < 0 || length > kBbaMaxRecordPayload) {
     *error = ErrorCode::kCorrupt;
-    *why = where + "a " + KindName(p[1]) + " record longer than 16 MiB";
+    *why = where() + "a " + KindName(p[1]) + " record longer than 16 MiB";
     return Parse::kBad;
   }
   pos += static_cast<size_t>(used);
   if (n - pos < length + 2) {
     *error = ErrorCode::kTruncated;
-    *why = where + "the stream ends inside a " + KindName(p[1]) + " record (" + std::to_string(length + 2) + " more bytes expected, " +
+    *why = where() + "the stream ends inside a " + KindName(p[1]) + " record (" + std::to_string(length + 2) + " more bytes expected, " +
            std::to_string(n - pos) + " left)";
     return Parse::kNeedMore;
   }
   const uint16_t crc = static_cast<uint16_t>((p[pos + length] << 8) | p[pos + length + 1]);
   if (Crc16(p, pos + length) != crc) {
     *error = ErrorCode::kCorrupt;
-    *why = where + "a " + std::string(KindName(p[1])) + " record fails its CRC-16 check";
+    *why = where() + "a " + std::string(KindName(p[1])) + " record fails its CRC-16 check";
     return Parse::kBad;
   }
   rec->payload = p + pos;
@@ -249,12 +249,12 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
 }
 
 bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
-  const std::string where = "byte " + std::to_string(base_ + pos_ - rec.size) + ": ";
+  auto where = [&] { return "byte " + std::to_string(base_ + pos_ - rec.size) + ": "; };  // only on errors
   auto damage = [&](ErrorCode code, const std::string& message) {
     *event = BbaDemuxEvent{};
     event->type = BbaDemuxEventType::kDamage;
     event->error = code;
-    event->message = where + message;
+    event->message = where() + message;
     damaged_bytes_ += rec.size;
     damage_since_unit_ = true;
     return true;
