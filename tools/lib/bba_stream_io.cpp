@@ -8,8 +8,6 @@
 #include "bonestream/codec/bba_demuxer.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/bvh.hpp"
-#include "bonestream/scene/sbm_io.hpp"
-#include "bonestream/scene/skeleton_chunk.hpp"
 
 namespace bonestream::tools {
 namespace {
@@ -28,20 +26,6 @@ Status WriteStdout(const void* data, size_t size) {
     return MakeError(ErrorCode::kIo, "standard output: write error: " + std::string(std::strerror(errno)));
   }
   return Status::Ok();
-}
-
-Result<scene::Skeleton> SkeletonOfModel(codec::BbaModelType type, const uint8_t* data, size_t size) {
-  if (type == codec::BbaModelType::kSkeleton) {
-    auto skeleton = scene::ParseSkeleton(data, size);
-    if (!skeleton.ok()) return MakeError(skeleton.error().code, "model record: " + skeleton.error().message);
-    return std::move(*skeleton);
-  }
-  if (type == codec::BbaModelType::kSbm) {
-    auto model = scene::DecodeSbm(std::vector<uint8_t>(data, data + size));
-    if (!model.ok()) return MakeError(model.error().code, "model record (.sbm): " + model.error().message);
-    return scene::SkeletonOf(*model);
-  }
-  return MakeError(ErrorCode::kUnsupported, "the stream carries no model (the model travels elsewhere)");
 }
 
 }  // namespace
@@ -119,17 +103,12 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
           break;
         case codec::BbaDemuxEventType::kModel: {
           if (have_skeleton) break;  // repeated
-          auto skeleton = SkeletonOfModel(ev.model_type, ev.data, ev.data_size);
+          auto skeleton = scene::SkeletonOfBbaModel(ev.model_type, ev.data, ev.data_size);
           if (!skeleton.ok()) return fail(skeleton.error().code, skeleton.error().message);
           report.clip.skeleton = std::move(*skeleton);
-          const auto& ids = demux.header().bones;
-          target.assign(ids.size(), -1);
-          for (size_t i = 0; i < ids.size(); ++i) {
-            target[i] = report.clip.skeleton.IndexOfId(ids[i].id);
-            if (target[i] < 0) {
-              return fail(ErrorCode::kCorrupt, "the stream animates boneID " + std::to_string(ids[i].id) + " that the model does not have");
-            }
-          }
+          auto mapped = scene::MapBbaBones(demux.header(), report.clip.skeleton);
+          if (!mapped.ok()) return fail(mapped.error().code, mapped.error().message);
+          target = std::move(*mapped);
           have_skeleton = true;
           break;
         }

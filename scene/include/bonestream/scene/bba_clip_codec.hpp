@@ -1,0 +1,72 @@
+// The BBA stream at the scene level: what the encoder needs from a skeleton and its motion
+// (the header: ID set, steps, Q, period; key-frame selection; source frames), and what a
+// decoded stream gives back (the model record's skeleton, the stream-bone -> skeleton-bone
+// mapping, the motion) and how far it is from the source (DESIGN.md §4 error measures).
+// Tools and embedders make the same choices through these (a live encoder too:
+// BbaSourceFrameOf per frame into codec::BbaEncoder::PushFrame).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/status.hpp"
+#include "bonestream/scene/skeleton.hpp"
+
+namespace bonestream::scene {
+
+struct BbaEncodeSettings {
+  int quant = 1;                    // Q 0..31 (0 = lossless at the source precision)
+  int intra_period = -1;            // frames; -1 = one second
+  double keyframe_tolerance = 0.0;  // model units; 0 = keep every frame
+  int prediction_order = 1;         // 1 or 2
+  codec::BbaCodingMode mode = codec::BbaCodingMode::kPredictive;
+  double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
+  double translation_step = 0.0;    // base step in model units; 0 = default
+  bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)
+  // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
+  // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
+  bool live = false;
+  codec::BbaLatency latency = codec::BbaLatency::kNormal;
+};
+
+// Joint-position error of a decoded motion against the source (DESIGN.md §4).
+struct MotionError {
+  double max_err = 0.0;        // max over frames and joints of |p - p'| (model units)
+  double mean_err = 0.0;       // mean over frames and joints
+  double err_pct_height = 0.0; // max_err as a percentage of the skeleton height
+  double mse = 0.0;            // the paper's eq. 5: mean squared error over the animated
+                               // parameter vectors (rad for rotations, model units for the rest)
+  double height = 0.0;
+};
+
+// The ID set, steps, Q and period of a skeleton's stream (SPEC.md §7). `decimals`: the
+// source precision (BVH text), for the lossless Q = 0.
+Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_time, int decimals, const BbaEncodeSettings& settings);
+
+// The mask of a skeleton's animated components, and one frame as the encoder takes it.
+codec::BbaFrameMask AnimatedMask(const Skeleton& skeleton);
+codec::BbaSourceFrame BbaSourceFrameOf(const codec::BbaFrameMask& mask, const Pose& pose, uint32_t frame_number);
+
+// The frames to keep so that interpolating the others (as the decoder does) stays within
+// `tolerance` of every world joint position. Always keeps the first and last frame; no gap
+// is longer than `max_gap` frames.
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance, size_t max_gap);
+
+MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded);
+
+// The skeleton a model record carries (a skeleton record, or an .sbm model's skeleton).
+Result<Skeleton> SkeletonOfBbaModel(codec::BbaModelType type, const uint8_t* data, size_t size);
+// Stream bone index -> skeleton bone index; error when the skeleton lacks a boneID.
+Result<std::vector<int>> MapBbaBones(const codec::BbaHeader& header, const Skeleton& skeleton);
+
+// The skeleton of a .bba file's model, and the decoded motion (every frame, interpolated and
+// concealed ones included) in skeleton bone order.
+struct DecodedClip {
+  Skeleton skeleton;
+  Motion motion;
+};
+Result<DecodedClip> DecodeBbaToClip(const codec::BbaFile& file, size_t first_unit = 0);
+
+}  // namespace bonestream::scene

@@ -1,0 +1,181 @@
+// The BBA stream at the scene level: header, key frames, error measures, decoded clips.
+#include "bonestream/scene/bba_clip_codec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "bonestream/codec/quantizer.hpp"
+#include "bonestream/scene/sbm_io.hpp"
+#include "bonestream/scene/skeleton_chunk.hpp"
+
+namespace bonestream::scene {
+namespace {
+
+// Default base steps for Q >= 1 (SPEC.md §7): chosen so that Q = 1 keeps the CMU clip's
+// joint error under 0.05 % of the skeleton height.
+constexpr double kDefaultRotationStep = 2e-4;          // rad
+constexpr double kDefaultTranslationFraction = 2e-5;   // of the skeleton height
+constexpr double kDefaultScaleStep = 1e-4;
+
+double AngleDifference(double a, double b) { return std::remainder(a - b, 2 * std::numbers::pi); }
+
+bool IsAngle(int c) { return (c >= codec::kRa && c <= codec::kRc) || c == codec::kSoAngle; }
+
+}  // namespace
+
+Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_time, int decimals, const BbaEncodeSettings& settings) {
+  BS_RETURN_IF_ERROR(skeleton.Validate());
+  if (settings.quant < 0 || settings.quant > codec::kMaxQuant) {
+    return MakeError(ErrorCode::kInvalidArgument, "--q must be 0..31, got " + std::to_string(settings.quant));
+  }
+  if (!(frame_time > 0)) return MakeError(ErrorCode::kInvalidArgument, "frame time must be > 0");
+  codec::BbaHeader h;
+  h.frame_rate = 1.0 / frame_time;
+  h.mode = settings.mode;
+  h.quant = settings.quant;
+  h.prediction_order = settings.prediction_order;
+  h.intra_period = settings.intra_period >= 0 ? static_cast<uint32_t>(settings.intra_period)
+                                              : static_cast<uint32_t>(std::max(1.0, std::round(h.frame_rate)));
+  const double height = std::max(skeleton.Height(), 1e-9);
+  double rot = settings.rotation_step > 0 ? settings.rotation_step : kDefaultRotationStep;
+  double trans = settings.translation_step > 0 ? settings.translation_step : kDefaultTranslationFraction * height;
+  if (settings.quant == 0) {
+    // lossless: one level = one unit of the source's last decimal
+    const double unit = std::pow(10.0, -decimals);
+    rot = unit * std::numbers::pi / 180.0;
+    trans = unit;
+  }
+  h.step.fill(kDefaultScaleStep);
+  h.step[codec::kClassTranslation] = trans;
+  h.step[codec::kClassCenter] = trans;
+  h.step[codec::kClassMuscleControlPoint] = trans;
+  h.step[codec::kClassRotation] = rot;
+  h.step[codec::kClassScaleOrientationAngle] = rot;
+  for (const Bone& b : skeleton.bones) {
+    h.bones.push_back({static_cast<uint16_t>(b.id), static_cast<uint8_t>(b.rotation_order)});
+  }
+  BS_RETURN_IF_ERROR(h.Validate());
+  return h;
+}
+
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance,
+                                    size_t max_gap) {
+  const size_t n = motion.frames.size();
+  std::vector<size_t> keys;
+  if (n == 0) return keys;
+  std::vector<std::vector<glm::dvec3>> truth(n);
+  for (size_t f = 0; f < n; ++f) truth[f] = JointPositions(skeleton, motion.frames[f]);
+  auto fits = [&](size_t a, size_t b) {
+    Pose pose(skeleton.bones.size());
+    for (size_t f = a + 1; f < b; ++f) {
+      const double t = static_cast<double>(f - a) / static_cast<double>(b - a);
+      for (size_t j = 0; j < pose.size(); ++j) {
+        pose[j] = codec::InterpolateBoneValues(motion.frames[a][j], motion.frames[b][j], t, skeleton.bones[j].rotation_order);
+      }
+      const auto p = JointPositions(skeleton, pose);
+      for (size_t j = 0; j < p.size(); ++j) {
+        if (glm::distance(p[j], truth[f][j]) > tolerance) return false;
+      }
+    }
+    return true;
+  };
+  size_t a = 0;
+  keys.push_back(0);
+  while (a + 1 < n) {
+    size_t b = a + 1;
+    while (b + 1 < n && b + 1 - a <= max_gap && fits(a, b + 1)) ++b;
+    keys.push_back(b);
+    a = b;
+  }
+  return keys;
+}
+
+MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded) {
+  MotionError e;
+  e.height = skeleton.Height();
+  const size_t n = std::min(reference.frames.size(), decoded.frames.size());
+  double sum = 0, sq = 0;
+  size_t count = 0, params = 0;
+  for (size_t f = 0; f < n; ++f) {
+    const auto a = JointPositions(skeleton, reference.frames[f]);
+    const auto b = JointPositions(skeleton, decoded.frames[f]);
+    for (size_t j = 0; j < a.size(); ++j) {
+      const double d = glm::distance(a[j], b[j]);
+      e.max_err = std::max(e.max_err, d);
+      sum += d;
+      ++count;
+    }
+    for (size_t j = 0; j < skeleton.bones.size(); ++j) {
+      for (int c = 0; c < codec::kBoneComponents; ++c) {
+        if (!(skeleton.bones[j].animated & (1u << c))) continue;
+        const double x = reference.frames[f][j][c], y = decoded.frames[f][j][c];
+        const double d = IsAngle(c) ? AngleDifference(x, y) : x - y;
+        sq += d * d;
+        ++params;
+      }
+    }
+  }
+  e.mean_err = count ? sum / static_cast<double>(count) : 0.0;
+  e.mse = params ? sq / static_cast<double>(params) : 0.0;
+  e.err_pct_height = e.height > 0 ? 100.0 * e.max_err / e.height : 0.0;
+  return e;
+}
+
+Result<Skeleton> SkeletonOfBbaModel(codec::BbaModelType type, const uint8_t* data, size_t size) {
+  if (type == codec::BbaModelType::kSkeleton) {
+    auto skeleton = ParseSkeleton(data, size);
+    if (!skeleton.ok()) return MakeError(skeleton.error().code, "model record: " + skeleton.error().message);
+    return std::move(*skeleton);
+  }
+  if (type == codec::BbaModelType::kSbm) {
+    auto model = DecodeSbm(std::vector<uint8_t>(data, data + size));
+    if (!model.ok()) return MakeError(model.error().code, "model record (.sbm): " + model.error().message);
+    return SkeletonOf(*model);
+  }
+  return MakeError(ErrorCode::kUnsupported, "the stream carries no model (the model travels elsewhere)");
+}
+
+Result<std::vector<int>> MapBbaBones(const codec::BbaHeader& header, const Skeleton& skeleton) {
+  std::vector<int> target(header.bones.size(), -1);
+  for (size_t i = 0; i < header.bones.size(); ++i) {
+    target[i] = skeleton.IndexOfId(header.bones[i].id);
+    if (target[i] < 0) {
+      return MakeError(ErrorCode::kCorrupt, "the stream animates boneID " + std::to_string(header.bones[i].id) + " that the model does not have");
+    }
+  }
+  return target;
+}
+
+codec::BbaFrameMask AnimatedMask(const Skeleton& skeleton) {
+  codec::BbaFrameMask mask;
+  for (size_t j = 0; j < skeleton.bones.size(); ++j) {
+    if (skeleton.bones[j].animated) mask.bones.push_back({static_cast<uint16_t>(j), skeleton.bones[j].animated});
+  }
+  return mask;
+}
+
+codec::BbaSourceFrame BbaSourceFrameOf(const codec::BbaFrameMask& mask, const Pose& pose, uint32_t frame_number) {
+  codec::BbaSourceFrame f;
+  f.frame_number = frame_number;
+  f.mask = mask;
+  f.bones = pose;
+  return f;
+}
+
+Result<DecodedClip> DecodeBbaToClip(const codec::BbaFile& file, size_t first_unit) {
+  DecodedClip out;
+  BS_ASSIGN_OR_RETURN(out.skeleton, SkeletonOfBbaModel(file.model.type, file.model.bytes.data(), file.model.bytes.size()));
+  BS_ASSIGN_OR_RETURN(const std::vector<int> target, MapBbaBones(file.header, out.skeleton));
+  BS_ASSIGN_OR_RETURN(auto frames, codec::DecodeBbaUnits(file, first_unit));
+  out.motion.frame_time = 1.0 / file.header.frame_rate;
+  out.motion.frames.reserve(frames.size());
+  for (const auto& f : frames) {
+    Pose pose = RestPose(out.skeleton);
+    for (size_t i = 0; i < f.bones.size(); ++i) pose[static_cast<size_t>(target[i])] = f.bones[i];
+    out.motion.frames.push_back(std::move(pose));
+  }
+  return out;
+}
+
+}  // namespace bonestream::scene
