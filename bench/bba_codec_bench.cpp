@@ -1,10 +1,12 @@
 // BBA encode and decode throughput on the full CMU clip (../shared/data/bvh/01_01.bvh:
 // 31 animated joints, 120 fps, 2752 frames). Counters: bone-samples/s (animated bones x
-// frames), values/s, and "x real time".
+// frames), values/s, and "x real time". BM_StreamDecode: the streaming path a player runs.
 #include <benchmark/benchmark.h>
 
 #include "bba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
+#include "bonestream/codec/bba_demuxer.hpp"
 
 using namespace bonestream;
 using namespace bonestream::tools;
@@ -83,8 +85,62 @@ void BM_Decode(benchmark::State& state) {
   SetCounters(state);
 }
 
+// The streaming decode path (container v2 -> BbaDemuxer in 4 KiB chunks -> BbaDecoder -> one
+// reused frame buffer), predictive (Q 1) and DCT (Q 16); and the container's fixed cost per unit.
+const codec::BbaFile& Encoded(codec::BbaCodingMode mode) {
+  static codec::BbaFile files[2];
+  codec::BbaFile& f = files[mode == codec::BbaCodingMode::kDct];
+  if (f.units.empty()) {
+    BbaEncodeSettings s;
+    s.mode = mode;
+    s.quant = mode == codec::BbaCodingMode::kDct ? 16 : 1;
+    auto r = EncodeClipToBba(Clip(), s);
+    if (!r.ok()) std::exit(1);
+    f = r->file;
+  }
+  return f;
+}
+
+void BM_StreamDecode(benchmark::State& state) {
+  const auto mode = state.range(0) ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
+  codec::BbaMuxer mux;
+  std::vector<uint8_t> bytes;
+  const codec::BbaFile& file = Encoded(mode);
+  (void)mux.Start(file.header, file.model, &bytes);
+  uint64_t payload = 0;
+  for (const auto& u : file.units) {
+    (void)mux.WriteUnit(u, &bytes);
+    payload += u.bytes.size();
+  }
+  const uint64_t overhead = mux.unit_overhead_bytes();
+  (void)mux.Finish(&bytes);
+  codec::BbaDecodedFrame frame;
+  size_t frames = 0;
+  for (auto _ : state) {
+    codec::BbaDemuxer demux;
+    codec::BbaDecoder dec;
+    frames = 0;
+    for (size_t pos = 0; pos < bytes.size(); pos += 4096) {
+      demux.Push(bytes.data() + pos, std::min<size_t>(4096, bytes.size() - pos));
+      codec::BbaDemuxEvent ev;
+      while (demux.Next(&ev) == codec::BbaDemuxStatus::kEvent) {
+        if (ev.type == codec::BbaDemuxEventType::kHeader) (void)dec.Init(demux.header());
+        if (ev.type == codec::BbaDemuxEventType::kUnit) (void)dec.SendUnit(ev.unit);
+        while (dec.ReceiveFrame(&frame) == codec::BbaReceiveStatus::kFrame) ++frames;
+      }
+    }
+    benchmark::DoNotOptimize(frame.bones.data());
+  }
+  const double it = static_cast<double>(state.iterations());
+  state.counters["bone_samples/s"] = benchmark::Counter(static_cast<double>(frames * AnimatedBones()) * it, benchmark::Counter::kIsRate);
+  state.counters["units"] = static_cast<double>(file.units.size());
+  state.counters["overhead_bits/unit"] = 8.0 * static_cast<double>(overhead) / static_cast<double>(file.units.size());
+  state.counters["overhead_%"] = 100.0 * static_cast<double>(overhead) / static_cast<double>(payload + overhead);
+}
+
 }  // namespace
 
+BENCHMARK(BM_StreamDecode)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Encode)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Decode)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -109,6 +109,19 @@ void ExpectSameFrames(const std::vector<BbaDecodedFrame>& a, const std::vector<B
   for (size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(SameFrame(a[i], b[i])) << what << ": frame " << i;
 }
 
+// The clip's frame f as the encoder takes it.
+BbaSourceFrame SourceFrame(size_t f) {
+  static const BbaFrameMask mask = scene::AnimatedMask(Clip().skeleton);
+  return scene::BbaSourceFrameOf(mask, Clip().motion.frames[f], static_cast<uint32_t>(f));
+}
+
+// A parsed copy of one of the streams.
+BbaFile Parsed(BbaCodingMode mode) {
+  auto file = ParseBbaFile(Stream(mode).data(), Stream(mode).size(), "clip.bba");
+  EXPECT_TRUE(file.ok());
+  return file.ok() ? *file : BbaFile{};
+}
+
 class Streaming : public ::testing::TestWithParam<BbaCodingMode> {};
 
 }  // namespace
@@ -310,11 +323,9 @@ TEST_P(Streaming, CopiedDecoderDecodesIndependently) {
 }
 
 TEST_P(Streaming, PipeAndFileMakeTheSameBytesWithoutTheIndex) {
-  auto file = ParseBbaFile(Stream(GetParam()).data(), Stream(GetParam()).size(), "clip.bba");
-  ASSERT_TRUE(file.ok());
   BbaMuxerOptions pipe;
   pipe.write_index = false;
-  const auto piped = SerializeBbaFile(*file, pipe);
+  const auto piped = SerializeBbaFile(Parsed(GetParam()), pipe);
   const Decoded a = DecodeStream(piped, 1);
   const Decoded b = DecodeStream(Stream(GetParam()), 4096);
   ExpectSameFrames(a.frames, b.frames, "pipe vs file");
@@ -322,8 +333,8 @@ TEST_P(Streaming, PipeAndFileMakeTheSameBytesWithoutTheIndex) {
 }
 
 TEST_P(Streaming, RepeatedModelLetsAReceiverJoinMidStream) {
-  auto file = ParseBbaFile(Stream(GetParam()).data(), Stream(GetParam()).size(), "clip.bba");
-  ASSERT_TRUE(file.ok());
+  const BbaFile parsed = Parsed(GetParam());
+  const BbaFile* file = &parsed;
   BbaMuxerOptions o;
   o.repeat_model = true;
   const auto bytes = SerializeBbaFile(*file, o);
@@ -443,10 +454,6 @@ TEST(StreamingDecoder, SteadyStateReusesTheCallersBuffers) {
 TEST(LiveEncoder, NormalLatencyOnePeriodLowLatencyEveryFrame) {
   const BbaFile whole = Encode(BbaCodingMode::kPredictive);
   const auto& clip = Clip();
-  codec::BbaFrameMask mask;
-  for (size_t j = 0; j < clip.skeleton.bones.size(); ++j) {
-    if (clip.skeleton.bones[j].animated) mask.bones.push_back({static_cast<uint16_t>(j), clip.skeleton.bones[j].animated});
-  }
   auto reference = DecodeBbaUnits(whole);
   ASSERT_TRUE(reference.ok());
   for (BbaLatency latency : {BbaLatency::kNormal, BbaLatency::kLow}) {
@@ -457,12 +464,8 @@ TEST(LiveEncoder, NormalLatencyOnePeriodLowLatencyEveryFrame) {
     ASSERT_TRUE(enc.Start(h).ok());
     std::vector<BbaAccessUnit> units;
     for (size_t f = 0; f < clip.motion.frames.size(); ++f) {
-      BbaSourceFrame src;
-      src.frame_number = static_cast<uint32_t>(f);
-      src.mask = mask;
-      src.bones = clip.motion.frames[f];
       const size_t before = units.size();
-      ASSERT_TRUE(enc.PushFrame(src, &units).ok());
+      ASSERT_TRUE(enc.PushFrame(SourceFrame(f), &units).ok());
       if (latency == BbaLatency::kLow) {
         ASSERT_EQ(units.size(), before + 1) << "latency low: one unit per frame, at once";
       } else {
@@ -497,18 +500,9 @@ TEST(LiveEncoder, DctUnitsEverySixteenFramesAndLowLatencyRefused) {
   EXPECT_FALSE(refused.Start(whole.header).ok());
   BbaEncoder enc;
   ASSERT_TRUE(enc.Start(whole.header).ok());
-  const auto& clip = Clip();
-  codec::BbaFrameMask mask;
-  for (size_t j = 0; j < clip.skeleton.bones.size(); ++j) {
-    if (clip.skeleton.bones[j].animated) mask.bones.push_back({static_cast<uint16_t>(j), clip.skeleton.bones[j].animated});
-  }
   std::vector<BbaAccessUnit> units;
-  for (size_t f = 0; f < clip.motion.frames.size(); ++f) {
-    BbaSourceFrame src;
-    src.frame_number = static_cast<uint32_t>(f);
-    src.mask = mask;
-    src.bones = clip.motion.frames[f];
-    ASSERT_TRUE(enc.PushFrame(src, &units).ok());
+  for (size_t f = 0; f < Clip().motion.frames.size(); ++f) {
+    ASSERT_TRUE(enc.PushFrame(SourceFrame(f), &units).ok());
     EXPECT_EQ(units.size(), f / 16);  // a segment is out when the frame after it arrives
   }
   ASSERT_TRUE(enc.Finish(&units).ok());

@@ -36,6 +36,13 @@ const char* KindName(uint8_t kind_byte) {
   }
 }
 
+void LostEvent(BbaDemuxEvent* event, bool have_last_frame, uint32_t last_frame) {
+  *event = BbaDemuxEvent{};
+  event->type = BbaDemuxEventType::kUnitsLost;
+  event->have_last_frame = have_last_frame;
+  event->last_frame = last_frame;
+}
+
 }  // namespace
 
 void BbaDemuxer::Push(const uint8_t* data, size_t size) {
@@ -184,11 +191,8 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
       if (!end_reported_) {
         end_reported_ = true;
         if (have_header_ && !saw_end_ && !lost_ && (have_unit_ || damage_since_unit_)) {  // lost_: already reported
-          *event = BbaDemuxEvent{};
-          event->type = BbaDemuxEventType::kUnitsLost;
+          LostEvent(event, have_unit_, last_frame_);
           event->offset = base_ + pos_;
-          event->have_last_frame = have_unit_;
-          event->last_frame = last_frame_;
           return BbaDemuxStatus::kEvent;
         }
       }
@@ -307,10 +311,7 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
           // report the loss before the END event
           pending_ = *event;
           pending_unit_ = true;
-          *event = BbaDemuxEvent{};
-          event->type = BbaDemuxEventType::kUnitsLost;
-          event->have_last_frame = have_unit_;
-          event->last_frame = last_frame_;
+          LostEvent(event, have_unit_, last_frame_);
           lost_ = damage_since_unit_ = false;
         }
         end_reported_ = true;
@@ -335,10 +336,7 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
       lost_ = true;
       next_continuity_ = static_cast<uint8_t>((cc + 1) & 15);
       damage_since_unit_ = false;
-      *event = BbaDemuxEvent{};
-      event->type = BbaDemuxEventType::kUnitsLost;
-      event->have_last_frame = true;
-      event->last_frame = last_frame_;
+      LostEvent(event, true, last_frame_);
       return true;
     }
   }
@@ -361,10 +359,7 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
   if (loss && !reported) {
     pending_ = unit;
     pending_unit_ = true;
-    *event = BbaDemuxEvent{};
-    event->type = BbaDemuxEventType::kUnitsLost;
-    event->have_last_frame = had_unit;
-    event->last_frame = last;
+    LostEvent(event, had_unit, last);
     return true;
   }
   *event = unit;
