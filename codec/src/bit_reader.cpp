@@ -3,9 +3,10 @@
 namespace bonestream::codec {
 
 Error BitReader::PastEnd(int wanted) const {
+  hit_end_ = true;
   return MakeError(ErrorCode::kTruncated, Where() + "the data ends: " + std::to_string(wanted) +
                                               " more bit(s) expected, " + std::to_string(bits_left()) +
-                                              " left of " + std::to_string(size_bits_));
+                                              " left of " + std::to_string(origin_ + size_bits_));
 }
 
 Result<uint32_t> BitReader::PeekBits(int count) const {
@@ -88,6 +89,7 @@ Status BitReader::Rewind(uint64_t bits) {
 
 void BitReader::AlignToByte() {
   const uint64_t aligned = (pos_ + 7) & ~uint64_t{7};
+  if (aligned > size_bits_) hit_end_ = true;
   pos_ = aligned > size_bits_ ? size_bits_ : aligned;
 }
 

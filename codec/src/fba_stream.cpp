@@ -9,11 +9,14 @@
 #include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/quantizer.hpp"
+#include "fba_syntax.hpp"
 
 namespace bonestream::codec {
 namespace {
 
-constexpr int kMaskIntra = 2;   // fba_object_mask value for "BAP only"
+using fba::BapLabel;
+using fba::RangeLevels;
+constexpr int kMaskIntra = fba::kMaskBapOnly;
 constexpr int kLookAheadBits = 14;
 constexpr int kZeroRunLimit = 22;
 
@@ -53,8 +56,6 @@ bool Peek32(const Bits& b, size_t pos, uint32_t* v) {
 
 bool IsBoundaryCode(uint32_t v) { return v == kFbaEndCode || v == kFbaPlaneStartCode || v == kFbaPlaneStartCodeOld; }
 
-int64_t RangeLevels(int field, int scaler) { return static_cast<int64_t>(field) * kFbaRangeDelta / scaler; }
-
 // The smallest 5-bit field whose range covers `levels` (>= 0), or -1.
 int RangeField(int64_t levels, int scaler) {
   for (int v = 0; v <= kFbaMaxRangeField; ++v) {
@@ -62,8 +63,6 @@ int RangeField(int64_t levels, int scaler) {
   }
   return -1;
 }
-
-std::string BapLabel(int b) { return "BAP " + std::to_string(b) + " (" + std::string(Bap(b).name) + ")"; }
 
 enum class Reason { kNone, kFirst, kMask, kRange, kPeriod, kRewind };
 
@@ -553,243 +552,6 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     out.stats = stats;
     return out;
   }
-}
-
-// ---- decoder ---------------------------------------------------------------------------
-
-namespace {
-
-// The byte-aligned look-ahead of fact sheet §3: the 32 bits at Slot(position), or false.
-bool PeekAligned(const BitReader& r, uint32_t* v) {
-  const uint64_t p = r.position();
-  const uint64_t s = (p % 8 == 0) ? p + 8 : (p + 7) / 8 * 8;
-  if (s + 32 > r.size_bits()) return false;
-  BitReader copy = r;
-  if (!copy.Skip(s - p).ok()) return false;
-  auto x = copy.ReadBits(32);
-  if (!x.ok()) return false;
-  *v = *x;
-  return true;
-}
-
-std::string Hex(uint32_t v) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "0x%08X", v);
-  return buf;
-}
-
-}  // namespace
-
-Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
-  BitReader r(data, size);
-  FbaDecoded out;
-  auto where = [&](const std::string& what) { return r.Where() + "frame " + std::to_string(out.planes) + ": " + what; };
-  auto bits = [&](int n) -> Result<uint32_t> {
-    auto v = r.ReadBits(n);
-    if (!v.ok()) return MakeError(v.error().code, v.error().message + " (frame " + std::to_string(out.planes) + ")");
-    return *v;
-  };
-  BS_ASSIGN_OR_RETURN(uint32_t start, bits(32));
-  if (start != kFbaObjectStartCode && start != kFbaObjectStartCodeOld) {
-    return MakeError(ErrorCode::kCorrupt, "bit 0: expected the fba_object start code 0x000001BA, found " + Hex(start));
-  }
-  std::array<uint8_t, kNumBaps> mask{};
-  std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
-  std::array<FrequencyModel, kNumBaps> models;
-  bool have_intra = false;
-  bool dct_mode = false;
-  std::vector<DctTrackDecoder> dtracks(kNumBaps, DctTrackDecoder(DctSteps{}));
-  std::vector<DctSamples> dsamples(kNumBaps);
-  size_t seg_len = 0, seg_pos = 0;
-  int64_t number = 0;
-  int quant = 0;
-  for (;;) {
-    if (static_cast<size_t>(out.planes) >= options_.max_frames) {
-      return MakeError(ErrorCode::kLimit, where("more than " + std::to_string(options_.max_frames) + " frames"));
-    }
-    uint32_t code = 0;
-    FbaPlaneInfo info;
-    const uint64_t plane_start = r.position();
-    if (PeekAligned(r, &code) && (code == kFbaPlaneStartCode || code == kFbaPlaneStartCodeOld)) {
-      info.start_code = true;
-      if (r.byte_aligned()) {
-        BS_RETURN_IF_ERROR(r.Skip(8));
-      } else {
-        r.AlignToByte();
-      }
-      BS_RETURN_IF_ERROR(r.Skip(32));
-    }
-    BS_ASSIGN_OR_RETURN(uint32_t is_intra, bits(1));
-    BS_ASSIGN_OR_RETURN(uint32_t m, bits(2));
-    if (m & 1u) return MakeError(ErrorCode::kUnsupported, where("the plane carries FAPs (fba_object_mask " + std::to_string(m) + "); this decoder reads BAP-only streams"));
-    if (m == 0) return MakeError(ErrorCode::kCorrupt, where("fba_object_mask 0 (neither FAPs nor BAPs)"));
-    if (is_intra) {
-      BS_ASSIGN_OR_RETURN(uint32_t is_rate, bits(1));
-      if (is_rate) {
-        BS_ASSIGN_OR_RETURN(uint32_t rate, bits(8));
-        BS_ASSIGN_OR_RETURN(uint32_t sec, bits(4));
-        BS_ASSIGN_OR_RETURN(uint32_t off, bits(1));
-        double fps = rate + sec / 16.0;
-        if (off) fps = fps * 1000.0 / 1001.0;
-        if (fps > 0) out.fps = fps;
-      }
-      BS_ASSIGN_OR_RETURN(uint32_t is_tc, bits(1));
-      if (is_tc) {
-        BS_RETURN_IF_ERROR(bits(11).status());
-        BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
-        if (!marker) return MakeError(ErrorCode::kCorrupt, where("time code marker bit is 0, expected 1"));
-        BS_RETURN_IF_ERROR(bits(6).status());
-      }
-    }
-    int64_t skip = 0;
-    BS_ASSIGN_OR_RETURN(uint32_t has_skip, bits(1));
-    if (has_skip) {
-      for (;;) {
-        BS_ASSIGN_OR_RETURN(uint32_t chunk, bits(4));
-        skip += chunk;
-        if (chunk < 15) break;
-        if (skip > 100000000) return MakeError(ErrorCode::kLimit, where("number_of_frames_to_skip over 10^8"));
-      }
-    }
-    ArithDecoder dec(&r);
-    // DCT mode: dct_segment_length_minus1, then one dct_segment() per masked BAP (§7).
-    auto read_dct_segments = [&](bool intra) -> Status {
-      BS_ASSIGN_OR_RETURN(uint32_t lm1, bits(4));
-      seg_len = lm1 + 1;
-      seg_pos = 0;
-      for (int g = 1; g <= kNumBapGroups; ++g) {
-        for (int b : BapGroup(g)) {
-          const size_t k = static_cast<size_t>(b - 1);
-          if (!mask[k]) continue;
-          auto s = dtracks[k].Decode(&r, intra);
-          if (!s.ok()) return MakeError(s.error().code, where("DCT segment of " + BapLabel(b) + ": " + s.error().message));
-          dsamples[k] = *s;
-        }
-      }
-      ++out.dct_segments;
-      info.dct_segment = true;
-      return Status::Ok();
-    };
-    if (is_intra) {
-      if (dct_mode && seg_pos < seg_len) {
-        return MakeError(ErrorCode::kCorrupt, where("an intra plane inside a DCT segment (frame " + std::to_string(seg_pos + 1) +
-                                                    " of " + std::to_string(seg_len) + ")"));
-      }
-      BS_ASSIGN_OR_RETURN(uint32_t q, bits(5));
-      quant = static_cast<int>(q);
-      for (int g = 1; g <= kNumBapGroups; ++g) {
-        BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
-        if (!marker) return MakeError(ErrorCode::kCorrupt, where("marker bit before the mask type of BAP group " + std::to_string(g) + " is 0, expected 1"));
-        BS_ASSIGN_OR_RETURN(uint32_t type, bits(2));
-        if (type == 2) return MakeError(ErrorCode::kCorrupt, where("BAP group " + std::to_string(g) + " has mask type 2, expected 0, 1 or 3"));
-        for (int b : BapGroup(g)) {
-          uint32_t bit = type == 3 ? 1 : 0;
-          if (type == 1) {
-            BS_ASSIGN_OR_RETURN(bit, bits(1));
-          }
-          mask[static_cast<size_t>(b - 1)] = static_cast<uint8_t>(bit);
-        }
-      }
-      BS_RETURN_IF_ERROR(bits(1).status());  // suggested_gender
-      BS_ASSIGN_OR_RETURN(uint32_t coding_type, bits(1));
-      out.coding_type = static_cast<int>(coding_type);
-      dct_mode = coding_type == 1;
-      if (dct_mode) {
-        for (int b = 1; b <= kNumBaps; ++b) {
-          const size_t k = static_cast<size_t>(b - 1);
-          if (mask[k]) dtracks[k] = DctTrackDecoder(FbaDctSteps(b, quant, options_.bqp));
-        }
-        BS_RETURN_IF_ERROR(read_dct_segments(true));
-      } else {
-      BS_ASSIGN_OR_RETURN(uint32_t flags, bits(4));
-      const int scaler = RangeScaler(quant);
-      std::array<int64_t, kNumBaps>* arrays[4] = {&imax, &imin, &pmax, &pmin};
-      for (int a = 0; a < 4; ++a) {
-        if (!(flags & (8u >> a))) continue;
-        for (int g = 1; g <= kNumBapGroups; ++g) {
-          auto grp = BapGroup(g);
-          for (size_t j = 0; j < grp.size(); ++j) {
-            if (j % 4 == 0) {
-              BS_ASSIGN_OR_RETURN(uint32_t marker, bits(1));
-              if (!marker) return MakeError(ErrorCode::kCorrupt, where("marker bit in a min/max array is 0, expected 1"));
-            }
-            const size_t k = static_cast<size_t>(grp[j] - 1);
-            if (!mask[k]) continue;
-            BS_ASSIGN_OR_RETURN(uint32_t v, bits(5));
-            const int64_t levels = RangeLevels(static_cast<int>(v), scaler);
-            (*arrays[a])[k] = (a % 2 == 0) ? levels : -levels;
-          }
-        }
-      }
-      for (int b = 1; b <= kNumBaps; ++b) {
-        const size_t k = static_cast<size_t>(b - 1);
-        step[k] = static_cast<int64_t>(BapStep(b, options_.bqp)) * kBapPredScale[static_cast<size_t>(quant)];
-        if (mask[k]) models[k].Reset(static_cast<int>(pmax[k] - pmin[k] + 1));
-      }
-      BS_RETURN_IF_ERROR(dec.StartSegment());
-      for (int g = 1; g <= kNumBapGroups; ++g) {
-        for (int b : BapGroup(g)) {
-          const size_t k = static_cast<size_t>(b - 1);
-          if (!mask[k]) continue;
-          BS_ASSIGN_OR_RETURN(uint32_t s, dec.DecodeUniform(static_cast<uint32_t>(imax[k] - imin[k] + 1)));
-          prev[k] = FbaDequantize(static_cast<int64_t>(s) + imin[k], step[k]);
-        }
-      }
-      BS_RETURN_IF_ERROR(dec.EndSegment());
-      }  // coding_type 0
-      have_intra = true;
-      ++out.intra_frames;
-      out.quant = quant;
-    } else {
-      if (!have_intra) return MakeError(ErrorCode::kCorrupt, where("a predictive frame before the first intra frame"));
-      if (dct_mode) {
-        if (seg_pos >= seg_len) BS_RETURN_IF_ERROR(read_dct_segments(false));
-      } else {
-      BS_RETURN_IF_ERROR(dec.StartSegment());
-      for (int g = 1; g <= kNumBapGroups; ++g) {
-        for (int b : BapGroup(g)) {
-          const size_t k = static_cast<size_t>(b - 1);
-          if (!mask[k]) continue;
-          BS_ASSIGN_OR_RETURN(int s, dec.DecodeSymbol(models[k]));
-          models[k].Update(s);
-          prev[k] += FbaDequantize(static_cast<int64_t>(s) + pmin[k], step[k]);
-          if (prev[k] > INT32_MAX || prev[k] < INT32_MIN) {
-            return MakeError(ErrorCode::kCorrupt, where("BAP " + std::to_string(b) + " leaves the 32-bit range"));
-          }
-        }
-      }
-      BS_RETURN_IF_ERROR(dec.EndSegment());
-      }  // coding_type 0
-    }
-    if (dct_mode) {
-      for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
-        if (mask[k]) prev[k] = dsamples[k][seg_pos];
-      }
-      ++seg_pos;
-    }
-    BapFrame f;
-    f.number = static_cast<int>(number);
-    f.mask = mask;
-    info.number = f.number;
-    info.intra = is_intra != 0;
-    info.skip = static_cast<int>(skip);
-    info.baps = f.CountSet();
-    info.bits = r.position() - plane_start;
-    out.plane_info.push_back(info);
-    for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
-      if (mask[k]) f.value[k] = static_cast<int32_t>(prev[k]);
-    }
-    out.frames.push_back(f);
-    ++out.planes;
-    number += 1 + skip;
-    if (number > INT32_MAX) return MakeError(ErrorCode::kLimit, where("frame numbers beyond 2^31"));
-    if (PeekAligned(r, &code) && code == kFbaEndCode) break;
-  }
-  if (dct_mode && seg_pos < seg_len) {
-    return MakeError(ErrorCode::kCorrupt, r.Where() + "the stream ends inside a DCT segment (after frame " +
-                                              std::to_string(seg_pos) + " of " + std::to_string(seg_len) + ")");
-  }
-  return out;
 }
 
 }  // namespace bonestream::codec

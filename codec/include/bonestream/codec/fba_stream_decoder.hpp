@@ -1,0 +1,133 @@
+// The FBA (BAP) decoder as a push decoder, shaped like FFmpeg's send/receive: the caller
+// sends the bytes of an fba_object as they arrive, in chunks of any size (one byte works),
+// and receives one decoded plane (frame) at a time, into a frame it owns, as soon as the
+// plane's bits are complete. FbaDecoder::Decode (fba_stream.hpp) is this decoder fed the
+// whole buffer at once. Behaviour (when a plane counts as complete, errors, memory):
+// conformance/SPEC-FBA.md §8.
+//
+//   FbaStreamDecoder dec;
+//   while (read some bytes) {
+//     dec.Send(bytes, n);
+//     while (true) {
+//       auto r = dec.Receive(&frame);
+//       if (!r.ok()) { report r.error(); stop; }
+//       if (*r != FbaReceive::kFrame) break;   // kAgain: send more bytes
+//       use(frame);
+//     }
+//   }
+//   dec.Flush();  then Receive until kEndOfStream (or an error).
+//
+// The decoder is a plain value: a copy continues independently from the same point (no
+// shared state). One decoder must not be used from two threads at once; distinct decoders
+// may be used concurrently.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "bonestream/codec/arith_coder.hpp"
+#include "bonestream/codec/bap_frame.hpp"
+#include "bonestream/codec/bit_reader.hpp"
+#include "bonestream/codec/dct_segment_coder.hpp"
+#include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/codec/status.hpp"
+
+namespace bonestream::codec {
+
+enum class FbaReceive {
+  kFrame,        // *frame (and *info) hold the next decoded plane
+  kAgain,        // the next plane is not complete yet: Send more bytes (or Flush)
+  kEndOfStream,  // the end code was read (or the stream was flushed after it): no more frames
+};
+
+class FbaStreamDecoder {
+ public:
+  explicit FbaStreamDecoder(FbaDecodeOptions options = {});
+
+  // Appends bytes (size 0 is allowed). Bytes after the fba_object end code are counted and
+  // ignored. Error: kInvalidArgument after Flush() (call Reset() for a new stream).
+  Status Send(const uint8_t* data, size_t size);
+  Status Send(const std::vector<uint8_t>& bytes) { return Send(bytes.data(), bytes.size()); }
+  // End of the input: no more bytes will come, so the remaining planes are decoded against
+  // the end of the data (a stream that stops inside a plane is then kTruncated).
+  void Flush();
+  // Decodes the next plane into *frame (every field written: number, mask, values; values
+  // of BAPs the mask does not set are 0) and *info when not null. On kAgain, kEndOfStream
+  // or an error, *frame and *info hold unspecified contents. A damaged plane returns an
+  // error whose message starts "bit N: frame K:" (N from the first byte sent); the error is
+  // final: later calls return it again (an fba_object has no resynchronization point).
+  Result<FbaReceive> Receive(BapFrame* frame, FbaPlaneInfo* info = nullptr);
+  // Back to the state of a new decoder with the same options.
+  void Reset();
+
+  // The stream as decoded so far (FbaDecoded's fields of the same names).
+  double fps() const { return state_.fps; }
+  int planes() const { return state_.planes; }
+  int intra_frames() const { return state_.intra_frames; }
+  int quant() const { return state_.quant; }
+  int coding_type() const { return state_.coding_type; }
+  int dct_segments() const { return state_.dct_segments; }
+  // Bytes sent so far, bytes still held (not yet consumed by a completed plane), and the
+  // stream bit position where the next plane starts.
+  uint64_t bytes_sent() const { return bytes_sent_; }
+  size_t buffered_bytes() const { return buffer_.size() - std::min(buffer_.size(), static_cast<size_t>(state_.pos_bits / 8)); }
+  uint64_t bit_position() const { return origin_bytes_ * 8 + state_.pos_bits; }
+  bool flushed() const { return flushed_; }
+  bool ended() const { return state_.ended; }
+  uint64_t ignored_bytes() const { return ignored_bytes_; }  // sent after the end code
+
+ private:
+  // What the decoding of the next plane depends on, in two parts. A plane is decoded on a
+  // copy of the small part (scratch_) that replaces state_ only when the plane did not need
+  // bytes not yet sent; the per-BAP models and DCT contexts (large) are saved one by one
+  // before their first change in an attempt (journal) and put back when it needed more bytes.
+  struct State {
+    uint64_t pos_bits = 0;       // next plane, relative to buffer_[0]
+    bool started = false;        // the object start code has been read
+    bool ended = false;
+    double fps = 30.0;
+    int planes = 0;
+    int intra_frames = 0;
+    int quant = 0;
+    int coding_type = 0;
+    int dct_segments = 0;
+    bool have_intra = false;
+    bool dct_mode = false;
+    int64_t number = 0;
+    size_t seg_len = 0, seg_pos = 0;
+    std::array<uint8_t, kNumBaps> mask{};
+    std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
+  };
+  struct PerBap {
+    FrequencyModel model;                           // predictive mode: the P model
+    DctTrackDecoder dtrack{DctSteps{}};             // DCT mode: the track's context
+    DctSamples samples{};                           // DCT mode: the current segment
+  };
+  enum class Step { kFrame, kProgress, kEnd };
+  Result<Step> DecodeStep(BitReader& r, State& s, BapFrame* frame, FbaPlaneInfo* info);
+  PerBap& Touch(size_t k);  // per_bap_[k], saved first when journaling
+  void Rollback();
+  void Compact();
+
+  FbaDecodeOptions options_;
+  std::vector<uint8_t> buffer_;  // bytes from origin_bytes_ on
+  uint64_t origin_bytes_ = 0;
+  uint64_t bytes_sent_ = 0;
+  uint64_t ignored_bytes_ = 0;   // sent after the end code
+  bool flushed_ = false;
+  uint64_t tried_at_ = ~uint64_t{0};  // bytes_sent() when an attempt last needed more bytes
+  State state_;
+  State scratch_;
+  std::vector<PerBap> per_bap_;
+  bool journal_ = false;
+  std::vector<PerBap> saved_;           // saved_[k] valid when saved_flag_[k]
+  std::vector<uint8_t> saved_flag_;
+  std::vector<size_t> saved_list_;
+  std::optional<Error> error_;
+};
+
+}  // namespace bonestream::codec
