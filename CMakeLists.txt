@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(bonestream VERSION 0.1.0 LANGUAGES CXX)
+project(bonestream VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,6 +16,10 @@ option(BONESTREAM_WERROR "Treat warnings as errors" ON)
 option(BONESTREAM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(BONESTREAM_BENCH "Build the benchmarks" ON)
 option(BONESTREAM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# The embeddable decoder alone (codec/ with its C API, the installed-package example test and
+# the install rules): nothing beyond a C/C++ compiler is needed. Skips scene, tools, tests,
+# conformance, benchmarks and fuzzers, which need GLM, Draco, tinygltf, zlib, CLI11, GTest...
+option(BONESTREAM_DECODER_ONLY "Build only the decoder library, its C API and install rules" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(BONESTREAM_WERROR)
@@ -27,9 +31,15 @@ if(BONESTREAM_SANITIZE)
 endif()
 
 enable_testing()
+include(GNUInstallDirs)
 
 # Every module globs its own sources, so a new file needs no CMake edit.
 add_subdirectory(codec)
+include(cmake/install.cmake)
+include(cmake/example_test.cmake)
+if(BONESTREAM_DECODER_ONLY)
+  return()
+endif()
 add_subdirectory(scene)
 add_subdirectory(tools)
 add_subdirectory(tests)

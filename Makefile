@@ -2,8 +2,10 @@
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
+DECODER_BUILD ?= build-decoder
+PREFIX ?= /usr/local
 
-.PHONY: deps deps-extra build asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean
+.PHONY: deps deps-extra build asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install
 
 deps:
 	@bash scripts/install-deps.sh
@@ -45,5 +47,18 @@ fuzz: deps-extra
 fuzz-smoke: deps-extra
 	@FUZZ_SECONDS=10 bash scripts/fuzz.sh
 
+# The embeddable decoder alone (needs only a C/C++ compiler): bonestream_decoder and
+# bonestream_codec, the C API, the installed-package example test.
+$(DECODER_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(DECODER_BUILD) -DCMAKE_BUILD_TYPE=Release -DBONESTREAM_DECODER_ONLY=ON
+
+decoder: $(DECODER_BUILD)/CMakeCache.txt
+	cmake --build $(DECODER_BUILD) -j $(JOBS)
+
+# Headers, libraries, CMake package and pkg-config file into $(PREFIX) (make install
+# PREFIX=$$HOME/.local; DESTDIR is honoured). Built decoder-only, so no other dependency.
+install: decoder
+	cmake --install $(DECODER_BUILD) --prefix $(PREFIX)
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) build-fuzz
+	rm -rf $(BUILD) $(ASAN_BUILD) $(DECODER_BUILD) build-fuzz

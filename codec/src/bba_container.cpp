@@ -3,7 +3,6 @@
 #include <cstring>
 
 #include "bonestream/codec/crc32.hpp"
-#include "bonestream/codec/file_io.hpp"
 
 namespace bonestream::codec {
 namespace {
@@ -230,13 +229,6 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
   }
   return file;
 }
-
-Result<BbaFile> ReadBbaFile(const std::string& path) {
-  BS_ASSIGN_OR_RETURN(auto bytes, ReadFileBytes(path));
-  return ParseBbaFile(bytes.data(), bytes.size(), path);
-}
-
-Status WriteBbaFile(const std::string& path, const BbaFile& file) { return WriteFileAtomic(path, SerializeBbaFile(file)); }
 
 Result<std::vector<BbaDecodedFrame>> DecodeBbaUnits(const BbaFile& file, size_t first_unit) {
   BbaDecoder decoder;
