@@ -14,11 +14,11 @@
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 
+#include "real_bap_files.hpp"
+
 using namespace bonestream::codec;
 
 namespace {
-
-const std::string kBapDir = std::string(BONESTREAM_SHARED_DATA) + "/bap";
 
 std::vector<uint8_t> EncodeBap(const std::string& name) {
   auto t = ReadBapFile(kBapDir + "/" + name, {}, nullptr);

@@ -13,24 +13,12 @@
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/fba_stream_decoder.hpp"
 
+#include "real_bap_files.hpp"
+
 using namespace bonestream;
 using namespace bonestream::codec;
 
 namespace {
-
-const std::string kBapDir = std::string(BONESTREAM_SHARED_DATA) + "/bap";
-
-std::vector<std::string> RealBapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(kBapDir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string name = e.path().filename().string();
-    if (name == "SOURCE.md" || name == "INVENTORY.tsv") continue;
-    files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 struct Pushed {
   std::vector<BapFrame> frames;

@@ -15,24 +15,12 @@
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/quantizer.hpp"
 
+#include "real_bap_files.hpp"
+
 namespace bs = bonestream;
 using namespace bonestream::codec;
 
 namespace {
-
-const std::string kBapDir = std::string(BONESTREAM_SHARED_DATA) + "/bap";
-
-std::vector<std::string> RealBapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(kBapDir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string name = e.path().filename().string();
-    if (name == "SOURCE.md" || name == "INVENTORY.tsv") continue;
-    files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 // Checks decode(encode(seq)) == recon and the quantization error bound; returns the stream.
 FbaEncoded RoundTrip(const BapSequence& seq, int q, const std::string& what) {
