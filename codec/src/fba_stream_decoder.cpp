@@ -43,7 +43,7 @@ std::string Hex(uint32_t v) {
 }  // namespace
 
 FbaStreamDecoder::FbaStreamDecoder(FbaDecodeOptions options)
-    : options_(options), per_bap_(kNumBaps), saved_(kNumBaps), saved_flag_(kNumBaps, 0) {}
+    : options_(options) {}
 
 void FbaStreamDecoder::Reset() { *this = FbaStreamDecoder(options_); }
 
@@ -61,23 +61,6 @@ Status FbaStreamDecoder::Send(const uint8_t* data, size_t size) {
 }
 
 void FbaStreamDecoder::Flush() { flushed_ = true; }
-
-FbaStreamDecoder::PerBap& FbaStreamDecoder::Touch(size_t k) {
-  if (journal_ && !saved_flag_[k]) {
-    saved_[k] = per_bap_[k];  // reuses saved_[k]'s capacity after the first time
-    saved_flag_[k] = 1;
-    saved_list_.push_back(k);
-  }
-  return per_bap_[k];
-}
-
-void FbaStreamDecoder::Rollback() {
-  for (size_t k : saved_list_) {
-    std::swap(per_bap_[k], saved_[k]);
-    saved_flag_[k] = 0;
-  }
-  saved_list_.clear();
-}
 
 void FbaStreamDecoder::Compact() {
   const size_t consumed = static_cast<size_t>(state_.pos_bits / 8);
@@ -105,12 +88,13 @@ Result<FbaReceive> FbaStreamDecoder::Receive(BapFrame* frame, FbaPlaneInfo* info
       journal_ = true;
       step = DecodeStep(r, scratch_, frame, info);
       if (r.hit_end()) {
-        Rollback();
+        models_.Rollback();
+        dct_.Rollback();
         tried_at_ = bytes_sent();
         return FbaReceive::kAgain;
       }
-      for (size_t k : saved_list_) saved_flag_[k] = 0;
-      saved_list_.clear();
+      models_.Commit();
+      dct_.Commit();
       std::swap(state_, scratch_);
     }
     if (!step.ok()) {
@@ -223,10 +207,10 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
       for (int b : BapGroup(g)) {
         const size_t k = static_cast<size_t>(b - 1);
         if (!s.mask[k]) continue;
-        PerBap& pb = Touch(k);
-        auto d = pb.dtrack.Decode(&r, intra);
+        DctTrack& t = dct_.Touch(k, journal_);
+        auto d = t.decoder.Decode(&r, intra);
         if (!d.ok()) return MakeError(d.error().code, where("DCT segment of " + BapLabel(b) + ": " + d.error().message));
-        pb.samples = *d;
+        t.samples = *d;
       }
     }
     ++s.dct_segments;
@@ -260,7 +244,7 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
     if (s.dct_mode) {
       for (int b = 1; b <= kNumBaps; ++b) {
         const size_t k = static_cast<size_t>(b - 1);
-        if (s.mask[k]) Touch(k).dtrack = DctTrackDecoder(FbaDctSteps(b, s.quant, options_.bqp));
+        if (s.mask[k]) dct_.Touch(k, journal_).decoder = DctTrackDecoder(FbaDctSteps(b, s.quant, options_.bqp));
       }
       BS_RETURN_IF_ERROR(read_dct_segments(true));
     } else {
@@ -287,7 +271,7 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
       for (int b = 1; b <= kNumBaps; ++b) {
         const size_t k = static_cast<size_t>(b - 1);
         s.step[k] = static_cast<int64_t>(BapStep(b, options_.bqp)) * kBapPredScale[static_cast<size_t>(s.quant)];
-        if (s.mask[k]) Touch(k).model.Reset(static_cast<int>(s.pmax[k] - s.pmin[k] + 1));
+        if (s.mask[k]) models_.Touch(k, journal_).Reset(static_cast<int>(s.pmax[k] - s.pmin[k] + 1));
       }
       BS_RETURN_IF_ERROR(dec.StartSegment());
       for (int g = 1; g <= kNumBapGroups; ++g) {
@@ -312,7 +296,7 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
         for (int b : BapGroup(g)) {
           const size_t k = static_cast<size_t>(b - 1);
           if (!s.mask[k]) continue;
-          FrequencyModel& model = Touch(k).model;
+          FrequencyModel& model = models_.Touch(k, journal_);
           BS_ASSIGN_OR_RETURN(int sym, dec.DecodeSymbol(model));
           model.Update(sym);
           s.prev[k] += FbaDequantize(static_cast<int64_t>(sym) + s.pmin[k], s.step[k]);
@@ -326,7 +310,7 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
   }
   if (s.dct_mode) {
     for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
-      if (s.mask[k]) s.prev[k] = per_bap_[k].samples[s.seg_pos];
+      if (s.mask[k]) s.prev[k] = dct_.items[k].samples[s.seg_pos];
     }
     ++s.seg_pos;
   }

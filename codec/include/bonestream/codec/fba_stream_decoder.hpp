@@ -102,15 +102,44 @@ class FbaStreamDecoder {
     std::array<uint8_t, kNumBaps> mask{};
     std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
   };
-  struct PerBap {
-    FrequencyModel model;                           // predictive mode: the P model
-    DctTrackDecoder dtrack{DctSteps{}};             // DCT mode: the track's context
-    DctSamples samples{};                           // DCT mode: the current segment
+  // Per-BAP state changed by an attempt, saved item by item before its first change
+  // (Touch) so that an attempt that needed more bytes can be undone (Rollback). Allocated
+  // on first use (a predictive stream never allocates the DCT tracks; a whole-buffer decode
+  // never journals).
+  template <typename T>
+  struct Journaled {
+    std::vector<T> items;
+    std::vector<T> saved;  // saved[k] valid when flag[k]
+    std::vector<uint8_t> flag;
+    std::vector<size_t> list;
+    T& Touch(size_t k, bool journal) {
+      if (items.empty()) items.resize(kNumBaps);
+      if (journal && saved.empty()) {
+        saved.resize(kNumBaps);
+        flag.assign(kNumBaps, 0);
+      }
+      if (journal && !flag[k]) {
+        saved[k] = items[k];  // reuses saved[k]'s capacity after the first time
+        flag[k] = 1;
+        list.push_back(k);
+      }
+      return items[k];
+    }
+    void Rollback() {
+      for (size_t k : list) std::swap(items[k], saved[k]);
+      Commit();
+    }
+    void Commit() {
+      for (size_t k : list) flag[k] = 0;
+      list.clear();
+    }
+  };
+  struct DctTrack {
+    DctTrackDecoder decoder{DctSteps{}};
+    DctSamples samples{};  // the current segment
   };
   enum class Step { kFrame, kProgress, kEnd };
   Result<Step> DecodeStep(BitReader& r, State& s, BapFrame* frame, FbaPlaneInfo* info);
-  PerBap& Touch(size_t k);  // per_bap_[k], saved first when journaling
-  void Rollback();
   void Compact();
 
   FbaDecodeOptions options_;
@@ -122,11 +151,9 @@ class FbaStreamDecoder {
   uint64_t tried_at_ = ~uint64_t{0};  // bytes_sent() when an attempt last needed more bytes
   State state_;
   State scratch_;
-  std::vector<PerBap> per_bap_;
+  Journaled<FrequencyModel> models_;  // predictive mode: the P model of each BAP
+  Journaled<DctTrack> dct_;           // DCT mode: each BAP's track context and segment
   bool journal_ = false;
-  std::vector<PerBap> saved_;           // saved_[k] valid when saved_flag_[k]
-  std::vector<uint8_t> saved_flag_;
-  std::vector<size_t> saved_list_;
   std::optional<Error> error_;
 };
 
