@@ -48,7 +48,7 @@ TEST(BbaContainer, RoundTrip) {
   EXPECT_EQ(back->model.bytes, file.model.bytes);
   ASSERT_EQ(back->units.size(), 12u);
   EXPECT_EQ(back->units[11].frame_number, 22u);
-  const auto index = back->IntraIndex();
+  const auto index = back->IntraUnits();
   ASSERT_EQ(index.size(), 4u);  // intra at frames 0, 6, 12, 18: the first key frame >= 5 frames after the last intra
   EXPECT_EQ(back->SeekUnit(0), 0u);
   EXPECT_EQ(back->SeekUnit(11), index[1].unit);
@@ -89,8 +89,9 @@ TEST(BbaContainer, MessagesNameTheProblem) {
   bytes[8] = 9;
   EXPECT_EQ(ParseBbaFile(bytes.data(), bytes.size(), "t.bba").error().code, ErrorCode::kUnsupported);
   bytes = SerializeBbaFile(MakeFile());
-  bytes[30] ^= 1;  // inside HEAD
+  bytes[30] ^= 1;  // inside the HEADER record
   const auto e = ParseBbaFile(bytes.data(), bytes.size(), "t.bba").error();
-  EXPECT_NE(e.message.find("CRC-32"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("CRC-16"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("byte 12"), std::string::npos) << e.message;  // where the record starts
   EXPECT_NE(e.message.find("t.bba"), std::string::npos);
 }
