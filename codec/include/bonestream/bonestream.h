@@ -1,5 +1,7 @@
 /* bonestream C API: the embeddable decoder of MPEG-4 character animation streams.
  *
+ *   BBA streams (.bba):        bs_demuxer       push bytes, get header / model / units / damage
+ *                              bs_bba_decoder   send units (or "lost"), receive frames, seek, sample
  *   FBA / BAP streams (.fba):  bs_fba_decoder   push bytes, receive BAP frames
  *
  * Shape (FFmpeg's send/receive): send input as it arrives, in chunks of any size, then
@@ -19,7 +21,8 @@
  *     names the stream position ("bit 1234: frame 17: ...").
  *
  * Link: pkg-config --cflags --libs bonestream, or find_package(bonestream) and
- * target_link_libraries(app bonestream::decoder). Behaviour: conformance/SPEC-FBA.md §8. */
+ * target_link_libraries(app bonestream::decoder). Behaviour: conformance/SPEC.md §2 and §6
+ * (container, demuxer, decoder, concealment), SPEC-FBA.md §8 (FBA). Example: examples/c_player.c. */
 #ifndef BONESTREAM_BONESTREAM_H
 #define BONESTREAM_BONESTREAM_H
 
@@ -56,8 +59,10 @@ typedef enum bs_status {
 /* A static name for a status: "ok", "again", "end", "corrupt", ... (never NULL). */
 const char* bs_status_name(bs_status status);
 
-/* Frame flags (bs_fba_frame.flags). */
-#define BS_FRAME_INTRA 0x1u       /* an intra plane: decodable without what came before */
+/* Frame flags (bs_fba_frame.flags; bs_bba_frame_flags). */
+#define BS_FRAME_INTRA 0x1u        /* FBA: an intra plane: decodable without what came before */
+#define BS_FRAME_INTERPOLATED 0x2u /* BBA: made between key frames (or by sampling) */
+#define BS_FRAME_CONCEALED 0x4u    /* BBA: not decoded: made up for lost units (SPEC.md §6.8) */
 #define BS_FRAME_START_CODE 0x8u  /* FBA: a plane start code preceded it */
 #define BS_FRAME_DCT_SEGMENT 0x10u /* FBA DCT mode: the plane carries a segment's data */
 
@@ -105,6 +110,113 @@ double bs_fba_decoder_frame_rate(const bs_fba_decoder* decoder); /* of the last 
 uint64_t bs_fba_decoder_frames(const bs_fba_decoder* decoder);   /* planes decoded */
 /* The message of the handle's last error ("" when none). Valid until the next call on it. */
 const char* bs_fba_decoder_last_error(const bs_fba_decoder* decoder);
+
+/* ---- BBA (.bba, bone-based animation): demuxer ------------------------------------- */
+
+typedef struct bs_demuxer bs_demuxer;
+
+typedef enum bs_event_type {
+  BS_EVENT_HEADER = 0,     /* the stream header: a BBA decoder can be created now */
+  BS_EVENT_MODEL = 1,      /* data/data_size: the model (model_type 1 skeleton record, 2 .sbm) */
+  BS_EVENT_UNIT = 2,       /* one access unit: frame_number, intra, data/data_size */
+  BS_EVENT_INDEX = 3,      /* the seek index (bs_demuxer_seek_offset) */
+  BS_EVENT_END = 4,        /* the END record */
+  BS_EVENT_DAMAGE = 5,     /* bytes skipped: offset, size, error, message */
+  BS_EVENT_UNITS_LOST = 6  /* units lost before the next unit: tell the decoder (send_lost) */
+} bs_event_type;
+
+/* One demuxer event. Pointers (data, message) stay valid until the demuxer's next call. */
+typedef struct bs_event {
+  bs_event_type type;
+  uint64_t offset;       /* stream byte offset of the record (DAMAGE: first skipped byte) */
+  uint64_t size;         /* record bytes (DAMAGE: bytes skipped) */
+  uint32_t frame_number; /* UNIT */
+  int intra;             /* UNIT: a random-access point */
+  const uint8_t* data;   /* UNIT: payload; MODEL: model bytes */
+  size_t data_size;
+  int model_type;        /* MODEL */
+  bs_status error;       /* DAMAGE: why */
+  const char* message;   /* DAMAGE: "byte 1234: ..." ("" otherwise) */
+  int have_last_frame;   /* UNITS_LOST: last_frame is the last frame delivered before the loss */
+  uint32_t last_frame;
+} bs_event;
+
+/* join_mid_stream: 0 for a stream read from its start; 1 for a receiver joining a live
+ * stream (bytes are skipped up to the first header record). */
+bs_status bs_demuxer_create(int join_mid_stream, bs_demuxer** out);
+void bs_demuxer_destroy(bs_demuxer* demuxer);
+bs_status bs_demuxer_push(bs_demuxer* demuxer, const uint8_t* data, size_t size);
+bs_status bs_demuxer_push_end(bs_demuxer* demuxer); /* no more input */
+/* BS_OK: *event holds the next event. BS_AGAIN: push more. BS_END: pushed to the end and
+ * everything is consumed. Damage is an event, not an error. */
+bs_status bs_demuxer_next(bs_demuxer* demuxer, bs_event* event);
+/* Restart at stream byte `offset` (the caller seeked its byte source there). */
+bs_status bs_demuxer_reset(bs_demuxer* demuxer, uint64_t offset);
+/* The byte offset of the intra unit to start at to reach `frame`, from the index record
+ * (BS_ERR_UNSUPPORTED when the stream has no index, or it was not read yet). */
+bs_status bs_demuxer_seek_offset(const bs_demuxer* demuxer, uint32_t frame, uint64_t* offset, uint32_t* unit_frame);
+int bs_demuxer_has_header(const bs_demuxer* demuxer);
+int bs_demuxer_truncated(const bs_demuxer* demuxer); /* after BS_END: no END record was seen */
+uint64_t bs_demuxer_damaged_bytes(const bs_demuxer* demuxer);
+const char* bs_demuxer_last_error(const bs_demuxer* demuxer);
+
+/* ---- BBA decoder --------------------------------------------------------------------- */
+
+typedef struct bs_bba_decoder bs_bba_decoder;
+
+/* A decoded BBA frame, owned by the caller and reused: create once, receive into it again
+ * and again (no allocation per frame once it has the stream's shape). */
+typedef struct bs_bba_frame bs_bba_frame;
+
+#define BS_BBA_BONE_COMPONENTS 16 /* tx ty tz, 3 Euler angles, sx sy sz, scaleOrientation x y z angle, cx cy cz */
+
+typedef enum bs_concealment { BS_CONCEAL_HOLD = 0, BS_CONCEAL_EXTRAPOLATE = 1 } bs_concealment;
+
+typedef struct bs_bba_decoder_options {
+  bs_concealment concealment; /* for the frames of lost units (SPEC.md §6.8) */
+  uint32_t max_extrapolation; /* BS_CONCEAL_EXTRAPOLATE: frames extrapolated, then held; 0: 8 */
+  int keep_sample_history;    /* 1: bs_bba_decoder_sample works (keeps the last two frames) */
+} bs_bba_decoder_options;
+
+/* From the header the demuxer has read (BS_ERR_INVALID_ARGUMENT before BS_EVENT_HEADER). */
+bs_status bs_bba_decoder_create(const bs_demuxer* demuxer, const bs_bba_decoder_options* options, bs_bba_decoder** out);
+bs_status bs_bba_decoder_clone(const bs_bba_decoder* decoder, bs_bba_decoder** out);
+void bs_bba_decoder_destroy(bs_bba_decoder* decoder);
+/* A BS_EVENT_UNIT event. A negative status: the unit is damaged; it counts as lost (the
+ * decoder conceals and continues at the next intra unit). */
+bs_status bs_bba_decoder_send_unit(bs_bba_decoder* decoder, const bs_event* unit);
+bs_status bs_bba_decoder_send_lost(bs_bba_decoder* decoder); /* for BS_EVENT_UNITS_LOST */
+bs_status bs_bba_decoder_flush(bs_bba_decoder* decoder);
+/* BS_OK: *frame holds the next frame. BS_AGAIN: send more units. BS_END: flushed, drained. */
+bs_status bs_bba_decoder_receive(bs_bba_decoder* decoder, bs_bba_frame* frame);
+/* Reset, and drop output before `frame`: then send units from the intra unit at or before
+ * it (bs_demuxer_seek_offset + bs_demuxer_reset). */
+bs_status bs_bba_decoder_seek(bs_bba_decoder* decoder, uint32_t frame);
+bs_status bs_bba_decoder_reset(bs_bba_decoder* decoder);
+/* The pose at time `frame_time` (in frames: seconds * frame rate) from the last two frames
+ * received (needs keep_sample_history): interpolated between them, the newest held after. */
+bs_status bs_bba_decoder_sample(const bs_bba_decoder* decoder, double frame_time, bs_bba_frame* frame);
+double bs_bba_decoder_frame_rate(const bs_bba_decoder* decoder);
+size_t bs_bba_decoder_bone_count(const bs_bba_decoder* decoder);
+int bs_bba_decoder_bone_id(const bs_bba_decoder* decoder, size_t bone);       /* -1 out of range */
+int bs_bba_decoder_rotation_order(const bs_bba_decoder* decoder, size_t bone); /* 0..23, -1 */
+size_t bs_bba_decoder_muscle_count(const bs_bba_decoder* decoder);
+int bs_bba_decoder_muscle_id(const bs_bba_decoder* decoder, size_t muscle);
+int bs_bba_decoder_coding_mode(const bs_bba_decoder* decoder); /* 0 predictive, 1 DCT */
+uint64_t bs_bba_decoder_concealed_frames(const bs_bba_decoder* decoder);
+const char* bs_bba_decoder_last_error(const bs_bba_decoder* decoder);
+
+bs_status bs_bba_frame_create(bs_bba_frame** out);
+void bs_bba_frame_destroy(bs_bba_frame* frame);
+uint32_t bs_bba_frame_number(const bs_bba_frame* frame);
+uint32_t bs_bba_frame_flags(const bs_bba_frame* frame); /* BS_FRAME_INTERPOLATED, BS_FRAME_CONCEALED */
+size_t bs_bba_frame_bone_count(const bs_bba_frame* frame);
+/* The 16 values of bone i (in the header's bone order), NULL out of range. */
+const double* bs_bba_frame_bone(const bs_bba_frame* frame, size_t bone);
+size_t bs_bba_frame_muscle_count(const bs_bba_frame* frame);
+/* Muscle i's values: which = 0 control points (x y z each), 1 weights, 2 knots; *count
+ * gets their number. NULL (and *count 0) when empty or out of range. */
+const double* bs_bba_frame_muscle_values(const bs_bba_frame* frame, size_t muscle, int which, size_t* count);
 
 #ifdef __cplusplus
 }
