@@ -14,22 +14,16 @@
 namespace bonestream::codec {
 namespace {
 
+using fba::Append;
 using fba::BapLabel;
+using fba::Bits;
+using fba::Plane;
+using fba::Put;
+using fba::RangeField;
 using fba::RangeLevels;
-constexpr int kMaskIntra = fba::kMaskBapOnly;
+using fba::Reason;
 constexpr int kLookAheadBits = 14;
 constexpr int kZeroRunLimit = 22;
-
-using Bits = std::vector<uint8_t>;  // one element per bit
-
-void Put(Bits* out, uint32_t value, int count) {
-  for (int i = count - 1; i >= 0; --i) out->push_back(static_cast<uint8_t>((value >> i) & 1u));
-}
-
-void Append(Bits* out, const BitWriter& w) {
-  const auto& bytes = w.bytes();
-  for (uint64_t i = 0; i < w.bit_count(); ++i) out->push_back(static_cast<uint8_t>((bytes[i >> 3] >> (7 - (i & 7))) & 1u));
-}
 
 // The position where a byte-aligned look-ahead starts (fact sheet §3): one whole byte
 // further when aligned, else the next byte boundary. It is also where next_start_code
@@ -55,25 +49,6 @@ bool Peek32(const Bits& b, size_t pos, uint32_t* v) {
 }
 
 bool IsBoundaryCode(uint32_t v) { return v == kFbaEndCode || v == kFbaPlaneStartCode || v == kFbaPlaneStartCodeOld; }
-
-// The smallest 5-bit field whose range covers `levels` (>= 0), or -1.
-int RangeField(int64_t levels, int scaler) {
-  for (int v = 0; v <= kFbaMaxRangeField; ++v) {
-    if (RangeLevels(v, scaler) >= levels) return v;
-  }
-  return -1;
-}
-
-enum class Reason { kNone, kFirst, kMask, kRange, kPeriod, kRewind };
-
-struct Plane {
-  bool intra = false;
-  int number = 0;
-  int skip = 0;
-  Reason reason = Reason::kNone;
-  Bits data;             // everything after the plane header
-  size_t seg_start = 0;  // where the arithmetic-coded segment starts in `data`
-};
 
 struct Ranges {
   std::array<int, kNumBaps> imax{}, imin{}, pmax{}, pmin{};  // 5-bit fields
@@ -121,7 +96,7 @@ class PlanEncoder {
   }
 
   // Codes every frame; `force` marks frames that must be intra.
-  Status Run(const std::vector<bool>& force, std::vector<Plane>* planes, std::vector<BapFrame>* recon) {
+  Status Run(const std::vector<Reason>& force, std::vector<Plane>* planes, std::vector<BapFrame>* recon) {
     planes->clear();
     recon->clear();
     const size_t n = frames_.size();
@@ -153,7 +128,7 @@ class PlanEncoder {
       Reason next_reason = Reason::kNone;
       std::array<int64_t, kNumBaps> cur = rec;
       while (j < n) {
-        if (force[j]) { next_reason = Reason::kRewind; break; }
+        if (force[j] != Reason::kNone) { next_reason = force[j]; break; }
         if (frames_[j].mask != mask) { next_reason = Reason::kMask; break; }
         if (o_.intra_period > 0 && j - i >= static_cast<size_t>(o_.intra_period)) { next_reason = Reason::kPeriod; break; }
         std::array<int64_t, kNumBaps> d{};
@@ -366,9 +341,10 @@ struct Assembly {
   std::vector<size_t> seg_begin, frame_end;
 };
 
-void WriteHeader(Bits* out, const Plane& p, bool explicit_skip, uint32_t rate, uint32_t sixteenths) {
+// The temporal fields sit at the same place whether they belong to the FAP or the BAP side.
+void WriteHeader(Bits* out, const Plane& p, uint32_t object_mask, bool explicit_skip, uint32_t rate, uint32_t sixteenths) {
   Put(out, p.intra ? 1 : 0, 1);
-  Put(out, kMaskIntra, 2);
+  Put(out, object_mask, 2);
   if (p.intra) {
     Put(out, 1, 1);  // is_frame_rate
     Put(out, rate, 8);
@@ -389,8 +365,8 @@ void WriteHeader(Bits* out, const Plane& p, bool explicit_skip, uint32_t rate, u
   }
 }
 
-Assembly Assemble(const std::vector<Plane>& planes, const std::vector<bool>& psc, bool explicit_last, uint32_t rate,
-                  uint32_t sixteenths) {
+Assembly Assemble(const std::vector<Plane>& planes, uint32_t object_mask, const std::vector<bool>& psc, bool explicit_last,
+                  uint32_t rate, uint32_t sixteenths) {
   Assembly a;
   Put(&a.bits, kFbaObjectStartCode, 32);
   for (size_t k = 0; k < planes.size(); ++k) {
@@ -398,7 +374,7 @@ Assembly Assemble(const std::vector<Plane>& planes, const std::vector<bool>& psc
       Stuff(&a.bits);
       Put(&a.bits, kFbaPlaneStartCode, 32);
     }
-    WriteHeader(&a.bits, planes[k], explicit_last && k + 1 == planes.size(), rate, sixteenths);
+    WriteHeader(&a.bits, planes[k], object_mask, explicit_last && k + 1 == planes.size(), rate, sixteenths);
     a.seg_begin.push_back(a.bits.size() + planes[k].seg_start);
     a.bits.insert(a.bits.end(), planes[k].data.begin(), planes[k].data.end());
     a.frame_end.push_back(a.bits.size());
@@ -430,14 +406,25 @@ DctSteps FbaDctSteps(int bap, int quant, BqpTable table) {
   return DctSteps{dc, std::max<int64_t>(1, (dc + 1) / 3)};
 }
 
-Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
+Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const { return EncodeAny(nullptr, &sequence); }
+Result<FbaEncoded> FbaEncoder::Encode(const FapSequence& face) const { return EncodeAny(&face, nullptr); }
+Result<FbaEncoded> FbaEncoder::Encode(const FapSequence& face, const BapSequence& body) const { return EncodeAny(&face, &body); }
+
+Result<FbaEncoded> FbaEncoder::EncodeAny(const FapSequence* face, const BapSequence* body) const {
   const FbaEncodeOptions& o = options_;
   if (o.quant < 0 || o.quant > kMaxQuant) {
     return MakeError(ErrorCode::kInvalidArgument, "bap_quant " + std::to_string(o.quant) + " is outside 0..31");
   }
+  if (o.fap_quant < 0 || o.fap_quant > kMaxQuant) {
+    return MakeError(ErrorCode::kInvalidArgument, "fap_quant " + std::to_string(o.fap_quant) + " is outside 0..31");
+  }
   if (o.intra_period < 0) return MakeError(ErrorCode::kInvalidArgument, "the intra period must be >= 0");
-  if (sequence.frames.empty()) return MakeError(ErrorCode::kInvalidArgument, "no frames to encode");
-  const double fps = o.frame_rate > 0 ? o.frame_rate : sequence.fps;
+  if (face && o.dct) return MakeError(ErrorCode::kUnsupported, "FAP data cannot be coded in DCT mode (coding_type 1 is BAP-only here)");
+  if ((!face || face->frames.empty()) && (!body || body->frames.empty())) {
+    return MakeError(ErrorCode::kInvalidArgument, "no frames to encode");
+  }
+  const uint32_t object_mask = (face ? 1u : 0u) | (body ? 2u : 0u);
+  const double fps = o.frame_rate > 0 ? o.frame_rate : face ? face->fps : body->fps;
   if (!(fps > 0) || fps >= 256) {
     return MakeError(ErrorCode::kInvalidArgument, "frame rate " + std::to_string(fps) + " is outside (0, 256) frames/s");
   }
@@ -451,23 +438,47 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     rate = 255;
     sixteenths = 15;
   }
-  std::vector<BapFrame> frames;
+  // One plane per frame number of either sequence (SPEC-FBA §9.6).
+  auto check_order = [](const auto& list) -> Status {
+    for (size_t i = 0; i < list.size(); ++i) {
+      if (list[i].number < 0) return MakeError(ErrorCode::kInvalidArgument, "negative frame number");
+      if (i > 0 && list[i].number <= list[i - 1].number) {
+        return MakeError(ErrorCode::kInvalidArgument, "frame numbers must increase: frame " + std::to_string(list[i].number) +
+                                                          " follows frame " + std::to_string(list[i - 1].number));
+      }
+    }
+    return Status::Ok();
+  };
+  std::vector<int> numbers;
+  if (body) {
+    BS_RETURN_IF_ERROR(check_order(body->frames));
+    for (const BapFrame& f : body->frames) numbers.push_back(f.number);
+  }
+  if (face) {
+    BS_RETURN_IF_ERROR(check_order(face->frames));
+    for (const FapFrame& f : face->frames) numbers.push_back(f.number);
+  }
+  std::sort(numbers.begin(), numbers.end());
+  numbers.erase(std::unique(numbers.begin(), numbers.end()), numbers.end());
   FbaEncodeStats stats;
-  if (sequence.frames.front().number < 0) return MakeError(ErrorCode::kInvalidArgument, "negative frame number");
-  if (sequence.frames.front().number > 0) {
-    BapFrame placeholder;  // SPEC-FBA §5.1: frame 0 with no BAP carries the gap
-    frames.push_back(placeholder);
+  if (numbers.front() > 0) {
+    numbers.insert(numbers.begin(), 0);  // SPEC-FBA §5.1: frame 0 with nothing set carries the gap
     stats.placeholder_frames = 1;
   }
-  for (size_t i = 0; i < sequence.frames.size(); ++i) {
-    if (i > 0 && sequence.frames[i].number <= sequence.frames[i - 1].number) {
-      return MakeError(ErrorCode::kInvalidArgument, "frame numbers must increase: frame " +
-                                                        std::to_string(sequence.frames[i].number) + " follows frame " +
-                                                        std::to_string(sequence.frames[i - 1].number));
-    }
-    frames.push_back(sequence.frames[i]);
+  std::vector<BapFrame> frames(numbers.size());
+  std::vector<FapFrame> faces(face ? numbers.size() : 0);
+  for (size_t k = 0; k < numbers.size(); ++k) frames[k].number = numbers[k];
+  for (size_t k = 0; k < faces.size(); ++k) faces[k].number = numbers[k];
+  auto slot = [&](int number) {
+    return static_cast<size_t>(std::lower_bound(numbers.begin(), numbers.end(), number) - numbers.begin());
+  };
+  if (body) {
+    for (const BapFrame& f : body->frames) frames[slot(f.number)] = f;
   }
-  if (o.union_mask) {
+  if (face) {
+    for (const FapFrame& f : face->frames) faces[slot(f.number)] = f;
+  }
+  if (o.union_mask && body) {
     std::array<uint8_t, kNumBaps> all{};
     for (const BapFrame& f : frames) {
       for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<uint8_t>(all[k] | f.mask[k]);
@@ -483,15 +494,48 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     }
   }
   const size_t n = frames.size();
-  std::vector<bool> force(n, false);
+  std::vector<Reason> force(n, Reason::kNone);
   std::vector<Plane> planes;
   FbaEncoded out;
   for (int round = 0;; ++round) {
     if (o.dct) {
       BS_RETURN_IF_ERROR(RunDct(o, frames, &planes, &out.recon, &stats.dct_segments));
     } else {
-      PlanEncoder enc(o, frames);
-      BS_RETURN_IF_ERROR(enc.Run(force, &planes, &out.recon));
+      // FAP+BAP: a plane is intra for both parts; the parts' own reasons are added to `force`
+      // until both agree (each round only adds intra frames, so this ends).
+      std::vector<Reason> both = force;
+      std::vector<Plane> fap_planes;
+      for (;;) {
+        if (body) {
+          PlanEncoder enc(o, frames);
+          BS_RETURN_IF_ERROR(enc.Run(both, &planes, &out.recon));
+        }
+        if (!face) break;
+        std::vector<Reason> fap_force = both;
+        for (size_t k = 0; k < n && body; ++k) {
+          if (planes[k].intra && fap_force[k] == Reason::kNone) fap_force[k] = planes[k].reason == Reason::kNone ? Reason::kMask : planes[k].reason;
+        }
+        BS_RETURN_IF_ERROR(fba::EncodeFapPlanes(o, faces, fap_force, &fap_planes, &out.face_recon));
+        bool grew = false;
+        for (size_t k = 1; k < n && body; ++k) {
+          if (fap_planes[k].intra && !planes[k].intra) {
+            both[k] = fap_planes[k].reason;
+            grew = true;
+          }
+        }
+        if (!grew) break;
+      }
+      if (face && !body) {
+        planes = std::move(fap_planes);
+        out.recon.assign(n, BapFrame{});
+        for (size_t k = 0; k < n; ++k) out.recon[k].number = numbers[k];
+      } else if (face) {
+        for (size_t k = 0; k < n; ++k) {
+          Plane& p = planes[k];
+          p.seg_start += fap_planes[k].data.size();
+          p.data.insert(p.data.begin(), fap_planes[k].data.begin(), fap_planes[k].data.end());
+        }
+      }
     }
     for (size_t k = 0; k < n; ++k) planes[k].skip = k + 1 < n ? frames[k + 1].number - frames[k].number - 1 : 0;
     // start-code emulation and the lost last frame: fixed point over the assembled stream
@@ -499,7 +543,7 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     bool explicit_last = false;
     Assembly a;
     for (int it = 0; it < 4 * static_cast<int>(n) + 8; ++it) {
-      a = Assemble(planes, psc, explicit_last, rate, sixteenths);
+      a = Assemble(planes, object_mask, psc, explicit_last, rate, sixteenths);
       bool changed = false;
       uint32_t v = 0;
       if (!psc[0] && Peek32(a.bits, Slot(32), &v) && (v == kFbaPlaneStartCode || v == kFbaPlaneStartCodeOld)) {
@@ -523,7 +567,7 @@ Result<FbaEncoded> FbaEncoder::Encode(const BapSequence& sequence) const {
     for (size_t k = 0; k < n && !o.dct; ++k) {  // DCT planes have no arithmetic-coded segment
       if (!RewindHazard(a.bits, a.seg_begin[k], a.frame_end[k])) continue;
       if (k + 1 < n && !planes[k + 1].intra && round < 8) {
-        force[k + 1] = true;
+        force[k + 1] = Reason::kRewind;
         reencode = true;
       } else {
         ++hazards;

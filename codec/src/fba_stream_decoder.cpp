@@ -70,7 +70,7 @@ void FbaStreamDecoder::Compact() {
   state_.pos_bits -= uint64_t{consumed} * 8;
 }
 
-Result<FbaReceive> FbaStreamDecoder::Receive(BapFrame* frame, FbaPlaneInfo* info) {
+Result<FbaReceive> FbaStreamDecoder::Receive(BapFrame* frame, FapFrame* face, FbaPlaneInfo* info) {
   if (error_) return *error_;
   if (frame == nullptr) return MakeError(ErrorCode::kInvalidArgument, "FBA decoder: null frame");
   for (;;) {
@@ -82,19 +82,21 @@ Result<FbaReceive> FbaStreamDecoder::Receive(BapFrame* frame, FbaPlaneInfo* info
     if (flushed_) {
       // Every byte is here: an attempt is final, no copy or journal needed.
       journal_ = false;
-      step = DecodeStep(r, state_, frame, info);
+      step = DecodeStep(r, state_, frame, face, info);
     } else {
       scratch_ = state_;
       journal_ = true;
-      step = DecodeStep(r, scratch_, frame, info);
+      step = DecodeStep(r, scratch_, frame, face, info);
       if (r.hit_end()) {
         models_.Rollback();
         dct_.Rollback();
+        fap_models_.Rollback();
         tried_at_ = bytes_sent();
         return FbaReceive::kAgain;
       }
       models_.Commit();
       dct_.Commit();
+      fap_models_.Commit();
       std::swap(state_, scratch_);
     }
     if (!step.ok()) {
@@ -124,7 +126,7 @@ Result<FbaReceive> FbaStreamDecoder::Receive(BapFrame* frame, FbaPlaneInfo* info
 // One syntax step at the reader's position: the object start code (kProgress), the end
 // code (kEnd), or one plane (kFrame). It reads what the whole-buffer decoder of earlier
 // versions read, in the same order, so that its result depends only on the bits read.
-Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State& s, BapFrame* frame,
+Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State& s, BapFrame* frame, FapFrame* face,
                                                             FbaPlaneInfo* info_out) {
   auto where = [&](const std::string& what) { return r.Where() + "frame " + std::to_string(s.planes) + ": " + what; };
   auto bits = [&](int n) -> Result<uint32_t> {
@@ -167,8 +169,8 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
   }
   BS_ASSIGN_OR_RETURN(uint32_t is_intra, bits(1));
   BS_ASSIGN_OR_RETURN(uint32_t m, bits(2));
-  if (m & 1u) return MakeError(ErrorCode::kUnsupported, where("the plane carries FAPs (fba_object_mask " + std::to_string(m) + "); this decoder reads BAP-only streams"));
   if (m == 0) return MakeError(ErrorCode::kCorrupt, where("fba_object_mask 0 (neither FAPs nor BAPs)"));
+  s.object_mask |= static_cast<int>(m);
   if (is_intra) {
     BS_ASSIGN_OR_RETURN(uint32_t is_rate, bits(1));
     if (is_rate) {
@@ -217,7 +219,9 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
     info.dct_segment = true;
     return Status::Ok();
   };
-  if (is_intra) {
+  if (m & 1u) BS_RETURN_IF_ERROR(DecodeFapPart(r, s, is_intra != 0));
+  const bool body = (m & 2u) != 0;
+  if (body && is_intra) {
     if (s.dct_mode && s.seg_pos < s.seg_len) {
       return MakeError(ErrorCode::kCorrupt, where("an intra plane inside a DCT segment (frame " + std::to_string(s.seg_pos + 1) +
                                                   " of " + std::to_string(s.seg_len) + ")"));
@@ -285,8 +289,7 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
       BS_RETURN_IF_ERROR(dec.EndSegment());
     }
     s.have_intra = true;
-    ++s.intra_frames;
-  } else {
+  } else if (body) {
     if (!s.have_intra) return MakeError(ErrorCode::kCorrupt, where("a predictive frame before the first intra frame"));
     if (s.dct_mode) {
       if (s.seg_pos >= s.seg_len) BS_RETURN_IF_ERROR(read_dct_segments(false));
@@ -308,15 +311,38 @@ Result<FbaStreamDecoder::Step> FbaStreamDecoder::DecodeStep(BitReader& r, State&
       BS_RETURN_IF_ERROR(dec.EndSegment());
     }
   }
-  if (s.dct_mode) {
+  if (is_intra) ++s.intra_frames;
+  if (body && s.dct_mode) {
     for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
       if (s.mask[k]) s.prev[k] = dct_.items[k].samples[s.seg_pos];
     }
     ++s.seg_pos;
   }
   frame->number = static_cast<int>(s.number);
-  frame->mask = s.mask;
-  for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) frame->value[k] = s.mask[k] ? static_cast<int32_t>(s.prev[k]) : 0;
+  for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+    frame->mask[k] = body ? s.mask[k] : 0;
+    frame->value[k] = frame->mask[k] ? static_cast<int32_t>(s.prev[k]) : 0;
+  }
+  int faps = 0;
+  if (m & 1u) {
+    for (uint8_t b : s.fap_mask) faps += b ? 1 : 0;
+  }
+  if (face) {
+    *face = FapFrame{};
+    face->number = frame->number;
+    if (m & 1u) {
+      face->mask = s.fap_mask;
+      for (size_t k = 2; k < static_cast<size_t>(kNumFaps); ++k) face->value[k] = s.fap_mask[k] ? static_cast<int32_t>(s.fprev[k]) : 0;
+      const auto& h = s.hprev;
+      if (s.fap_mask[0]) face->viseme = {static_cast<int32_t>(h[0]), static_cast<int32_t>(h[1]), static_cast<int32_t>(h[2]), s.fap_flags[0]};
+      if (s.fap_mask[1]) {
+        face->expression = {static_cast<int32_t>(h[3]), static_cast<int32_t>(h[4]), static_cast<int32_t>(h[5]),
+                            static_cast<int32_t>(h[6]), s.fap_flags[1], s.fap_flags[2]};
+      }
+    }
+  }
+  info.object_mask = static_cast<int>(m);
+  info.faps = faps;
   info.number = frame->number;
   info.intra = is_intra != 0;
   info.skip = static_cast<int>(skip);
@@ -336,11 +362,16 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
   d.Flush();
   FbaDecoded out;
   BapFrame frame;
+  FapFrame face;
   FbaPlaneInfo info;
   for (;;) {
-    BS_ASSIGN_OR_RETURN(FbaReceive got, d.Receive(&frame, &info));
+    BS_ASSIGN_OR_RETURN(FbaReceive got, d.Receive(&frame, &face, &info));
     if (got != FbaReceive::kFrame) break;  // kAgain cannot follow Flush()
     out.frames.push_back(frame);
+    if ((info.object_mask & fba::kMaskFap) && out.face_frames.empty()) {  // the first plane with FAPs
+      for (size_t k = 0; k + 1 < out.frames.size(); ++k) out.face_frames.emplace_back().number = out.frames[k].number;
+    }
+    if (!out.face_frames.empty() || (info.object_mask & fba::kMaskFap)) out.face_frames.push_back(face);
     out.plane_info.push_back(info);
   }
   out.fps = d.fps();
@@ -349,6 +380,8 @@ Result<FbaDecoded> FbaDecoder::Decode(const uint8_t* data, size_t size) const {
   out.quant = d.quant();
   out.coding_type = d.coding_type();
   out.dct_segments = d.dct_segments();
+  out.object_mask = d.object_mask();
+  out.fap_quant = d.fap_quant();
   return out;
 }
 

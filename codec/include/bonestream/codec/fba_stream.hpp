@@ -1,7 +1,8 @@
-// The MPEG-4 FBA object bitstream, BAP part (fba_object with BAP-only planes), laid out as
+// The MPEG-4 FBA object bitstream (fba_object with BAP, FAP or FAP+BAP planes), laid out as
 // the fact sheet ../shared/reference/fba-bitstream-facts.md describes the Visage|SDK codec:
 // fba_object start code, bit-contiguous planes (header + BAP data: masks, min/max arrays,
-// one arithmetic-coded segment), stuffing and the end code. The syntax, the decoding
+// one arithmetic-coded segment; FAP data: masks, min/max arrays, the viseme, expression and
+// low-level FAP segments, SPEC-FBA §9), stuffing and the end code. The syntax, the decoding
 // process and every decision taken where the sheet is silent are in conformance/SPEC-FBA.md.
 #pragma once
 
@@ -42,6 +43,13 @@ struct FbaEncodeOptions {
   // true: DCT mode (coding_type 1, SPEC-FBA.md §7): segments of up to 16 frames of one mask.
   // At quant 0 the encoder refuses a clip that it does not reproduce exactly (kOutOfRange).
   bool dct = false;
+  int fap_quant = 1;                  // FAP streams: fap_quant 0..31 (step FAP_QP[i] * fap_quant; 0: lossless)
+};
+
+// Face animation to code: FAP frames (fap_table.hpp for the coded fields and ranges).
+struct FapSequence {
+  double fps = 25.0;
+  std::vector<FapFrame> frames;  // increasing frame numbers; gaps are missing frames
 };
 
 struct FbaEncodeStats {
@@ -64,6 +72,8 @@ struct FbaEncoded {
   std::vector<uint8_t> bytes;
   // What a decoder outputs, frame by frame (the placeholder frame 0 included).
   std::vector<BapFrame> recon;
+  // FAP streams: what a decoder outputs as face frames, frame by frame (same numbering).
+  std::vector<FapFrame> face_recon;
   FbaEncodeStats stats;
 };
 
@@ -73,8 +83,15 @@ class FbaEncoder {
   // Frames must have increasing numbers; missing numbers become skip_frames. Errors: no
   // frames, bad options, a value that the syntax cannot carry at this quant (kOutOfRange).
   Result<FbaEncoded> Encode(const BapSequence& sequence) const;
+  // FAP-only stream (fba_object_mask 1), fps from the sequence unless options.frame_rate.
+  Result<FbaEncoded> Encode(const FapSequence& face) const;
+  // FAP+BAP stream (fba_object_mask 3): a plane for every frame number of either sequence
+  // (a number one of them lacks gets an empty mask there); the frame rate is face.fps unless
+  // options.frame_rate. Not in DCT mode (kUnsupported).
+  Result<FbaEncoded> Encode(const FapSequence& face, const BapSequence& body) const;
 
  private:
+  Result<FbaEncoded> EncodeAny(const FapSequence* face, const BapSequence* body) const;
   FbaEncodeOptions options_;
 };
 
@@ -90,7 +107,9 @@ struct FbaPlaneInfo {
   bool intra = false;
   bool start_code = false;   // a plane start code preceded it
   int skip = 0;              // number_of_frames_to_skip after it
+  int object_mask = 0;       // fba_object_mask: 1 FAP, 2 BAP, 3 both
   int baps = 0;              // BAPs coded
+  int faps = 0;              // FAPs coded (FAP 1 and 2 count one each)
   bool dct_segment = false;  // DCT mode: this plane starts a segment (carries its data)
   uint64_t bits = 0;         // from the end of the previous plane to the end of this one
 };
@@ -98,6 +117,11 @@ struct FbaPlaneInfo {
 struct FbaDecoded {
   double fps = 30.0;               // from the last intra frame's frame_rate fields
   std::vector<BapFrame> frames;    // numbered by the skip_frames fields
+  // Streams with FAPs: one per plane, like frames (empty masks where a plane has no FAPs);
+  // empty for BAP-only streams.
+  std::vector<FapFrame> face_frames;
+  int object_mask = 0;             // OR of the planes' fba_object_mask (1 FAP, 2 BAP, 3 both)
+  int fap_quant = 0;               // fap_quant of the last FAP intra frame
   int planes = 0;
   int intra_frames = 0;
   int quant = 0;                   // bap_quant of the last intra frame

@@ -33,6 +33,7 @@
 #include "bonestream/codec/bap_frame.hpp"
 #include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/dct_segment_coder.hpp"
+#include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -60,7 +61,11 @@ class FbaStreamDecoder {
   // or an error, *frame and *info hold unspecified contents. A damaged plane returns an
   // error whose message starts "bit N: frame K:" (N from the first byte sent); the error is
   // final: later calls return it again (an fba_object has no resynchronization point).
-  Result<FbaReceive> Receive(BapFrame* frame, FbaPlaneInfo* info = nullptr);
+  Result<FbaReceive> Receive(BapFrame* frame, FbaPlaneInfo* info = nullptr) { return Receive(frame, nullptr, info); }
+  // The same with the plane's FAP part (SPEC-FBA §9) in *face when not null: every field
+  // written; an empty mask when the plane carries no FAPs. Receive(frame, info) decodes the
+  // FAP part as well and drops it.
+  Result<FbaReceive> Receive(BapFrame* frame, FapFrame* face, FbaPlaneInfo* info = nullptr);
   // Back to the state of a new decoder with the same options.
   void Reset();
 
@@ -71,6 +76,8 @@ class FbaStreamDecoder {
   int quant() const { return state_.quant; }
   int coding_type() const { return state_.coding_type; }
   int dct_segments() const { return state_.dct_segments; }
+  int object_mask() const { return state_.object_mask; }  // OR of the planes' fba_object_mask
+  int fap_quant() const { return state_.fap_quant; }
   // Bytes sent so far, bytes still held (not yet consumed by a completed plane), and the
   // stream bit position where the next plane starts.
   uint64_t bytes_sent() const { return bytes_sent_; }
@@ -101,6 +108,15 @@ class FbaStreamDecoder {
     size_t seg_len = 0, seg_pos = 0;
     std::array<uint8_t, kNumBaps> mask{};
     std::array<int64_t, kNumBaps> imax{}, imin{}, pmax{}, pmin{}, prev{}, step{};
+    int object_mask = 0;
+    // FAP part (SPEC-FBA §9): ranges in levels, the last decoded values and flag bits.
+    bool have_fap_intra = false;
+    bool fap_ranges_held = false;
+    int fap_quant = 0;
+    std::array<uint8_t, kNumFaps> fap_mask{};
+    std::array<int64_t, kNumFaps> fimax{}, fimin{}, fpmax{}, fpmin{}, fprev{};
+    std::array<int64_t, kNumFapHighFields> hprev{};
+    std::array<int32_t, 3> fap_flags{};  // viseme_def, init_face, expression_def
   };
   // Per-BAP state changed by an attempt, saved item by item before its first change
   // (Touch) so that an attempt that needed more bytes can be undone (Rollback). Allocated
@@ -139,7 +155,8 @@ class FbaStreamDecoder {
     DctSamples samples{};  // the current segment
   };
   enum class Step { kFrame, kProgress, kEnd };
-  Result<Step> DecodeStep(BitReader& r, State& s, BapFrame* frame, FbaPlaneInfo* info);
+  Result<Step> DecodeStep(BitReader& r, State& s, BapFrame* frame, FapFrame* face, FbaPlaneInfo* info);
+  Status DecodeFapPart(BitReader& r, State& s, bool intra);  // fba_fap_decoder.cpp
   void Compact();
 
   FbaDecodeOptions options_;
@@ -153,6 +170,7 @@ class FbaStreamDecoder {
   State scratch_;
   Journaled<FrequencyModel> models_;  // predictive mode: the P model of each BAP
   Journaled<DctTrack> dct_;           // DCT mode: each BAP's track context and segment
+  Journaled<FrequencyModel> fap_models_;  // P models: low-level FAP index i at i, field t at kNumFaps + t
   bool journal_ = false;
   std::optional<Error> error_;
 };
