@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   std::string mode = "predictive";
   double gltf_fps = 30.0;
   app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap; - = BVH on standard input")->required();
-  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap input); - = .bba on standard output (no index)")->required();
+  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap or .fap input); - = .bba on standard output (no index)")->required();
   bool repeat_model = false;
   std::string latency;
   app.add_flag("--repeat-model", repeat_model, ".bba: repeat the header and model before every intra unit (receivers can join mid-stream)");
@@ -81,6 +81,13 @@ int main(int argc, char** argv) {
   const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
   const std::string out_ext = IsStdio(output) ? "bba" : Extension(output);
   // FBA-HOOK: .bap input or .fba output dispatch
+  if (in_ext == "fap") {  // MPEG-4 FAP text -> FAP-only .fba (SPEC-FBA §9)
+    fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
+    fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;
+    fba.dct = mode == "dct";
+    if (out_ext != "fba") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": a .fap file is encoded to an .fba stream"));
+    return RunFapToFba(fba);
+  }
   if (in_ext == "bap" || out_ext == "fba") {
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
     fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   int decimals = 6;
   bool strict = false;
   app.add_option("input", input, "stream: .bba or .fba; - = standard input (.bba)")->required();
-  app.add_option("-o,--output", output, "output: .bvh or .json (.bap for .fba input); - = standard output")->required();
+  app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
       ->check(CLI::IsMember({"bvh", "json"}));
   app.add_flag("--strict", strict, ".bba: stop at the first damaged unit (default: decode every intact unit, conceal the rest, exit 4)");

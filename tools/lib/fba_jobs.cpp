@@ -1,5 +1,6 @@
 #include "fba_jobs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -126,6 +127,85 @@ int RunBapToFba(const FbaEncodeOptions& o) {
   return kExitOk;
 }
 
+Result<FapEncodeResult> EncodeFapToFba(const FbaEncodeOptions& o) {
+  FapEncodeResult r;
+  auto text = codec::ReadFapFile(o.input, {.strict = o.strict}, &r.warnings);
+  if (!text.ok()) return text.error();
+  r.source = std::move(text).value();
+  if (r.source.frames.empty()) return MakeError(ErrorCode::kInvalidArgument, o.input + ": no frames to encode");
+  if (o.dct) return MakeError(ErrorCode::kInvalidArgument, o.input + ": FAP data is coded in predictive mode only (drop --mode dct)");
+  codec::FbaEncodeOptions eo;
+  eo.fap_quant = o.quant;
+  eo.intra_period = o.intra_period;
+  auto enc = codec::FbaEncoder(eo).Encode(codec::FapSequence{r.source.header.fps, r.source.frames});
+  if (!enc.ok()) return MakeError(enc.error().code, o.input + ": " + enc.error().message);
+  r.encoded = std::move(enc).value();
+  double sum = 0;
+  long values = 0;
+  for (const codec::FapFrame& f : r.source.frames) {
+    auto it = std::find_if(r.encoded.face_recon.begin(), r.encoded.face_recon.end(), [&](const codec::FapFrame& g) { return g.number == f.number; });
+    if (it == r.encoded.face_recon.end()) continue;  // cannot happen: every source frame is a plane
+    auto add = [&](double e) {
+      r.max_err = std::max(r.max_err, e);
+      sum += e;
+      ++values;
+    };
+    for (size_t k = 2; k < f.mask.size(); ++k) {
+      if (f.mask[k]) add(std::abs(static_cast<double>(f.value[k]) - it->value[k]));
+    }
+    if (f.mask[0]) add(std::abs(static_cast<double>(f.viseme[2]) - it->viseme[2]));
+    if (f.mask[1]) {
+      add(std::abs(static_cast<double>(f.expression[1]) - it->expression[1]));
+      add(std::abs(static_cast<double>(f.expression[3]) - it->expression[3]));
+    }
+  }
+  const double fps = r.source.header.fps;
+  r.duration_s = fps > 0 ? (r.source.frames.back().number + 1) / fps : 0;
+  const size_t bytes = r.encoded.bytes.size();
+  r.kbps = r.duration_s > 0 ? static_cast<double>(bytes) * 8.0 / r.duration_s / 1000.0 : 0.0;
+  const codec::FbaEncodeStats& s = r.encoded.stats;
+  r.stats = {{"frames", r.source.frames.size()},
+             {"fps", fps},
+             {"duration_s", r.duration_s},
+             {"bytes", bytes},
+             {"kbps", r.kbps},
+             {"max_err", r.max_err},
+             {"mean_err", values > 0 ? sum / static_cast<double>(values) : 0.0},
+             {"error_unit", "FAP units (FAPU-based, as in the .fap file)"},
+             {"fap_quant", o.quant},
+             {"mode", "predictive"},
+             {"dropped_frames", static_cast<int>(r.warnings.size())},
+             {"planes", s.planes},
+             {"intra_frames", s.intra_frames},
+             {"placeholder_frames", s.placeholder_frames},
+             {"plane_start_codes", s.plane_start_codes},
+             {"bits", s.bits}};
+  return r;
+}
+
+int RunFapToFba(const FbaEncodeOptions& o) {
+  const char* tool = o.tool.c_str();
+  auto r = EncodeFapToFba(o);
+  if (!r.ok()) return ReportError(tool, r.error());
+  for (const std::string& w : r->warnings) Warn(tool, w);
+  Status st = WriteFileAtomic(o.output, r->encoded.bytes);
+  if (!st.ok()) return ReportError(tool, st.error());
+  if (!o.recon.empty()) {
+    codec::FapText recon{r->source.header, r->encoded.face_recon};
+    recon.header.name = Stem(o.recon);
+    st = WriteFileAtomic(o.recon, codec::FormatFapText(recon));
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  if (!o.stats.empty()) {
+    st = WriteJson(o.stats, r->stats);
+    if (!st.ok()) return ReportError(tool, st.error());
+  }
+  std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps, %d intra; max error %.0f (FAP units)\n", tool,
+               r->source.frames.size(), o.output.c_str(), r->encoded.bytes.size(), r->kbps, r->source.header.fps,
+               r->encoded.stats.intra_frames, r->max_err);
+  return kExitOk;
+}
+
 Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings) {
   BS_ASSIGN_OR_RETURN(codec::BapText t, ReadSource(path, strict, warnings));
   const scene::HanimBody body = scene::MakeDefaultHanimBody();
@@ -199,6 +279,16 @@ nlohmann::json FbaFramesJson(const codec::FbaDecoded& d) {
     }
     frames.push_back({{"frame", f.number}, {"baps", baps}});
   }
+  for (size_t i = 0; i < d.face_frames.size() && i < frames.size(); ++i) {
+    const codec::FapFrame& f = d.face_frames[i];
+    nlohmann::json faps = nlohmann::json::object();
+    if (f.mask[0]) faps["1"] = f.viseme;
+    if (f.mask[1]) faps["2"] = f.expression;
+    for (size_t k = 2; k < f.mask.size(); ++k) {
+      if (f.mask[k]) faps[std::to_string(k + 1)] = f.value[k];
+    }
+    frames[i]["faps"] = faps;
+  }
   return {{"fps", d.fps}, {"unit", "1e-5 rad; 1e-3 model unit for BAPs 181-183"}, {"frames", frames}};
 }
 
@@ -212,7 +302,21 @@ int RunFbaDecode(const FbaDecodeOptions& o) {
   if (!d.ok()) return ReportError(tool, MakeError(d.error().code, o.input + ": " + d.error().message));
   const std::string ext = Extension(o.output);
   Status st;
-  if (ext == "bap") {
+  const bool has_faps = (d->object_mask & 1) != 0, has_baps = (d->object_mask & 2) != 0;
+  if (ext == "fap" && !has_faps) {
+    return ReportError(tool, MakeError(ErrorCode::kInvalidArgument, o.input + ": the stream carries no FAPs (face data); decode it to .bap, .bvh or .json"));
+  }
+  if ((ext == "bap" || ext == "bvh") && !has_baps && has_faps) {
+    return ReportError(tool, MakeError(ErrorCode::kInvalidArgument, o.input + ": the stream carries only FAPs (face data); decode it to .fap or .json"));
+  }
+  if (ext == "fap") {
+    codec::FapText text;
+    text.header.version = "2.1";
+    text.header.name = Stem(o.output);
+    text.header.fps = d->fps;
+    text.frames = d->face_frames;
+    st = WriteFileAtomic(o.output, codec::FormatFapText(text));
+  } else if (ext == "bap") {
     st = WriteFileAtomic(o.output, codec::FormatBapText(ToText(d->frames, d->fps, Stem(o.output))));
   } else if (ext == "json") {
     st = WriteFileAtomic(o.output, FbaFramesJson(*d).dump() + "\n");

@@ -56,18 +56,35 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& options);
 Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings);
 
 int RunBapToFba(const FbaEncodeOptions& options);
+
+// .fap -> .fba (FAP-only stream, SPEC-FBA §9): options.quant is the fap_quant; --recon
+// writes a .fap file. The error is measured in FAP units over every low-level FAP and the
+// viseme blend / expression intensities the source sets.
+struct FapEncodeResult {
+  codec::FapText source;
+  std::vector<std::string> warnings;
+  codec::FbaEncoded encoded;
+  double max_err = 0;
+  double duration_s = 0;
+  double kbps = 0;
+  nlohmann::json stats;
+};
+Result<FapEncodeResult> EncodeFapToFba(const FbaEncodeOptions& options);
+int RunFapToFba(const FbaEncodeOptions& options);
 // Uses `settings` for the BBA encoder (quant etc. are taken from there).
 int RunBapToBba(const FbaEncodeOptions& options, const BbaEncodeSettings& settings);
 
 struct FbaDecodeOptions {
   std::string tool = "bba_decode";
   std::string input;   // .fba
-  std::string output;  // .bap, .bvh or .json
+  std::string output;  // .bap, .bvh, .json, or .fap (streams with FAPs)
   std::string stats;
   int decimals = 6;    // BVH
   bool standard_bqp = false;
 };
-// The decoded frames as JSON: {"fps", "frames": [{"frame", "baps": {"38": -1234, ...}}]}.
+// The decoded frames as JSON: {"fps", "frames": [{"frame", "baps": {"38": -1234, ...}}]};
+// streams with FAPs add "faps": {"3": 12, ...} (FAP 1: [select1, select2, blend, def],
+// FAP 2: [select1, intensity1, select2, intensity2, init_face, def]) to every frame.
 nlohmann::json FbaFramesJson(const codec::FbaDecoded& decoded);
 int RunFbaDecode(const FbaDecodeOptions& options);
 
