@@ -18,6 +18,7 @@
 #include "bonestream/codec/bap_table.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -109,6 +110,24 @@ inline std::string DumpBapFrame(const codec::BapFrame& f) {
     if (f.has(b)) line += " " + std::to_string(b) + "=" + std::to_string(f.at(b));
   }
   return line + "\n";
+}
+
+// Streams with FAPs append, per frame, "F<fap>=<value>" for every low-level FAP the frame
+// sets, "F1=<select1>,<select2>,<blend>,<def>" and "F2=<select1>,<intensity1>,<select2>,
+// <intensity2>,<init_face>,<def>" (SPEC-FBA §9), after the BAPs of DumpBapFrame.
+inline std::string DumpFapPart(const codec::FapFrame& f) {
+  std::string line;
+  auto list = [](const auto& a) {
+    std::string out;
+    for (auto v : a) out += (out.empty() ? "" : ",") + std::to_string(v);
+    return out;
+  };
+  if (f.mask[0]) line += " F1=" + list(f.viseme);
+  if (f.mask[1]) line += " F2=" + list(f.expression);
+  for (size_t k = 2; k < f.mask.size(); ++k) {
+    if (f.mask[k]) line += " F" + std::to_string(k + 1) + "=" + std::to_string(f.value[k]);
+  }
+  return line;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -209,6 +228,24 @@ inline std::string FbaFeatures(const codec::FbaDecoded& d, const uint8_t* data, 
     }
   }
   for (int t : types) f.insert("mask_type=" + std::to_string(t));
+  if (d.object_mask != 2) f.insert("object_mask=" + std::to_string(d.object_mask));
+  if (!d.face_frames.empty()) {
+    f.insert("fap_quant=" + std::to_string(d.fap_quant));
+    std::set<int> fap_types;
+    for (const auto& fr : d.face_frames) {
+      if (fr.mask[0]) f.insert("viseme");
+      if (fr.mask[1]) f.insert("expression");
+      for (int g = 0; g < codec::kNumFapGroups; ++g) {
+        int set = 0, total = 0;
+        for (int k = codec::kFapGroupStart[static_cast<size_t>(g)]; k < codec::kFapGroupStart[static_cast<size_t>(g + 1)]; ++k) {
+          ++total;
+          set += fr.mask[static_cast<size_t>(k)] ? 1 : 0;
+        }
+        fap_types.insert(set == 0 ? 0 : set == total ? 3 : 1);
+      }
+    }
+    for (int t : fap_types) f.insert("fap_mask_type=" + std::to_string(t));
+  }
   (void)data;
   (void)size;
   return Join(f);
@@ -259,7 +296,11 @@ inline Result<Decoded> DecodeFbaConformance(const std::vector<uint8_t>& bytes, c
   auto d = decoder.Decode(bytes);
   if (!d.ok()) return MakeError(d.error().code, name + ": " + d.error().message);
   Decoded out;
-  for (const auto& f : d->frames) out.dump += DumpBapFrame(f);
+  for (size_t i = 0; i < d->frames.size(); ++i) {
+    std::string line = DumpBapFrame(d->frames[i]);
+    if (!d->face_frames.empty()) line.insert(line.size() - 1, DumpFapPart(d->face_frames[i]));
+    out.dump += line;
+  }
   out.features = FbaFeatures(*d, bytes.data(), bytes.size());
   return out;
 }

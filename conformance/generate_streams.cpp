@@ -553,6 +553,53 @@ Result<Made> Fba(int q, int intra_period, bool gaps) {
   return m;
 }
 
+// FBA with FAPs (SPEC-FBA §9): a viseme and an expression (FAP 1, 2), low-level FAPs of
+// groups 2 (some: mask type 1) and 9 (all: type 3), a FAP mask change (intra plane) and
+// skipped frames; with BAPs (fba_object_mask 3) or without (mask 1).
+Result<Made> FbaFaces(int fap_quant, bool with_body) {
+  FapSequence face;
+  face.fps = 25;
+  BapSequence body;
+  body.fps = 25;
+  for (int n = 0; n < 14; ++n) {
+    if (n == 6 || n == 7) continue;
+    FapFrame f;
+    f.number = n;
+    f.mask[0] = f.mask[1] = 1;
+    f.viseme = {n % 15, (n + 4) % 15, (n * 9) % 64, n % 2};
+    f.expression = {n % 7, (n * 5) % 64, (n + 3) % 7, 63 - (n * 4) % 64, n == 0 ? 1 : 0, (n / 3) % 2};
+    for (int k : {3, 4, 5, 8, 12}) {
+      f.mask[static_cast<size_t>(k - 1)] = 1;
+      f.value[static_cast<size_t>(k - 1)] = static_cast<int32_t>(300 * std::sin(0.4 * n + k));
+    }
+    if (n >= 9) {
+      for (int k = 61; k <= 64; ++k) {
+        f.mask[static_cast<size_t>(k - 1)] = 1;
+        f.value[static_cast<size_t>(k - 1)] = static_cast<int32_t>(200 * std::cos(0.3 * n + k));
+      }
+    }
+    face.frames.push_back(f);
+    if (with_body && n % 2 == 0) {
+      BapFrame b;
+      b.number = n;
+      for (int bap : BapGroup(1)) b.set(bap, static_cast<int32_t>(20000 * std::sin(0.3 * n + bap)));
+      body.frames.push_back(b);
+    }
+  }
+  FbaEncodeOptions o;
+  o.fap_quant = fap_quant;
+  BS_ASSIGN_OR_RETURN(FbaEncoded e, with_body ? FbaEncoder(o).Encode(face, body) : FbaEncoder(o).Encode(face));
+  BS_ASSIGN_OR_RETURN(FbaDecoded d, FbaDecoder().Decode(e.bytes));
+  if (d.face_frames != e.face_recon || d.frames != e.recon) {
+    return MakeError(ErrorCode::kCorrupt, "FBA FAP decode differs from the encoder's reconstruction");
+  }
+  Made m;
+  m.bytes = e.bytes;
+  m.required = {"fba", "fap_quant=" + std::to_string(fap_quant), "viseme", "expression", "fap_mask_type=1", "fap_mask_type=3",
+                "skip_frames", "object_mask=" + std::string(with_body ? "3" : "1")};
+  return m;
+}
+
 std::vector<Case> PositiveCases() {
   std::vector<Case> cases;
   for (int c = 0; c < kBoneComponents; ++c) {
@@ -581,6 +628,10 @@ std::vector<Case> PositiveCases() {
   cases.push_back({"fba_groups_mask_types.fba", "FBA: mask types 0/1/3, mask change -> intra plane, skip_frames", [] { return Fba(1, 0, true); }});
   cases.push_back({"fba_q31_intra_period.fba", "FBA: bap_quant 31, intra_period 4", [] { return Fba(31, 4, false); }});
   cases.push_back({"fba_q0.fba", "FBA: bap_quant 0 (lossless)", [] { return Fba(0, 0, false); }});
+  cases.push_back({"fba_faces.fba", "FBA FAPs only: viseme, expression, low-level FAPs, mask types 1/3, FAP mask change, skip_frames; fap_quant 3",
+                   [] { return FbaFaces(3, false); }});
+  cases.push_back({"fba_face_body.fba", "FBA FAP+BAP (fba_object_mask 3): temporal fields on the FAP side, BAPs every other frame; fap_quant 1",
+                   [] { return FbaFaces(1, true); }});
   return cases;
 }
 
@@ -1086,13 +1137,43 @@ std::vector<NegCase> NegativeCases() {
                  w.WriteBits(0, 16);
                  return w.TakeBytes();
                }});
-  n.push_back({"fba_faps.fba", "unsupported", "the plane carries FAPs", "fba_object_mask 3", [] {
-                 BitWriter w;
-                 w.WriteBits(kFbaObjectStartCode, 32);
-                 w.WriteBit(true);
-                 w.WriteBits(3, 2);
-                 w.WriteBits(0, 16);
-                 return w.TakeBytes();
+  // FAP intra plane up to the FAP mask types: group 1 marker `marker`, then all groups type 0,
+  // gender, coding_type `coding_type`.
+  auto fap_intra = [](bool marker, bool coding_type) {
+    BitWriter w;
+    w.WriteBits(kFbaObjectStartCode, 32);
+    w.WriteBit(true);     // is_intra
+    w.WriteBits(1, 2);    // FAPs only
+    w.WriteBit(false);    // is_frame_rate
+    w.WriteBit(false);    // is_time_code
+    w.WriteBit(false);    // skip
+    w.WriteBits(1, 5);    // fap_quant
+    w.WriteBit(marker);
+    w.WriteBits(0, 2);
+    for (int g = 2; g <= 10; ++g) w.WriteBits(0b100, 3);
+    w.WriteBit(false);    // suggested_gender
+    w.WriteBit(coding_type);
+    w.WriteBits(0, 32);
+    return w.TakeBytes();
+  };
+  n.push_back({"fba_fap_marker_zero.fba", "corrupt", "bit 43: frame 0: marker bit before the mask type of FAP group 1 is 0",
+               "FAP group marker bit 0", [fap_intra] { return fap_intra(false, false); }});
+  n.push_back({"fba_fap_dct.fba", "unsupported", "FAP coding_type 1 (DCT) is not supported", "FAP coding_type 1",
+               [fap_intra] { return fap_intra(true, true); }});
+  n.push_back({"fba_fap_p_before_intra.fba", "corrupt", "a predictive FAP part before the first FAP intra frame",
+               "BAP intra plane, then a FAP+BAP P plane", [] {
+                 BapSequence seq{25.0, {BapFrame{}, BapFrame{}}};
+                 seq.frames[1].number = 1;
+                 auto e = FbaEncoder().Encode(seq);
+                 if (!e.ok()) return std::vector<uint8_t>{};
+                 std::vector<uint8_t> bytes = e->bytes;
+                 // the second plane's header starts after the first plane: find it by decoding
+                 auto d = FbaDecoder().Decode(bytes);
+                 if (!d.ok() || d->plane_info.size() < 2) return std::vector<uint8_t>{};
+                 const uint64_t p = 32 + d->plane_info[0].bits + 1;  // the second plane's fba_object_mask
+                 bytes[p / 8] = static_cast<uint8_t>(bytes[p / 8] | (0x80u >> (p % 8)));          // 2 -> 3
+                 bytes[(p + 1) / 8] = static_cast<uint8_t>(bytes[(p + 1) / 8] | (0x80u >> ((p + 1) % 8)));
+                 return bytes;
                }});
   auto fba_intra = [](uint32_t first_marker, uint32_t first_type) {
     BitWriter w;
