@@ -77,7 +77,11 @@ run(${CMAKE_COMMAND} --build ${WORK}/build)
 # number and the first b=v (the player's I/P flag is not in the dump).
 function(comparable kind line out)
   if(kind STREQUAL "fba")
-    string(REGEX REPLACE "^([0-9]+)( [IP])?( [0-9]+=-?[0-9]+)?.*$" "\\1\\3" line "${line}")
+    # (two matches, not one replace: a frame with no BAP, e.g. of a FAP-only stream, has no
+    # third group, and CMake refuses a replace that names a group which did not match)
+    string(REGEX MATCH "^[0-9]+" number "${line}")
+    string(REGEX MATCH " [0-9]+=-?[0-9]+" first "${line}")
+    set(line "${number}${first}")
   else()
     string(REPLACE " " ";" fields "${line}")
     list(SUBLIST fields 0 19 fields)
