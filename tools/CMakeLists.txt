@@ -7,6 +7,7 @@ add_library(bonestream_tools STATIC ${TOOLS_LIB_SOURCES})
 target_include_directories(bonestream_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
 target_link_libraries(bonestream_tools PUBLIC bonestream::scene bonestream::codec
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(bonestream_tools PRIVATE BONESTREAM_VERSION="${PROJECT_VERSION}")
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${TOOL_MAINS})
   get_filename_component(name ${src} NAME_WE)

@@ -5,6 +5,9 @@
 #include <CLI/CLI.hpp>
 
 #include "bba_jobs.hpp"
+#include "command_line.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "tool_common.hpp"
@@ -44,41 +47,72 @@ int main(int argc, char** argv) {
   BbaEncodeSettings settings;
   std::string mode = "predictive";
   double gltf_fps = 30.0;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  bap_encode walk.bvh -o walk.bba --q 4 --stats walk.json\n"
+                   "  bap_encode model.glb -o clip.bba --embed-model     # skin + weights travel in the file\n"
+                   "  bap_encode dance.bap -o dance.fba --q 2 --recon dance_recon.bap");
   app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap")->required();
   app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap input)")->required();
   app.add_option("--q", settings.quant, "global quantizer Q, 0..31 (0 = lossless at the source precision)")
       ->check(CLI::Range(0, 31));
-  app.add_option("--intra-period", settings.intra_period, "frames between intra frames (default: one second)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--keyframe-tolerance", settings.keyframe_tolerance,
-                 "drop frames whose interpolation stays within E model units of every joint position")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--prediction-order", settings.prediction_order, "1: previous frame (FBA), 2: linear extrapolation")
-      ->check(CLI::Range(1, 2));
+  auto* intra_opt = app.add_option("--intra-period", settings.intra_period, "frames between intra frames (-1: one second)")
+                        ->check(CLI::Range(-1, 1 << 30));
+  auto* tol_opt = app.add_option("--keyframe-tolerance", settings.keyframe_tolerance,
+                                 "drop frames whose interpolation stays within E model units of every joint position (.bba)")
+                      ->check(CLI::NonNegativeNumber);
+  auto* order_opt = app.add_option("--prediction-order", settings.prediction_order, "1: previous frame, 2: linear extrapolation (.bba)")
+                        ->check(CLI::Range(1, 2));
   app.add_option("--mode", mode, "coding mode: predictive or dct")->check(CLI::IsMember({"predictive", "dct"}));
-  app.add_option("--rotation-step", settings.rotation_step, "base rotation step in rad (default 2e-4)");
-  app.add_option("--translation-step", settings.translation_step, "base translation step (default 2e-5 of the height)");
-  app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled")->check(CLI::PositiveNumber);
+  auto* rot_opt = app.add_option("--rotation-step", settings.rotation_step, "base rotation step in rad, > 0 (.bba; 0 = the default 2e-4)")
+                      ->check(CLI::PositiveNumber);
+  auto* tr_opt = app.add_option("--translation-step", settings.translation_step,
+                                "base translation step, > 0 (.bba; 0 = the default 2e-5 of the height)")
+                     ->check(CLI::PositiveNumber);
+  auto* fps_opt = app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled (glTF input)")
+                      ->check(CLI::Range(1e-3, 1e4));
   app.add_option("--stats", stats_path, "write statistics as JSON");
-  app.add_flag("--embed-model", settings.embed_model,
-               "carry the whole Skin&Bones model (.sbm: skin, weights, bones) as the model chunk (glTF input)");
+  auto* embed_opt = app.add_flag("--embed-model", settings.embed_model,
+                                 "carry the whole Skin&Bones model (.sbm: skin, weights, bones) as the model chunk (glTF input, .bba)");
   // FBA-HOOK: options of the .bap -> .fba path
   FbaEncodeOptions fba;
-  app.add_flag("--strict", fba.strict, ".bap input: reject frames whose mask line has the wrong length (default: drop them)");
-  app.add_option("--recon", fba.recon, ".bap input: write the decoder's reconstruction as a .bap file");
-  app.add_flag("--union-mask", fba.union_mask, ".bap -> .fba: one mask for the clip, unset BAPs hold their value (fewer intra frames)");
-  CLI11_PARSE(app, argc, argv);
+  auto* strict_opt = app.add_flag("--strict", fba.strict, ".bap input: reject frames whose mask line has the wrong length (default: drop them)");
+  auto* recon_opt = app.add_option("--recon", fba.recon, ".bap input: write the decoder's reconstruction as a .bap file");
+  auto* union_opt = app.add_flag("--union-mask", fba.union_mask, ".bap -> .fba: one mask for the clip, unset BAPs hold their value (fewer intra frames)");
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
 
   const std::string in_ext = Extension(input), out_ext = Extension(output);
+  // Every option must do something on this path, or be refused (option_checks.hpp).
+  OptionRules rules(kTool);
+  rules.Refuse(in_ext == "fap", input, "MPEG-4 FAP (face animation) coding is not supported yet; encode body motion (.bap, .bvh, glTF)");
+  rules.OnlyWith(fps_opt, in_ext == "gltf" || in_ext == "glb", "it samples glTF animations; the input is ." + in_ext);
+  rules.OnlyWith(recon_opt, in_ext == "bap", "the reconstruction is written as .bap, for .bap input only");
+  rules.OnlyWith(strict_opt, in_ext == "bap", "it checks .bap mask lines; the input is ." + in_ext);
+  rules.OnlyWith(union_opt, out_ext == "fba", "it is an option of the .fba encoder");
+  rules.OnlyWith(embed_opt, out_ext == "bba" && (in_ext == "gltf" || in_ext == "glb"),
+                 "only a glTF input carries a skinned model and only .bba has a model chunk");
+  for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
+  (void)intra_opt;
+  if (!rules.ok()) return rules.exit_code();
+
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(fba.recon, "--recon");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+
   // FBA-HOOK: .bap input or .fba output dispatch
   if (in_ext == "bap" || out_ext == "fba") {
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
     fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;
     fba.dct = mode == "dct";
+    fba.outputs = &plan;
     if (in_ext != "bap") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba stream is encoded from a .bap file"));
-    if (out_ext == "fba") return RunBapToFba(fba);
-    if (out_ext == "bba") return RunBapToBba(fba, settings);
+    const int rc = out_ext == "fba" ? RunBapToFba(fba) : out_ext == "bba" ? RunBapToBba(fba, settings) : -1;
+    if (rc >= 0) return rc == kExitOk ? plan.Commit(kTool) : rc;
   }
   if (out_ext != "bba") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba file for ." + in_ext + " input"));
@@ -86,16 +120,19 @@ int main(int argc, char** argv) {
   auto clip = LoadSkeletalClip(input, gltf_fps);
   if (!clip.ok()) return ReportError(kTool, clip.error());
   for (const auto& w : clip->warnings) Warn(kTool, w);
+  if (clip->motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kParse, input + ": the motion has no frames to encode"));
   auto report = EncodeClipToBba(*clip, settings);
-  if (!report.ok()) return ReportError(kTool, MakeError(report.error().code, input + ": " + report.error().message));
-  Status st = codec::WriteBbaFile(output, report->file);
+  if (!report.ok()) return ReportError(kTool, InFile(input, report.error()));
+  Status st = plan.Write(output, codec::SerializeBbaFile(report->file));
   if (!st.ok()) return ReportError(kTool, st.error());
   if (!stats_path.empty()) {
-    st = WriteJson(stats_path, ReportJson(*report));
+    st = WriteJson(stats_path, ReportJson(*report), &plan);
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  std::fprintf(stderr, "%s: %zu frames (%zu sent) -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max error %.4g (%.4f %% of height), mean %.4g\n",
-               kTool, report->frames, report->key_frames, output.c_str(), report->bytes, report->kbps, report->fps,
-               report->error.max_err, report->error.err_pct_height, report->error.mean_err);
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %zu frames (%zu sent) -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max error %.4g (%.4f %% of height), mean %.4g\n",
+                 kTool, report->frames, report->key_frames, output.c_str(), report->bytes, report->kbps, report->fps,
+                 report->error.max_err, report->error.err_pct_height, report->error.mean_err);
   return kExitOk;
 }

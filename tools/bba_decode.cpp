@@ -5,6 +5,10 @@
 #include <CLI/CLI.hpp>
 
 #include "bba_jobs.hpp"
+#include "bvh_precision.hpp"
+#include "command_line.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
@@ -34,27 +38,54 @@ int main(int argc, char** argv) {
   CLI::App app{"Decode a bone-based animation stream (.bba) or an MPEG-4 FBA stream (.fba) into motion."};
   std::string input, output, stats_path;
   uint32_t from_frame = 0;
-  int decimals = 6;
+  int decimals = -1;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  bba_decode walk.bba -o walk.bvh\n"
+                   "  bba_decode walk.bba -o walk.json --from-frame 300\n"
+                   "  bba_decode dance.fba -o dance.bap --stats dance.json");
   app.add_option("input", input, "stream: .bba or .fba")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap for .fba input)")->required();
-  app.add_option("--from-frame", from_frame, "start decoding at the last intra frame at or before this frame (seek)");
-  app.add_option("--decimals", decimals, "decimals of BVH values")->check(CLI::Range(0, 12));
+  auto* from_opt = app.add_option("--from-frame", from_frame, "start decoding at the last intra frame at or before this frame (seek; .bba)");
+  auto* precision_opt = app.add_option("--precision,--decimals", decimals,
+                                       "decimals of BVH values (-1: from the quantization step, exact to half a step)")
+                            ->check(CLI::Range(-1, 12));
   app.add_option("--stats", stats_path, "write statistics as JSON");
   // FBA-HOOK: options of the .fba path
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
 
   const std::string in_ext = Extension(input), out_ext = Extension(output);
+  OptionRules rules(kTool);
+  rules.OnlyWith(from_opt, in_ext != "fba", ".fba streams are decoded from their first frame (no seek yet)");
+  rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
+  if (!rules.ok()) return rules.exit_code();
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   // FBA-HOOK: .fba input dispatch
-  if (in_ext == "fba") return RunFbaDecode({.tool = kTool, .input = input, .output = output, .stats = stats_path, .decimals = decimals});
+  if (in_ext == "fba") {
+    const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .stats = stats_path,
+                                 .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .outputs = &plan});
+    return rc == kExitOk ? plan.Commit(kTool) : rc;
+  }
   if (out_ext != "bvh" && out_ext != "json") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be .bvh or .json"));
   }
   auto file = codec::ReadBbaFile(input);
   if (!file.ok()) return ReportError(kTool, file.error());
+  if (!file->units.empty() && from_frame > file->units.back().frame_number) {
+    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument,
+                                        "--from-frame " + std::to_string(from_frame) + ": " + input + " has frames 0.." +
+                                            std::to_string(file->units.back().frame_number)));
+  }
   auto clip = DecodeBbaToClip(*file, file->SeekUnit(from_frame));
-  if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, input + ": " + clip.error().message));
-  Status st = out_ext == "bvh" ? WriteFileAtomic(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
-                               : WriteFileAtomic(output, MotionJson(*clip).dump() + "\n");
+  if (!clip.ok()) return ReportError(kTool, InFile(input, clip.error()));
+  if (decimals < 0) decimals = BvhDecimalsForHeader(file->header);
+  Status st = out_ext == "bvh" ? plan.Write(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
+                               : plan.Write(output, MotionJson(*clip).dump() + "\n");
   if (!st.ok()) return ReportError(kTool, st.error());
   const double duration = static_cast<double>(clip->motion.frames.size()) * clip->motion.frame_time;
   const auto bytes = codec::SerializeBbaFile(*file).size();
@@ -63,10 +94,13 @@ int main(int argc, char** argv) {
                                 {"fps", clip->motion.fps()},
                                 {"duration_s", duration},
                                 {"bytes", bytes},
-                                {"kbps", duration > 0 ? static_cast<double>(bytes) * 8.0 / duration / 1000.0 : 0.0}});
+                                {"kbps", duration > 0 ? static_cast<double>(bytes) * 8.0 / duration / 1000.0 : 0.0}},
+                   &plan);
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", kTool, input.c_str(), output.c_str(),
-               clip->motion.frames.size(), clip->motion.fps());
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", kTool, input.c_str(), output.c_str(),
+                 clip->motion.frames.size(), clip->motion.fps());
   return kExitOk;
 }

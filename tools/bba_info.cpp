@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bba_jobs.hpp"
+#include "command_line.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_dct.hpp"
@@ -43,11 +44,13 @@ int main(int argc, char** argv) {
   CLI::App app{"Show what a .bba (or .fba) stream holds: header, model, masks, bits per frame."};
   std::string input;
   bool json = false, frames = false;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, false, "  bba_info walk.bba\n  bba_info walk.bba --frames\n  bba_info dance.fba --json");
   app.add_option("input", input, "stream: .bba or .fba")->required();
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--frames", frames, "list every access unit (text mode)");
   // FBA-HOOK: options of the .fba path
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   // FBA-HOOK: .fba input dispatch
   if (Extension(input) == "fba") return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
 

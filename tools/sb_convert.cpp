@@ -5,7 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "command_line.hpp"
 #include "model_loader.hpp"
+#include "output_plan.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -18,6 +20,11 @@ int Run(int argc, char** argv) {
   CLI::App app{"Convert a Skin&Bones model between .gltf/.glb, .sbm and the text format (.bt, .wrl)."};
   std::string input, output;
   SaveOptions opt;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  sb_convert model.glb -o model.sbm --position-bits 14\n"
+                   "  sb_convert model.sbm -o model.glb\n"
+                   "  sb_convert model.glb -o model.bt --mpeg4-strict");
   app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
   app.add_option("-o,--output", output, "output: .gltf, .glb, .sbm, .bt or .wrl")->required();
   app.add_flag("--lossless", opt.sbm.lossless, ".sbm: raw arrays, exact round trip (no Draco)");
@@ -26,23 +33,28 @@ int Run(int argc, char** argv) {
   app.add_option("--texcoord-bits", opt.sbm.texcoord_bits, ".sbm: Draco texture coordinate quantization bits")->check(CLI::Range(1, 30));
   app.add_option("--level", opt.sbm.level, ".sbm: compression effort 0..10")->check(CLI::Range(0, 10));
   app.add_flag("--mpeg4-strict", opt.mpeg4_strict, ".bt/.wrl: leave out what MPEG-4 BIFS tools reject");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitUsage;
-  }
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   if (ModelKind(output).empty())
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": unknown model file type (expected .gltf, .glb, .sbm, .bt, .wrl)"));
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddOutput(output, "-o");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   auto model = LoadModel(input);
   if (!model.ok()) return ReportError(kTool, model.error());
   for (const auto& w : model->warnings) Warn(kTool, w);
   std::vector<std::string> warnings;
-  const Status st = SaveModel(output, *model, opt, &warnings);
+  const Status st = SaveModel(output, *model, opt, &warnings, &plan);
   for (const auto& w : warnings) Warn(kTool, w);
   if (!st.ok()) return ReportError(kTool, st.error());
-  std::fprintf(stderr, "%s: %s -> %s: %zu bones, %zu vertices, %zu animation(s)\n", kTool, input.c_str(), output.c_str(),
-               model->model.bones.size(), model->model.skin_coord.size(), model->animations.size());
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  const size_t kept = AnimationsKept(output, *model);
+  const std::string dropped =
+      kept < model->animations.size() ? " (" + std::to_string(model->animations.size() - kept) + " dropped)" : "";
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %s -> %s: %zu bones, %zu vertices, %zu animation(s)%s\n", kTool, input.c_str(), output.c_str(),
+                 model->model.bones.size(), model->model.skin_coord.size(), kept, dropped.c_str());
   return kExitOk;
 }
 

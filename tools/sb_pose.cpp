@@ -21,7 +21,9 @@
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "command_line.hpp"
 #include "model_loader.hpp"
+#include "output_plan.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -151,6 +153,12 @@ int Run(int argc, char** argv) {
   long frame = -1;
   bool dqs = false;
   std::vector<std::string> sets;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  sb_pose model.glb --time 0.5 -o posed.obj\n"
+                   "  sb_pose model.glb --set \"bone:3.rotation=0 0 1 0.5\" -o posed.glb\n"
+                   "  sb_pose model.glb --stream clip.bba --frame 10 -o posed.obj\n"
+                   "  sb_pose model.glb --weights weights.csv");
   app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
   auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
@@ -164,17 +172,19 @@ int Run(int argc, char** argv) {
   app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitUsage;
-  }
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   if (output.empty() && weights_path.empty()) return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf and/or --weights OUT.csv"));
   const std::string out_ext = Extension(output);
   if (!output.empty() && out_ext != "obj" && out_ext != "glb" && out_ext != "gltf")
     return ReportError(kTool, Usage(output + ": the output must be .obj, .glb or .gltf"));
 
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddInput(stream_path);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(weights_path, "--weights");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   auto loaded = LoadModel(input);
   if (!loaded.ok()) return ReportError(kTool, loaded.error());
   for (const auto& w : loaded->warnings) Warn(kTool, w);
@@ -185,10 +195,10 @@ int Run(int argc, char** argv) {
   if (!poser.ok()) return ReportError(kTool, MakeError(poser.error().code, input + ": " + poser.error().message));
 
   if (!weights_path.empty()) {
-    const Status st = WriteFileAtomic(weights_path, FormatWeights(model, poser->weights()));
+    const Status st = plan.Write(weights_path, FormatWeights(model, poser->weights()));
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  if (output.empty()) return kExitOk;
+  if (output.empty()) return plan.Commit(kTool);
 
   Result<scene::PosedModel> posed = Usage("no pose");
   std::string what = "rest pose";
@@ -250,9 +260,10 @@ int Run(int argc, char** argv) {
       auto bytes = scene::EncodeGltf(model, &motion, o, &warnings);
       for (const auto& w : warnings) Warn(kTool, w);
       if (!bytes.ok()) return ReportError(kTool, bytes.error());
-      const Status st = WriteFileAtomic(output, *bytes);
+      const Status st = plan.Write(output, *bytes);
       if (!st.ok()) return ReportError(kTool, st.error());
-      std::fprintf(stderr, "%s: %s + %s -> %s: animated glTF, %zu frames\n", kTool, input.c_str(), stream_path.c_str(),
+      if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+      if (!Quiet()) std::fprintf(stderr, "%s: %s + %s -> %s: animated glTF, %zu frames\n", kTool, input.c_str(), stream_path.c_str(),
                    output.c_str(), motion.frames.size());
       return kExitOk;
     }
@@ -265,10 +276,11 @@ int Run(int argc, char** argv) {
     posed = poser->PoseDeltas(scene::RestPose(poser->skeleton()));
   }
   if (!posed.ok()) return ReportError(kTool, posed.error());
-  const Status st = out_ext == "obj" ? WriteFileAtomic(output, FormatObj(model, posed->positions))
-                                     : scene::WritePosedGltf(output, model, posed->positions, posed->normals);
+  const Status st = out_ext == "obj" ? plan.Write(output, FormatObj(model, posed->positions))
+                                     : scene::WritePosedGltf(plan.StagingPath(output), model, posed->positions, posed->normals);
   if (!st.ok()) return ReportError(kTool, st.error());
-  std::fprintf(stderr, "%s: %s (%s) -> %s: %zu vertices\n", kTool, input.c_str(), what.c_str(), output.c_str(),
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet()) std::fprintf(stderr, "%s: %s (%s) -> %s: %zu vertices\n", kTool, input.c_str(), what.c_str(), output.c_str(),
                posed->positions.size());
   return kExitOk;
 }

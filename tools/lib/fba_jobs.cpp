@@ -110,17 +110,17 @@ int RunBapToFba(const FbaEncodeOptions& o) {
   auto r = EncodeBapToFba(o);
   if (!r.ok()) return ReportError(tool, r.error());
   for (const std::string& w : r->warnings) Warn(tool, w);
-  Status st = WriteFileAtomic(o.output, r->encoded.bytes);
+  Status st = WriteOutput(o.outputs, o.output, r->encoded.bytes);
   if (!st.ok()) return ReportError(tool, st.error());
   if (!o.recon.empty()) {
-    st = WriteFileAtomic(o.recon, codec::FormatBapText(ToText(r->encoded.recon, r->source.header.fps, Stem(o.recon))));
+    st = WriteOutput(o.outputs, o.recon, codec::FormatBapText(ToText(r->encoded.recon, r->source.header.fps, Stem(o.recon))));
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!o.stats.empty()) {
-    st = WriteJson(o.stats, r->stats);
+    st = WriteJson(o.stats, r->stats, o.outputs);
     if (!st.ok()) return ReportError(tool, st.error());
   }
-  std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps, %d intra; max error %.0f, mean %.2f (BAP units)\n",
+  if (!Quiet()) std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps, %d intra; max error %.0f, mean %.2f (BAP units)\n",
                tool, r->source.frames.size(), o.output.c_str(), r->encoded.bytes.size(), r->kbps, r->source.header.fps,
                r->encoded.stats.intra_frames, r->error.max_err, r->error.mean_err);
   return kExitOk;
@@ -157,7 +157,7 @@ int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
   for (const std::string& w : warnings) Warn(tool, w);
   auto report = EncodeClipToBba(*clip, settings);
   if (!report.ok()) return ReportError(tool, MakeError(report.error().code, o.input + ": " + report.error().message));
-  Status st = codec::WriteBbaFile(o.output, report->file);
+  Status st = WriteOutput(o.outputs, o.output, codec::SerializeBbaFile(report->file));
   if (!st.ok()) return ReportError(tool, st.error());
   if (!o.recon.empty()) {
     auto decoded = DecodeBbaToClip(report->file);
@@ -167,7 +167,7 @@ int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
     for (size_t i = 0; i < decoded->motion.frames.size(); ++i) {
       frames.push_back(scene::PoseToBapFrame(body, decoded->motion.frames[i], static_cast<int>(i)));
     }
-    st = WriteFileAtomic(o.recon, codec::FormatBapText(ToText(frames, decoded->motion.fps(), Stem(o.recon))));
+    st = WriteOutput(o.outputs, o.recon, codec::FormatBapText(ToText(frames, decoded->motion.fps(), Stem(o.recon))));
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!o.stats.empty()) {
@@ -181,10 +181,11 @@ int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
                              {"err_pct_height", report->error.err_pct_height},
                              {"mse", report->error.mse},
                              {"error_unit", "model units (joint positions, metres)"},
-                             {"q", settings.quant}});
+                             {"q", settings.quant}},
+                   o.outputs);
     if (!st.ok()) return ReportError(tool, st.error());
   }
-  std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max joint error %.4g m, mean %.4g m\n", tool,
+  if (!Quiet()) std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max joint error %.4g m, mean %.4g m\n", tool,
                report->frames, o.output.c_str(), report->bytes, report->kbps, report->fps, report->error.max_err,
                report->error.mean_err);
   return kExitOk;
@@ -213,13 +214,13 @@ int RunFbaDecode(const FbaDecodeOptions& o) {
   const std::string ext = Extension(o.output);
   Status st;
   if (ext == "bap") {
-    st = WriteFileAtomic(o.output, codec::FormatBapText(ToText(d->frames, d->fps, Stem(o.output))));
+    st = WriteOutput(o.outputs, o.output, codec::FormatBapText(ToText(d->frames, d->fps, Stem(o.output))));
   } else if (ext == "json") {
-    st = WriteFileAtomic(o.output, FbaFramesJson(*d).dump() + "\n");
+    st = WriteOutput(o.outputs, o.output, FbaFramesJson(*d).dump() + "\n");
   } else if (ext == "bvh") {
     const scene::HanimBody body = scene::MakeDefaultHanimBody();
     const scene::Motion m = scene::BapSequenceToMotion(body, codec::BapSequence{d->fps, d->frames});
-    st = WriteFileAtomic(o.output, scene::FormatBvh(body.skeleton, m, o.decimals));
+    st = WriteOutput(o.outputs, o.output, scene::FormatBvh(body.skeleton, m, o.decimals));
   } else {
     return ReportError(tool, MakeError(ErrorCode::kInvalidArgument, o.output + ": the output of an .fba stream must be .bap, .bvh or .json"));
   }
@@ -231,10 +232,11 @@ int RunFbaDecode(const FbaDecodeOptions& o) {
                              {"duration_s", duration},
                              {"bytes", bytes->size()},
                              {"kbps", duration > 0 ? static_cast<double>(bytes->size()) * 8.0 / duration / 1000.0 : 0.0},
-                             {"intra_frames", d->intra_frames}});
+                             {"intra_frames", d->intra_frames}},
+                   o.outputs);
     if (!st.ok()) return ReportError(tool, st.error());
   }
-  std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", tool, o.input.c_str(), o.output.c_str(), d->frames.size(), d->fps);
+  if (!Quiet()) std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", tool, o.input.c_str(), o.output.c_str(), d->frames.size(), d->fps);
   return kExitOk;
 }
 

@@ -14,6 +14,7 @@
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/status.hpp"
+#include "output_plan.hpp"
 
 namespace bonestream::tools {
 
@@ -29,6 +30,7 @@ struct FbaEncodeOptions {
   bool standard_bqp = false;        // quantize with the "standard" BQP table (default: active)
   bool union_mask = false;          // one mask for the clip, unset BAPs hold (codec option)
   bool dct = false;                 // FBA DCT mode (coding_type 1, SPEC-FBA.md §7)
+  OutputPlan* outputs = nullptr;    // stages output, recon and stats (nullptr: write directly)
 };
 
 // Error measures of a reconstruction against the source, over every BAP each source frame
@@ -66,6 +68,7 @@ struct FbaDecodeOptions {
   std::string stats;
   int decimals = 6;    // BVH
   bool standard_bqp = false;
+  OutputPlan* outputs = nullptr;  // stages output and stats (nullptr: write directly)
 };
 // The decoded frames as JSON: {"fps", "frames": [{"frame", "baps": {"38": -1234, ...}}]}.
 nlohmann::json FbaFramesJson(const codec::FbaDecoded& decoded);

@@ -37,19 +37,20 @@ Result<LoadedModel> LoadModel(const std::string& path) {
 }
 
 Status SaveModel(const std::string& path, const LoadedModel& m, const SaveOptions& options,
-                 std::vector<std::string>* warnings) {
+                 std::vector<std::string>* warnings, OutputPlan* plan) {
   const std::string kind = ModelKind(path);
+  const std::string staged = plan ? plan->StagingPath(path) : path;
   if (kind == "gltf") {
     scene::GltfExportOptions o;
     o.binary = Extension(path) == "glb";
     o.animations = &m.animations;
     BS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, scene::EncodeGltf(m.model, nullptr, o, warnings));
-    return WriteFileAtomic(path, bytes);
+    return WriteOutput(plan, path, bytes);
   }
   if (kind == "sbm") {
     scene::SbmOptions o = options.sbm;
     o.animations = &m.animations;
-    return scene::WriteSbm(path, m.model, o);
+    return scene::WriteSbm(staged, m.model, o);
   }
   if (kind == "text") {
     if (!m.animations.empty() && warnings)
@@ -58,10 +59,14 @@ Status SaveModel(const std::string& path, const LoadedModel& m, const SaveOption
     scene::SBTextOptions o;
     o.vrml_header = Extension(path) == "wrl";
     o.mpeg4_strict = options.mpeg4_strict;
-    return scene::WriteSBText(path, m.model, o, warnings);
+    return scene::WriteSBText(staged, m.model, o, warnings);
   }
   return MakeError(ErrorCode::kInvalidArgument, path + ": unknown model file type '." + Extension(path) +
                                                     "' (expected .gltf, .glb, .sbm, .bt, .wrl)");
+}
+
+size_t AnimationsKept(const std::string& path, const LoadedModel& model) {
+  return ModelKind(path) == "text" ? 0 : model.animations.size();
 }
 
 }  // namespace bonestream::tools

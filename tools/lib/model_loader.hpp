@@ -10,6 +10,7 @@
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_nodes.hpp"
 #include "bonestream/scene/sbm_io.hpp"
+#include "output_plan.hpp"
 
 namespace bonestream::tools {
 
@@ -35,7 +36,11 @@ struct SaveOptions {
 
 // Saves atomically by extension; what the format cannot carry is reported in `warnings`
 // (animations in the text format; muscles, sites, segments in glTF).
+// With `plan`, the file is staged there (committed by the caller's plan.Commit()).
 Status SaveModel(const std::string& path, const LoadedModel& model, const SaveOptions& options,
-                 std::vector<std::string>* warnings);
+                 std::vector<std::string>* warnings, OutputPlan* plan = nullptr);
+
+// How many of the model's animations a file of this kind carries (the text format: none).
+size_t AnimationsKept(const std::string& path, const LoadedModel& model);
 
 }  // namespace bonestream::tools

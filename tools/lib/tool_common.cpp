@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "bonestream/codec/file_io.hpp"
+#include "output_plan.hpp"
 
 namespace bonestream::tools {
 
@@ -18,7 +19,27 @@ int ReportError(const char* tool, const Error& error) {
   }
 }
 
+namespace {
+int g_verbosity = 0;
+}  // namespace
+
+void SetVerbosity(int level) { g_verbosity = level; }
+bool Verbose() { return g_verbosity > 0; }
+bool Quiet() { return g_verbosity < 0; }
+
+std::string Num(double value, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+  return buf;
+}
+
+Error InFile(const std::string& path, const Error& error) {
+  if (error.message.rfind(path, 0) == 0) return error;
+  return MakeError(error.code, path + ": " + error.message);
+}
+
 void Warn(const char* tool, const std::string& message) {
+  if (Quiet()) return;
   std::fprintf(stderr, "%s: warning: %s\n", tool, message.c_str());
 }
 
@@ -31,12 +52,12 @@ std::string Extension(const std::string& path) {
   return ext;
 }
 
-Status WriteJson(const std::string& path, const nlohmann::json& doc) {
-  return WriteFileAtomic(path, doc.dump(2) + "\n");
+Status WriteJson(const std::string& path, const nlohmann::json& doc, OutputPlan* plan) {
+  return WriteOutput(plan, path, doc.dump(2) + "\n");
 }
 
 Progress::Progress(const char* tool, const char* what, long total)
-    : tool_(tool), what_(what), total_(total), enabled_(total >= 1000 && ::isatty(2)) {}
+    : tool_(tool), what_(what), total_(total), enabled_(total >= 1000 && !Quiet() && ::isatty(2) != 0) {}
 
 void Progress::Update(long done) {
   if (!enabled_ || total_ <= 0) return;
