@@ -3,7 +3,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 
-.PHONY: deps deps-extra build asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean
+.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -16,6 +16,10 @@ $(BUILD)/CMakeCache.txt:
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The libraries and the five programs only (no tests, no benchmarks).
+tools: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS) --target tools
 
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DBONESTREAM_SANITIZE=ON -DBONESTREAM_BENCH=OFF
@@ -33,7 +37,7 @@ test-asan: asan
 # Every test in the release build, then again under ASan+UBSan.
 test: test-release test-asan
 
-demo: build
+demo: tools
 	@bash scripts/demo.sh $(BUILD)/bin
 
 bench: build deps-extra

@@ -9,8 +9,12 @@ target_link_libraries(bonestream_tools PUBLIC bonestream::scene bonestream::code
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(bonestream_tools PRIVATE BONESTREAM_VERSION="${PROJECT_VERSION}")
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# `cmake --build build --target tools` (make tools / make demo): the libraries and the
+# programs only, no tests or benchmarks.
+add_custom_target(tools)
 foreach(src ${TOOL_MAINS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE bonestream_tools)
+  add_dependencies(tools ${name})
 endforeach()

@@ -180,7 +180,17 @@ class Parser {
   }
 
  private:
-  static std::string Quote(std::string_view s) { return "\"" + std::string(s.substr(0, 40)) + "\""; }
+  // Built by append, not "\"" + std::string(...): GCC 12 -O3 (Release) reports a false
+  // -Wrestrict in that operator+ (issue 10).
+  static std::string Quote(std::string_view s) {
+    const std::string_view head = s.substr(0, 40);
+    std::string q;
+    q.reserve(head.size() + 2);
+    q.push_back('"');
+    q.append(head);
+    q.push_back('"');
+    return q;
+  }
   Error Err(int line, const std::string& msg) const {
     return MakeError(ErrorCode::kParse, name_ + ":" + std::to_string(line) + ": " + msg);
   }
