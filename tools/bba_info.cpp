@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -37,6 +38,72 @@ std::string MaskText(const codec::BbaHeader& h, const codec::BbaFrameMask& m) {
     s += buf;
   }
   return s;
+}
+// The components of a bone mask in words, grouped by class: "translation, rotation" for
+// whole classes, "rotation angle 3" for a part of one.
+std::string ComponentWords(codec::BoneMask mask) {
+  struct Group {
+    const char* name;
+    int first, count;
+    const char* parts[4];
+  };
+  static const Group kGroups[] = {{"translation", 0, 3, {"x", "y", "z"}},
+                                  {"rotation", 3, 3, {"angle 1", "angle 2", "angle 3"}},
+                                  {"scale", 6, 3, {"x", "y", "z"}},
+                                  {"scaleOrientation", 9, 4, {"axis x", "axis y", "axis z", "angle"}},
+                                  {"center", 13, 3, {"x", "y", "z"}}};
+  std::string out;
+  for (const Group& g : kGroups) {
+    std::string parts;
+    int n = 0;
+    for (int k = 0; k < g.count; ++k) {
+      if (mask & (1u << (g.first + k))) {
+        parts += std::string(parts.empty() ? "" : " and ") + g.parts[k];
+        ++n;
+      }
+    }
+    if (n == 0) continue;
+    out += (out.empty() ? "" : ", ") + std::string(g.name) + (n == g.count ? "" : " " + parts);
+  }
+  return out.empty() ? "nothing" : out;
+}
+
+// A frame mask as lines of "<components>: bone 0 (Hips), bone 2 (LeftUpLeg), ...".
+std::vector<std::string> MaskWords(const codec::BbaHeader& h, const codec::BbaFrameMask& m, const std::map<int, std::string>& names) {
+  std::map<std::string, std::string> by_components;  // components -> bones
+  std::vector<std::string> order;
+  for (const auto& e : m.bones) {
+    const std::string words = ComponentWords(e.mask);
+    const int id = h.bones[e.bone].id;
+    const auto name = names.find(id);
+    std::string bone = "bone " + std::to_string(id) + (name != names.end() && !name->second.empty() ? " (" + name->second + ")" : "");
+    auto [it, fresh] = by_components.try_emplace(words, bone);
+    if (fresh) {
+      order.push_back(words);
+    } else {
+      it->second += ", " + bone;
+    }
+  }
+  std::vector<std::string> lines;
+  for (const auto& w : order) lines.push_back(w + ": " + by_components[w]);
+  for (const auto& e : m.muscles) {
+    std::string what;
+    if (e.mask.control_points) what += "control points";
+    if (e.mask.weights) what += std::string(what.empty() ? "" : ", ") + "weights";
+    if (e.mask.knots) what += std::string(what.empty() ? "" : ", ") + "knots";
+    lines.push_back((what.empty() ? "nothing" : what) + ": muscle " + std::to_string(h.muscles[e.muscle].id) + " (" +
+                    std::to_string(e.mask.num_control_points) + " control points, " + std::to_string(e.mask.num_knots) + " knots)");
+  }
+  return lines;
+}
+
+const char* ModelTypeWords(codec::BbaModelType t) {
+  switch (t) {
+    case codec::BbaModelType::kNone: return "none (the model travels elsewhere)";
+    case codec::BbaModelType::kSkeleton: return "skeleton";
+    case codec::BbaModelType::kSbm: return "complete Skin&Bones model (.sbm)";
+  }
+  return "unknown";
 }
 }  // namespace
 
@@ -95,6 +162,10 @@ int main(int argc, char** argv) {
   uint64_t bits = 0, intra_bits = 0;
   size_t intra = 0, frames_total = 0;
   std::map<std::string, size_t> masks;
+  std::map<std::string, std::vector<std::string>> mask_words;
+  std::map<int, std::string> bone_names;
+  if (model.contains("skeleton"))
+    for (const auto& b : model["skeleton"]) bone_names[b["id"].get<int>()] = b["name"].get<std::string>();
   for (const auto& u : file->units) {
     auto s = codec::InspectBbaUnit(h, u);
     if (!s.ok()) return ReportError(kTool, MakeError(s.error().code, input + ": frame " + std::to_string(u.frame_number) + ": " + s.error().message));
@@ -118,7 +189,7 @@ int main(int argc, char** argv) {
     if (s->has_mask) {
       const std::string m = MaskText(h, s->mask);
       ju["mask"] = m;
-      ++masks[m];
+      if (++masks[m] == 1) mask_words[m] = MaskWords(h, s->mask, bone_names);
     }
     units.push_back(std::move(ju));
   }
@@ -145,12 +216,16 @@ int main(int argc, char** argv) {
     std::printf("  %-24s step %-12.6g intra %s  predicted %s\n", c["class"].get<std::string>().c_str(), c["qstep"].get<double>(),
                 c["intra_range"].dump().c_str(), c["predicted_range"].dump().c_str());
   }
-  std::printf("  model: type %d, %zu bytes%s\n", static_cast<int>(file->model.type), file->model.bytes.size(),
+  std::printf("  model: %s, %zu bytes%s\n", ModelTypeWords(file->model.type), file->model.bytes.size(),
               model.contains("skeleton") ? (", " + std::to_string(model["skeleton"].size()) + " bones").c_str() : "");
   std::printf("  %zu access units for %zu frames (%.3f s): %zu intra; %.1f bits per unit; %.2f kbit/s (stream)\n",
               file->units.size(), frames_total, duration, intra, doc["summary"]["bits_per_unit"].get<double>(),
               doc["summary"]["stream_kbps"].get<double>());
-  for (const auto& [m, n] : masks) std::printf("  mask (%zu units): %s\n", n, m.c_str());
+  size_t mask_no = 0;
+  for (const auto& [m, n] : masks) {
+    std::printf("  frame mask %zu of %zu, used by %zu access unit(s):\n", ++mask_no, masks.size(), n);
+    for (const auto& line : mask_words[m]) std::printf("    %s\n", line.c_str());
+  }
   if (frames) {
     for (const auto& u : units) {
       std::string seg;
@@ -158,9 +233,10 @@ int main(int argc, char** argv) {
         seg = " segment of " + std::to_string(u["segment"]["frames"].get<int>()) + " frames from " +
               std::to_string(u["segment"]["first_frame"].get<long>());
       }
-      std::printf("  frame %6u %s kfi %u %6llu bits%s%s\n", u["frame"].get<uint32_t>(), u["intra"].get<bool>() ? "I" : "P",
+      std::printf("  frame %6u %s, key frame index %u, %6llu bits%s%s\n", u["frame"].get<uint32_t>(),
+                  u["intra"].get<bool>() ? "intra    " : "predicted",
                   u["key_frame_index"].get<uint32_t>(), static_cast<unsigned long long>(u["bits"].get<uint64_t>()),
-                  u["mask_repeat"].get<bool>() ? " (mask repeat)" : "", seg.c_str());
+                  u["mask_repeat"].get<bool>() ? ", mask repeated" : "", seg.c_str());
     }
   }
   return kExitOk;
