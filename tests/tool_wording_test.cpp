@@ -93,3 +93,26 @@ TEST_F(ToolWording, ConvertSummaryCountsOnlyKeptAnimations) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(ToolWording, NumbersInMessagesAreReadableAndNamed) {
+  // a BVH channel value of 1e300: named with its line, printed %g-style
+  std::ofstream(Path("huge.bvh")) << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+                                     " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n0 1e300 0\n";
+  auto r = RunToolCaptured("bap_encode " + Path("huge.bvh") + " -o " + Path("h.bba"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("huge.bvh:15:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1e+300"), std::string::npos) << r.out;
+  EXPECT_LT(r.out.size(), 300u) << r.out;
+  // a range error on the command line states the range readably
+  r = RunToolCaptured("bap_encode " + kBvh + " -o " + Path("h.bba") + " --gltf-fps 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_LT(r.out.size(), 300u) << r.out;
+  // the FBA range error states value, limit and the way out
+  r = RunToolCaptured("bap_encode " BONESTREAM_SHARED_DATA "/bap/1.bap -o " + Path("h.fba") + " --q 0");
+  EXPECT_EQ(r.code, 1) << r.out;
+  for (const char* says : {"value", "at most", "--q", ".bba"}) EXPECT_NE(r.out.find(says), std::string::npos) << says << ": " << r.out;
+}
+
+}  // namespace

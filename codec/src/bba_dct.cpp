@@ -2,6 +2,7 @@
 #include "bonestream/codec/bba_dct.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -13,6 +14,15 @@
 #include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/dct_segment_coder.hpp"
+
+namespace {
+// A value for an error message: %g, not std::to_string's hundreds of digits (issue 10).
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+}  // namespace
 
 namespace bonestream::codec {
 namespace {
@@ -234,7 +244,7 @@ Result<std::vector<BbaAccessUnit>> EncodeBbaDct(BbaHeader* header, const std::ve
         }
         const double q = v / step;
         if (!std::isfinite(q) || std::fabs(q) > static_cast<double>(kDctMaxSample)) {
-          return MakeError(ErrorCode::kOutOfRange, FrameWhere(src.frame_number) + "value " + std::to_string(v) +
+          return MakeError(ErrorCode::kOutOfRange, FrameWhere(src.frame_number) + "value " + ShortNumber(v) +
                                                        " is more than 2^23 steps from 0, the DCT mode's limit; use a larger step");
         }
         tracks[i][static_cast<size_t>(n)] = static_cast<int32_t>(std::llround(q));

@@ -1,5 +1,7 @@
 // The BBA encoder (predictive mode): SPEC.md §5 and §7.
 #include <algorithm>
+#include <string>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -8,6 +10,15 @@
 #include "bba_syntax.hpp"
 #include "bonestream/codec/bba_dct.hpp"
 #include "bonestream/codec/bba_stream.hpp"
+
+namespace {
+// A value for an error message: %g, not std::to_string's hundreds of digits (issue 10).
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+}  // namespace
 
 namespace bonestream::codec {
 namespace {
@@ -292,7 +303,7 @@ Result<std::vector<BbaAccessUnit>> BbaEncoder::Encode(BbaHeader* header, const s
         }
         const double q = v / h.LevelStep(bba::ClassOfKey(pf.keys[i]));
         if (!std::isfinite(q) || std::fabs(q) > static_cast<double>(kMaxLevel)) {
-          return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(pf.frame_number) + ": value " + std::to_string(v) +
+          return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(pf.frame_number) + ": value " + ShortNumber(v) +
                                                        " is more than 2^30 steps from 0; use a larger step or Q");
         }
         pf.levels[i] = std::llround(q);

@@ -63,6 +63,10 @@ bool EqualsNoCase(std::string_view a, std::string_view b) {
 }
 
 // A finite decimal number; also reports the number of digits after the decimal point.
+// Channel values beyond this are no motion capture but a broken file (and would overflow the
+// coders' level ranges); rejected with their line (issue 10).
+constexpr double kMaxBvhValue = 1e9;
+
 std::optional<double> ParseNumber(std::string_view s, int* decimals = nullptr) {
   std::string_view body = s;
   if (!body.empty() && body[0] == '+') body.remove_prefix(1);
@@ -396,6 +400,12 @@ class Parser {
           if (!v) {
             return Err(line, "frame " + std::to_string(rows) + " value " + std::to_string(n + 1) + " " + Quote(t.text) +
                                  ": expected a number");
+          }
+          if (std::fabs(*v) > kMaxBvhValue) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%.6g", *v);
+            return Err(line, "frame " + std::to_string(rows) + " value " + std::to_string(n + 1) + ": " + buf +
+                                 " is out of range (|value| <= 1e9 degrees or model units)");
           }
           max_decimals = std::max(max_decimals, d);
           const Slot& s = slots_[n];

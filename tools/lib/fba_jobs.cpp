@@ -70,7 +70,13 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   eo.union_mask = o.union_mask;
   eo.dct = o.dct;
   auto enc = codec::FbaEncoder(eo).Encode(r.source.ToSequence());
-  if (!enc.ok()) return MakeError(enc.error().code, o.input + ": " + enc.error().message);
+  if (!enc.ok()) {
+    std::string msg = o.input + ": " + enc.error().message;
+    // the way out of a range error (issue 10): coarser steps, or the BBA stream's escapes
+    if (enc.error().code == ErrorCode::kOutOfRange)
+      msg += "; a larger --q (coarser steps) brings the value into range, or encode to .bba, whose escapes carry any value";
+    return MakeError(enc.error().code, msg);
+  }
   r.encoded = std::move(enc).value();
   r.error = CompareBaps(r.source.frames, r.encoded.recon);
   r.duration_s = Duration(r.source.frames, r.source.header.fps);
