@@ -12,13 +12,27 @@ missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
-echo "install-deps: installing ${missing[*]}" >&2
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then
-  command -v sudo >/dev/null || { echo "install-deps: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
-  SUDO="sudo"
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "install-deps: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+    SUDO="sudo"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# The Khronos glTF validator for the tests (tests/js/package-lock.json pins it).
+JS_DIR="$(cd "$(dirname "$0")/.." && pwd)/tests/js"
+if ! command -v npm >/dev/null && [ "$(id -u)" -eq 0 ]; then
+  # optional: only the glTF validator test needs it; a failure here is not fatal
+  apt-get install -y -qq --no-install-recommends npm >/dev/null 2>&1 || true
+fi
+if ! command -v npm >/dev/null; then
+  echo "install-deps: npm is not available: the glTF validator test (gltf_validator_test) will be skipped" >&2
+elif [ ! -d "$JS_DIR/node_modules/gltf-validator" ]; then
+  echo "install-deps: npm ci in tests/js (gltf-validator)" >&2
+  (cd "$JS_DIR" && npm ci --no-audit --no-fund --silent) ||
+    echo "install-deps: npm ci failed (offline?): gltf_validator_test will fail until it succeeds" >&2
+fi

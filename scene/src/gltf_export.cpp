@@ -169,10 +169,24 @@ Result<std::vector<uint8_t>> EncodeGltf(const SBSkinnedModel& model, const Motio
   }
   if (plane_weights) warn("glTF export: plane-based (section) weights are not exported; only painted weights");
   size_t sets = 1, unweighted = 0;
-  for (auto& list : infl) {
+  // Each vertex's weights as float32 summing to 1 (glTF 2.0 requires normalized weights; the
+  // model's may be off by float rounding or painted unnormalized, as the SB node allows):
+  // divided by their sum, the float rounding residue given to the largest (issue 10).
+  std::vector<std::vector<float>> infl_f(nv);
+  for (size_t v = 0; v < nv; ++v) {
+    auto& list = infl[v];
     std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
     sets = std::max(sets, (list.size() + 3) / 4);
     if (list.empty()) ++unweighted;
+    double sum = 0;
+    for (const auto& inf : list) sum += inf.second;
+    auto& wf = infl_f[v];
+    for (const auto& inf : list) wf.push_back(static_cast<float>(sum > 0 ? inf.second / sum : inf.second));
+    if (sum > 0 && !wf.empty()) {
+      float rest = 0.0f;
+      for (size_t k = 1; k < wf.size(); ++k) rest += wf[k];
+      wf[0] = 1.0f - rest;
+    }
   }
 
   tinygltf::Model g;
@@ -229,7 +243,7 @@ Result<std::vector<uint8_t>> EncodeGltf(const SBSkinnedModel& model, const Motio
         }
         for (size_t k = 0; k < 4 && s * 4 + k < list.size(); ++k) {
           joints[v * 4 + k] = static_cast<uint16_t>(list[s * 4 + k].first);
-          weights[v * 4 + k] = static_cast<float>(list[s * 4 + k].second);
+          weights[v * 4 + k] = infl_f[v][s * 4 + k];
         }
       }
       extra["JOINTS_" + std::to_string(s)] = bb.AddUint16(joints, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER);
