@@ -56,6 +56,10 @@ TEST_F(GltfValidator, EveryGlbTheToolsWriteIsValid) {
     ASSERT_EQ(RunTool("bap_encode " + kData + model + " -o " + Path(stem + ".bba")), 0);
     tool("sb_pose " + kData + model + " --stream " + Path(stem + ".bba"), Path(stem + "_animated.glb"));
   }
+  // a .bba with an embedded model, extracted with the stream as its animation
+  ASSERT_EQ(RunTool("bap_encode " + kData + "Testwuson.glb --embed-model -o " + Path("emb.bba")), 0);
+  tool("sb_convert " + Path("emb.bba"), Path("emb.glb"));
+  tool("sb_pose " + Path("emb.bba"), Path("emb_animated.glb"));
   std::string files;
   for (const auto& f : written) files += " " + f;
   const Shell r = Sh("node " + kJs + "/validate_gltf.js" + files);

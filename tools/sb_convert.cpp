@@ -25,7 +25,7 @@ int Run(int argc, char** argv) {
                    "  sb_convert model.glb -o model.sbm --position-bits 14\n"
                    "  sb_convert model.sbm -o model.glb\n"
                    "  sb_convert model.glb -o model.bt --mpeg4-strict");
-  app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
+  app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt, .wrl, or a .bba with an embedded model")->required();
   app.add_option("-o,--output", output, "output: .gltf, .glb, .sbm, .bt or .wrl")->required();
   app.add_flag("--lossless", opt.sbm.lossless, ".sbm: raw arrays, exact round trip (no Draco)");
   app.add_option("--position-bits", opt.sbm.position_bits, ".sbm: Draco position quantization bits")->check(CLI::Range(1, 30));
@@ -45,11 +45,21 @@ int Run(int argc, char** argv) {
   if (!model.ok()) return ReportError(kTool, model.error());
   for (const auto& w : model->warnings) Warn(kTool, w);
   std::vector<std::string> warnings;
-  const Status st = SaveModel(output, *model, opt, &warnings, &plan);
+  Status st = Status::Ok();
+  if (model->stream_motion && ModelKind(output) == "gltf") {  // a .bba with an embedded model: animated by the stream
+    scene::GltfExportOptions o;
+    o.binary = Extension(output) == "glb";
+    o.animation_name = input;
+    auto bytes = scene::EncodeGltf(model->model, &*model->stream_motion, o, &warnings);
+    st = bytes.ok() ? plan.Write(output, *bytes) : Status(bytes.error());
+  } else {
+    if (model->stream_motion) warnings.push_back(input + ": the stream's animation is carried only into glTF output; " + output + " gets the model");
+    st = SaveModel(output, *model, opt, &warnings, &plan);
+  }
   for (const auto& w : warnings) Warn(kTool, w);
   if (!st.ok()) return ReportError(kTool, st.error());
   if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
-  const size_t kept = AnimationsKept(output, *model);
+  const size_t kept = model->stream_motion && ModelKind(output) == "gltf" ? 1 : AnimationsKept(output, *model);
   const std::string dropped =
       kept < model->animations.size() ? " (" + std::to_string(model->animations.size() - kept) + " dropped)" : "";
   if (!Quiet())

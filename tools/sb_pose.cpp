@@ -24,6 +24,7 @@
 #include "command_line.hpp"
 #include "model_loader.hpp"
 #include "output_plan.hpp"
+#include "skeleton_match.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -159,7 +160,7 @@ int Run(int argc, char** argv) {
                    "  sb_pose model.glb --set \"bone:3.rotation=0 0 1 0.5\" -o posed.glb\n"
                    "  sb_pose model.glb --stream clip.bba --frame 10 -o posed.obj\n"
                    "  sb_pose model.glb --weights weights.csv");
-  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt or .wrl")->required();
+  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl, or a .bba with an embedded model (posed by its own frames)")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
   auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
   app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
@@ -168,11 +169,15 @@ int Run(int argc, char** argv) {
   app.add_option("--frame", frame,
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
+  std::string map = "ids";
+  auto* map_opt = app.add_option("--map", map, "--stream: match stream bones to model bones by boneID (checked: names, rest offsets) or by name")
+                      ->check(CLI::IsMember({"ids", "names"}));
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
   app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
+  if (map_opt->count() > 0 && stream_opt->count() == 0) return ReportError(kTool, Usage("--map does nothing for this run: it matches the bones of --stream"));
   if (output.empty() && weights_path.empty()) return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf and/or --weights OUT.csv"));
   const std::string out_ext = Extension(output);
   if (!output.empty() && out_ext != "obj" && out_ext != "glb" && out_ext != "gltf")
@@ -221,27 +226,37 @@ int Run(int argc, char** argv) {
     }
     posed = poser->PoseFields(animated);
     what = std::to_string(sets.size()) + " field change(s)";
+  } else if (stream_opt->count() == 0 && loaded->stream_motion) {  // MODEL is a .bba with an embedded model
+    const scene::Motion& m = *loaded->stream_motion;
+    if (frame < 0) {
+      if (out_ext == "obj") return ReportError(kTool, Usage(input + ": a stream with an .obj output needs --frame N"));
+      scene::GltfExportOptions o;
+      o.binary = out_ext == "glb";
+      o.animation_name = input;
+      std::vector<std::string> warnings;
+      auto bytes = scene::EncodeGltf(model, &m, o, &warnings);
+      for (const auto& w : warnings) Warn(kTool, w);
+      if (!bytes.ok()) return ReportError(kTool, bytes.error());
+      if (Status st = plan.Write(output, *bytes); !st.ok()) return ReportError(kTool, st.error());
+      return plan.Commit(kTool);
+    }
+    if (static_cast<size_t>(frame) >= m.frames.size())
+      return ReportError(kTool, Usage(input + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
+                                      std::to_string(m.frames.size()) + " frames)"));
+    posed = poser->PoseDeltas(m.frames[static_cast<size_t>(frame)]);
+    what = "frame " + std::to_string(frame) + " of its own stream";
   } else if (stream_opt->count() > 0) {
     auto file = codec::ReadBbaFile(stream_path);
     if (!file.ok()) return ReportError(kTool, file.error());
     auto clip = DecodeBbaToClip(*file);
     if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
-    // Stream bones -> model bones by boneID.
-    std::vector<int> model_bone(clip->skeleton.bones.size(), -1);
-    size_t matched = 0;
-    std::vector<int> unknown;
-    for (size_t i = 0; i < clip->skeleton.bones.size(); ++i) {
-      model_bone[i] = model.BoneIndexOfId(clip->skeleton.bones[i].id);
-      if (model_bone[i] < 0) {
-        unknown.push_back(clip->skeleton.bones[i].id);
-      } else {
-        ++matched;
-      }
-    }
-    if (matched == 0)
-      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
-    if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
-                                          std::to_string(unknown.front()) + ") ignored");
+    // Stream bones -> model bones, after checking that the skeletons fit (skeleton_match.hpp).
+    std::vector<std::string> match_warnings;
+    auto match = MatchStreamToModel(clip->skeleton, SkeletonOf(model), map == "names" ? BoneMapping::kNames : BoneMapping::kIds,
+                                    &match_warnings);
+    if (!match.ok()) return ReportError(kTool, MakeError(match.error().code, stream_path + " on " + input + ": " + match.error().message));
+    for (const auto& w : match_warnings) Warn(kTool, stream_path + ": " + w);
+    const std::vector<int>& model_bone = *match;
     auto to_model = [&](const scene::Pose& values) {
       scene::Pose pose = scene::RestPose(poser->skeleton());
       for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i)

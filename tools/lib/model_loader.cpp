@@ -1,8 +1,11 @@
 #include "model_loader.hpp"
 
+#include "bba_jobs.hpp"
+#include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "skeleton_match.hpp"
 #include "tool_common.hpp"
 
 namespace bonestream::tools {
@@ -26,6 +29,30 @@ Result<LoadedModel> LoadModel(const std::string& path) {
     out.warnings = std::move(s.warnings);
   } else if (kind == "sbm") {
     BS_ASSIGN_OR_RETURN(out.model, scene::ReadSbm(path, &out.animations));
+  } else if (Extension(path) == "bba") {
+    BS_ASSIGN_OR_RETURN(codec::BbaFile file, codec::ReadBbaFile(path));
+    if (file.model.type != codec::BbaModelType::kSbm) {
+      return MakeError(ErrorCode::kInvalidArgument, path + ": the stream carries no model (only a skeleton); give the model "
+                                                           "and the stream: MODEL --stream " + path + " (or encode with --embed-model)");
+    }
+    auto model = scene::DecodeSbm(file.model.bytes);
+    if (!model.ok()) return MakeError(model.error().code, path + ": model chunk: " + model.error().message);
+    out.model = std::move(model).value();
+    auto clip = DecodeBbaToClip(file);
+    if (!clip.ok()) return MakeError(clip.error().code, path + ": " + clip.error().message);
+    auto match = MatchStreamToModel(clip->skeleton, scene::SkeletonOf(out.model), BoneMapping::kIds, &out.warnings);
+    if (!match.ok()) return MakeError(match.error().code, path + ": " + match.error().message);
+    const std::vector<int>& to_model = *match;
+    const scene::Skeleton skel = scene::SkeletonOf(out.model);
+    scene::Motion motion;
+    motion.frame_time = clip->motion.frame_time;
+    for (const auto& f : clip->motion.frames) {
+      scene::Pose pose = scene::RestPose(skel);
+      for (size_t i = 0; i < to_model.size() && i < f.size(); ++i)
+        if (to_model[i] >= 0) pose[static_cast<size_t>(to_model[i])] = f[i];
+      motion.frames.push_back(std::move(pose));
+    }
+    out.stream_motion = std::move(motion);
   } else if (kind == "text") {
     BS_ASSIGN_OR_RETURN(out.model, scene::ReadSBText(path));
   } else {

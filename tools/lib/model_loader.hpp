@@ -3,6 +3,7 @@
 // carries), .bt / .wrl (the MPEG-4 BT / VRML97 text format; no animations).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,13 +20,17 @@ struct LoadedModel {
   scene::SBSkinnedModel model;
   std::vector<scene::GltfAnimation> animations;  // tracks name bones by model.bones index
   std::vector<std::string> warnings;
+  // A .bba stream with an embedded model (bap_encode --embed-model): its decoded motion, one
+  // pose per frame in model bone order.
+  std::optional<scene::Motion> stream_motion;
 };
 
 // The model file kinds, from the extension ("" for an unknown one).
 // Returns "gltf", "sbm" or "text".
 std::string ModelKind(const std::string& path);
 
-// Loads by extension and validates the model (scene::ValidateModel). Errors: unknown
+// Loads by extension (also .bba with an embedded .sbm model: the model and the stream's
+// motion) and validates the model (scene::ValidateModel). Errors: unknown
 // extension (kInvalidArgument), unreadable (kIo), malformed or invalid (kParse / kCorrupt / ...).
 Result<LoadedModel> LoadModel(const std::string& path);
 
