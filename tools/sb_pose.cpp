@@ -23,6 +23,7 @@
 #include "bonestream/scene/sb_validate.hpp"
 #include "command_line.hpp"
 #include "model_loader.hpp"
+#include "armature_bake.hpp"
 #include "output_plan.hpp"
 #include "skeleton_match.hpp"
 #include "tool_common.hpp"
@@ -252,8 +253,11 @@ int Run(int argc, char** argv) {
     if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
     // Stream bones -> model bones, after checking that the skeletons fit (skeleton_match.hpp).
     std::vector<std::string> match_warnings;
-    auto match = MatchStreamToModel(clip->skeleton, SkeletonOf(model), map == "names" ? BoneMapping::kNames : BoneMapping::kIds,
-                                    &match_warnings);
+    // the stream's skeleton has the model's own transform baked in (armature_bake.hpp)
+    const ArmatureTransform armature = ArmatureOf(model, nullptr);
+    scene::Skeleton baked = SkeletonOf(model);
+    BakeArmature(armature, &baked, nullptr);
+    auto match = MatchStreamToModel(clip->skeleton, baked, map == "names" ? BoneMapping::kNames : BoneMapping::kIds, &match_warnings);
     if (!match.ok()) return ReportError(kTool, MakeError(match.error().code, stream_path + " on " + input + ": " + match.error().message));
     for (const auto& w : match_warnings) Warn(kTool, stream_path + ": " + w);
     const std::vector<int>& model_bone = *match;
@@ -261,7 +265,7 @@ int Run(int argc, char** argv) {
       scene::Pose pose = scene::RestPose(poser->skeleton());
       for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i)
         if (model_bone[i] >= 0) pose[static_cast<size_t>(model_bone[i])] = values[i];
-      return pose;
+      return UnbakePose(armature, poser->skeleton(), std::move(pose));
     };
     if (frame < 0) {
       if (out_ext == "obj") return ReportError(kTool, Usage("--stream with an .obj output needs --frame N"));

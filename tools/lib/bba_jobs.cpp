@@ -1,5 +1,7 @@
 #include "bba_jobs.hpp"
 
+#include "armature_bake.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -131,6 +133,7 @@ Result<DecodedClip> DecodeBbaToClip(const codec::BbaFile& file, size_t first_uni
     auto model = scene::DecodeSbm(file.model.bytes);
     if (!model.ok()) return MakeError(model.error().code, "model chunk (.sbm): " + model.error().message);
     out.skeleton = scene::SkeletonOf(*model);
+    BakeArmature(ArmatureOf(*model, nullptr), &out.skeleton, nullptr);  // as the encoder did (armature_bake.hpp)
   } else {
     return MakeError(ErrorCode::kUnsupported, "the .bba file carries no model chunk (the model travels elsewhere)");
   }

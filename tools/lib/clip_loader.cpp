@@ -1,4 +1,5 @@
 // LoadSkeletalClip: every motion source the BBA encoder takes, by file extension.
+#include "armature_bake.hpp"
 #include "bba_jobs.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/gltf_io.hpp"
@@ -24,6 +25,8 @@ Result<SkeletalClip> LoadSkeletalClip(const std::string& path, double gltf_fps) 
     clip.motion = std::move(gltf.motion);
     clip.warnings = std::move(gltf.warnings);
     BS_ASSIGN_OR_RETURN(scene::GltfScene model, scene::ReadGltf(path));
+    // the transform above the skeleton root is part of the motion (armature_bake.hpp)
+    BakeArmature(ArmatureOf(model.model, &clip.warnings), &clip.skeleton, &clip.motion);
     clip.model = std::make_shared<const scene::SBSkinnedModel>(std::move(model.model));
     return clip;
   }

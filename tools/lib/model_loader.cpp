@@ -5,6 +5,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sb_validate.hpp"
+#include "armature_bake.hpp"
 #include "skeleton_match.hpp"
 #include "tool_common.hpp"
 
@@ -40,7 +41,10 @@ Result<LoadedModel> LoadModel(const std::string& path) {
     out.model = std::move(model).value();
     auto clip = DecodeBbaToClip(file);
     if (!clip.ok()) return MakeError(clip.error().code, path + ": " + clip.error().message);
-    auto match = MatchStreamToModel(clip->skeleton, scene::SkeletonOf(out.model), BoneMapping::kIds, &out.warnings);
+    const ArmatureTransform armature = ArmatureOf(out.model, nullptr);
+    scene::Skeleton baked = scene::SkeletonOf(out.model);
+    BakeArmature(armature, &baked, nullptr);
+    auto match = MatchStreamToModel(clip->skeleton, baked, BoneMapping::kIds, &out.warnings);
     if (!match.ok()) return MakeError(match.error().code, path + ": " + match.error().message);
     const std::vector<int>& to_model = *match;
     const scene::Skeleton skel = scene::SkeletonOf(out.model);
@@ -50,7 +54,7 @@ Result<LoadedModel> LoadModel(const std::string& path) {
       scene::Pose pose = scene::RestPose(skel);
       for (size_t i = 0; i < to_model.size() && i < f.size(); ++i)
         if (to_model[i] >= 0) pose[static_cast<size_t>(to_model[i])] = f[i];
-      motion.frames.push_back(std::move(pose));
+      motion.frames.push_back(UnbakePose(armature, skel, std::move(pose)));
     }
     out.stream_motion = std::move(motion);
   } else if (kind == "text") {
