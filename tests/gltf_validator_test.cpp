@@ -20,22 +20,6 @@ using tool_test::RunToolCaptured;
 const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
 const std::string kJs = BONESTREAM_SOURCE_DIR "/tests/js";
 
-struct Shell {
-  int code;
-  std::string out;
-};
-Shell Sh(const std::string& cmd) {
-  Shell r{-1, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
 TEST_F(GltfValidator, EveryGlbTheToolsWriteIsValid) {
   if (std::system("command -v npm >/dev/null 2>&1 && command -v node >/dev/null 2>&1") != 0) {
     GTEST_SKIP() << "npm/node are not installed: the Khronos glTF validator cannot run (scripts/install-deps.sh installs them)";
@@ -62,10 +46,10 @@ TEST_F(GltfValidator, EveryGlbTheToolsWriteIsValid) {
   tool("sb_pose " + Path("emb.bba"), Path("emb_animated.glb"));
   std::string files;
   for (const auto& f : written) files += " " + f;
-  const Shell r = Sh("node " + kJs + "/validate_gltf.js" + files);
+  const auto r = tool_test::RunShellCaptured("node " + kJs + "/validate_gltf.js" + files);
   EXPECT_EQ(r.code, 0) << r.out;
   // the validator itself works: the source file with unnormalized float weights is flagged
-  const Shell src = Sh("node " + kJs + "/validate_gltf.js " + kData + "Testwuson.glb");
+  const auto src = tool_test::RunShellCaptured("node " + kJs + "/validate_gltf.js " + kData + "Testwuson.glb");
   EXPECT_NE(src.out.find("ACCESSOR_WEIGHTS_NON_NORMALIZED"), std::string::npos) << src.out;
 }
 

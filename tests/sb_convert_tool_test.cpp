@@ -30,19 +30,7 @@ using SbConvertTool = tool_test::ScratchTest;
 
 using tool_test::RunTool;
 
-std::vector<glm::dvec3> ObjVertices(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<glm::dvec3> v;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("v ", 0) != 0) continue;
-    std::istringstream s(line.substr(2));
-    glm::dvec3 p;
-    s >> p.x >> p.y >> p.z;
-    v.push_back(p);
-  }
-  return v;
-}
+using tool_test::ObjVertices;
 
 TEST_F(SbConvertTool, LosslessSbmKeepsModelAndAnimationsExactly) {
   for (const char* f : {"Testwuson.glb", "animation_with_skeleton.glb", "simple_skin.gltf"}) {

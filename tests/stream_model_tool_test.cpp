@@ -12,6 +12,7 @@
 
 #include <glm/glm.hpp>
 
+#include "gltf_reference.hpp"
 #include "tool_test_support.hpp"
 
 namespace {
@@ -23,31 +24,9 @@ using tool_test::RunToolCaptured;
 
 const std::string kData = BONESTREAM_SHARED_DATA "/gltf/";
 
-std::vector<glm::dvec3> ObjVertices(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<glm::dvec3> v;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("v ", 0) != 0) continue;
-    std::istringstream s(line.substr(2));
-    glm::dvec3 p;
-    s >> p.x >> p.y >> p.z;
-    v.push_back(p);
-  }
-  return v;
-}
-
-double MaxDiff(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
-  double e = 0;
-  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) e = std::max(e, glm::length(a[i] - b[i]));
-  return e;
-}
-
-double Extent(const std::vector<glm::dvec3>& a) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const auto& p : a) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  return glm::length(hi - lo);
-}
+using gltf_reference::Extent;
+using gltf_reference::MaxDiff;
+using tool_test::ObjVertices;
 
 TEST_F(StreamModelTool, EmbeddedModelRoundTrip) {
   const std::string glb = kData + "Testwuson.glb", bba = Path("clip.bba");

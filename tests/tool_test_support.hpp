@@ -9,7 +9,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
 
 namespace tool_test {
 
@@ -39,9 +44,9 @@ struct ToolRun {
   std::string out;  // stdout and stderr together
 };
 
-// Runs "<bin>/<args>" and captures what it prints.
-inline ToolRun RunToolCaptured(const std::string& args) {
-  const std::string cmd = std::string(BONESTREAM_BIN_DIR) + "/" + args + " 2>&1";
+// Runs a shell command and captures what it prints (stdout and stderr).
+inline ToolRun RunShellCaptured(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   ToolRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -51,6 +56,24 @@ inline ToolRun RunToolCaptured(const std::string& args) {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Runs "<bin>/<args>" and captures what it prints.
+inline ToolRun RunToolCaptured(const std::string& args) { return RunShellCaptured(std::string(BONESTREAM_BIN_DIR) + "/" + args); }
+
+// The vertices ("v x y z" lines) of an .obj file.
+inline std::vector<glm::dvec3> ObjVertices(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<glm::dvec3> v;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream s(line.substr(2));
+    glm::dvec3 p;
+    s >> p.x >> p.y >> p.z;
+    v.push_back(p);
+  }
+  return v;
 }
 
 }  // namespace tool_test

@@ -2,7 +2,6 @@
 #include "bonestream/codec/bba_dct.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -11,18 +10,10 @@
 #include <unordered_set>
 
 #include "bba_syntax.hpp"
+#include "number_text.hpp"
 #include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/dct_segment_coder.hpp"
-
-namespace {
-// A value for an error message: %g, not std::to_string's hundreds of digits (issue 10).
-std::string ShortNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-}  // namespace
 
 namespace bonestream::codec {
 namespace {

@@ -1,24 +1,14 @@
 // The BBA encoder (predictive mode): SPEC.md §5 and §7.
 #include <algorithm>
-#include <string>
-#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <unordered_map>
 
 #include "bba_syntax.hpp"
+#include "number_text.hpp"
 #include "bonestream/codec/bba_dct.hpp"
 #include "bonestream/codec/bba_stream.hpp"
-
-namespace {
-// A value for an error message: %g, not std::to_string's hundreds of digits (issue 10).
-std::string ShortNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-}  // namespace
 
 namespace bonestream::codec {
 namespace {
