@@ -123,6 +123,13 @@ TEST_F(ExitCodes, OptionsThatWouldDoNothingAreRefused) {
   Expect("bba_decode " + bba + " -o " + Path("d.json") + " --precision 3", 2, "--precision");
   EXPECT_FALSE(fs::exists(Path("d.bvh")));
   Expect("bba_decode " + bba + " -o " + Path("d.bvh") + " --from-frame 599", 0);
+  // sb_convert: .sbm settings for another output; sb_pose: --animation without --time, --frame without a stream
+  Expect("sb_convert " + kGlb + " -o " + Path("m.glb") + " --position-bits 12", 2, "--position-bits");
+  Expect("sb_convert " + kGlb + " -o " + Path("m.sbm") + " --mpeg4-strict", 2, "--mpeg4-strict");
+  Expect("sb_pose " + kGlb + " --animation 1 -o " + Path("p.obj"), 2, "--animation");
+  Expect("sb_pose " + kGlb + " --frame 3 -o " + Path("p.obj"), 2, "--frame");
+  Expect("sb_pose " + kGlb + " --dqs --weights " + Path("w.csv"), 2, "--dqs");
+  EXPECT_FALSE(fs::exists(Path("m.glb")) || fs::exists(Path("m.sbm")) || fs::exists(Path("p.obj")) || fs::exists(Path("w.csv")));
 }
 
 TEST_F(ExitCodes, QuietPrintsNothingOnSuccess) {

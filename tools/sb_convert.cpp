@@ -7,6 +7,7 @@
 
 #include "command_line.hpp"
 #include "model_loader.hpp"
+#include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "tool_common.hpp"
 
@@ -27,15 +28,20 @@ int Run(int argc, char** argv) {
                    "  sb_convert model.glb -o model.bt --mpeg4-strict");
   app.add_option("input", input, "model: .gltf, .glb, .sbm, .bt, .wrl, or a .bba with an embedded model")->required();
   app.add_option("-o,--output", output, "output: .gltf, .glb, .sbm, .bt or .wrl")->required();
-  app.add_flag("--lossless", opt.sbm.lossless, ".sbm: raw arrays, exact round trip (no Draco)");
-  app.add_option("--position-bits", opt.sbm.position_bits, ".sbm: Draco position quantization bits")->check(CLI::Range(1, 30));
-  app.add_option("--normal-bits", opt.sbm.normal_bits, ".sbm: Draco normal quantization bits")->check(CLI::Range(1, 30));
-  app.add_option("--texcoord-bits", opt.sbm.texcoord_bits, ".sbm: Draco texture coordinate quantization bits")->check(CLI::Range(1, 30));
-  app.add_option("--level", opt.sbm.level, ".sbm: compression effort 0..10")->check(CLI::Range(0, 10));
-  app.add_flag("--mpeg4-strict", opt.mpeg4_strict, ".bt/.wrl: leave out what MPEG-4 BIFS tools reject");
+  auto* lossless_opt = app.add_flag("--lossless", opt.sbm.lossless, ".sbm: raw arrays, exact round trip (no Draco)");
+  auto* pbits_opt = app.add_option("--position-bits", opt.sbm.position_bits, ".sbm: Draco position quantization bits")->check(CLI::Range(1, 30));
+  auto* nbits_opt = app.add_option("--normal-bits", opt.sbm.normal_bits, ".sbm: Draco normal quantization bits")->check(CLI::Range(1, 30));
+  auto* tbits_opt = app.add_option("--texcoord-bits", opt.sbm.texcoord_bits, ".sbm: Draco texture coordinate quantization bits")->check(CLI::Range(1, 30));
+  auto* level_opt = app.add_option("--level", opt.sbm.level, ".sbm: compression effort 0..10")->check(CLI::Range(0, 10));
+  auto* strict_opt = app.add_flag("--mpeg4-strict", opt.mpeg4_strict, ".bt/.wrl: leave out what MPEG-4 BIFS tools reject");
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   if (ModelKind(output).empty())
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": unknown model file type (expected .gltf, .glb, .sbm, .bt, .wrl)"));
+  OptionRules rules(kTool);
+  for (auto* o : {lossless_opt, pbits_opt, nbits_opt, tbits_opt, level_opt})
+    rules.OnlyWith(o, ModelKind(output) == "sbm", "it sets the .sbm encoder; the output is ." + Extension(output));
+  rules.OnlyWith(strict_opt, ModelKind(output) == "text", "it applies to .bt/.wrl output");
+  if (!rules.ok()) return rules.exit_code();
   OutputPlan plan(kTool);
   plan.set_no_overwrite(common.no_overwrite);
   plan.AddInput(input);

@@ -24,6 +24,7 @@
 #include "command_line.hpp"
 #include "model_loader.hpp"
 #include "armature_bake.hpp"
+#include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "skeleton_match.hpp"
 #include "tool_common.hpp"
@@ -164,20 +165,25 @@ int Run(int argc, char** argv) {
   app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl, or a .bba with an embedded model (posed by its own frames)")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
   auto* time_opt = app.add_option("--time", time, "pose with the model's own animation at this time (seconds)");
-  app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
+  auto* anim_opt = app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
   auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
-  app.add_option("--frame", frame,
+  auto* frame_opt = app.add_option("--frame", frame,
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
   std::string map = "ids";
   auto* map_opt = app.add_option("--map", map, "--stream: match stream bones to model bones by boneID (checked: names, rest offsets) or by name")
                       ->check(CLI::IsMember({"ids", "names"}));
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
-  app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
+  auto* dqs_opt = app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
+  OptionRules rules(kTool);
+  rules.OnlyWith(anim_opt, time_opt->count() > 0, "it chooses the animation --time samples");
+  rules.OnlyWith(frame_opt, stream_opt->count() > 0 || Extension(input) == "bba", "it picks a frame of --stream (or of a .bba model)");
+  rules.OnlyWith(dqs_opt, !output.empty(), "it changes the posed skin (-o), not the weights");
+  if (!rules.ok()) return rules.exit_code();
   if (map_opt->count() > 0 && stream_opt->count() == 0) return ReportError(kTool, Usage("--map does nothing for this run: it matches the bones of --stream"));
   if (output.empty() && weights_path.empty()) return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf and/or --weights OUT.csv"));
   const std::string out_ext = Extension(output);
