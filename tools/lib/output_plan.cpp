@@ -73,8 +73,16 @@ void OutputPlan::AddOutput(const std::string& path, const std::string& option) {
   out.path = path;
   out.option = option;
   const std::string ext = Extension(path);
-  const std::string suffix = "." + std::to_string(::getpid()) + "." + std::to_string(g_sequence++) + ".part" +
-                             (ext.empty() ? "" : "." + ext);
+  // Built by append: GCC 12 -O3 reports a false -Wrestrict in operator+(const char*, string&&).
+  std::string suffix = ".";
+  suffix += std::to_string(::getpid());
+  suffix += '.';
+  suffix += std::to_string(g_sequence++);
+  suffix += ".part";
+  if (!ext.empty()) {
+    suffix += '.';
+    suffix += ext;
+  }
   struct stat st {};
   if (OwnStream(path) >= 0) {
     out.write_through = true;
@@ -103,7 +111,10 @@ void OutputPlan::AddOutput(const std::string& path, const std::string& option) {
     out.staging = (fs::temp_directory_path() / ("bonestream-" + fs::path(path).filename().string() + suffix)).string();
   } else {
     const fs::path t(out.target);
-    out.staging = (t.parent_path() / ("." + t.filename().string() + suffix)).string();
+    std::string name = ".";
+    name += t.filename().string();
+    name += suffix;
+    out.staging = (t.parent_path() / name).string();
   }
   outputs_.push_back(std::move(out));
 }
