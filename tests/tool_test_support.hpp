@@ -44,9 +44,9 @@ struct ToolRun {
   std::string out;  // stdout and stderr together
 };
 
-// Runs "<bin>/<args>" and captures what it prints.
-inline ToolRun RunToolCaptured(const std::string& args) {
-  const std::string cmd = std::string(BONESTREAM_BIN_DIR) + "/" + args + " 2>&1";
+// Runs a shell command and captures what it prints (stdout and stderr).
+inline ToolRun RunShellCaptured(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   ToolRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -58,7 +58,10 @@ inline ToolRun RunToolCaptured(const std::string& args) {
   return r;
 }
 
-// The "v x y z" lines of an .obj file (what sb_pose writes).
+// Runs "<bin>/<args>" and captures what it prints.
+inline ToolRun RunToolCaptured(const std::string& args) { return RunShellCaptured(std::string(BONESTREAM_BIN_DIR) + "/" + args); }
+
+// The vertices ("v x y z" lines) of an .obj file.
 inline std::vector<glm::dvec3> ObjVertices(const std::string& path) {
   std::ifstream in(path);
   std::vector<glm::dvec3> v;

@@ -8,6 +8,10 @@
 
 #include "bba_jobs.hpp"
 #include "bba_stream_io.hpp"
+#include "bvh_precision.hpp"
+#include "command_line.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
@@ -37,23 +41,46 @@ int main(int argc, char** argv) {
   CLI::App app{"Decode a bone-based animation stream (.bba) or an MPEG-4 FBA stream (.fba) into motion."};
   std::string input, output, stats_path, format;
   uint32_t from_frame = 0;
-  int decimals = 6;
+  int decimals = -1;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  bba_decode walk.bba -o walk.bvh\n"
+                   "  bba_decode walk.bba -o walk.json --from-frame 300\n"
+                   "  bba_decode dance.fba -o dance.bap --stats dance.json\n"
+                   "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
   app.add_option("input", input, "stream: .bba or .fba; - = standard input (.bba)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
       ->check(CLI::IsMember({"bvh", "json"}));
-  app.add_flag("--strict", strict, ".bba: stop at the first damaged unit (default: decode every intact unit, conceal the rest, exit 4)");
-  app.add_option("--from-frame", from_frame, "start decoding at the last intra frame at or before this frame (seek)");
-  app.add_option("--decimals", decimals, "decimals of BVH values")->check(CLI::Range(0, 12));
+  auto* strict_opt = app.add_flag("--strict", strict, ".bba: stop at the first damaged unit (default: decode every intact unit, conceal the rest, exit 4)");
+  auto* from_opt = app.add_option("--from-frame", from_frame, "start decoding at the last intra frame at or before this frame (seek; .bba)");
+  auto* precision_opt = app.add_option("--precision,--decimals", decimals,
+                                       "decimals of BVH values (-1: from the quantization step, exact to half a step)")
+                            ->check(CLI::Range(-1, 12));
   app.add_option("--stats", stats_path, "write statistics as JSON");
   // FBA-HOOK: options of the .fba path
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
 
-  const std::string in_ext = Extension(input);
+  const std::string in_ext = IsStdio(input) ? "bba" : Extension(input);
   const std::string out_ext = !format.empty() && (IsStdio(output) || Extension(output).empty()) ? format : Extension(output);
+  OptionRules rules(kTool);
+  rules.OnlyWith(from_opt, in_ext != "fba", ".fba streams are decoded from their first frame (no seek yet)");
+  rules.OnlyWith(strict_opt, in_ext != "fba", "an .fba stream has no units to conceal: any damage already stops it");
+  rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
+  if (!rules.ok()) return rules.exit_code();
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   // FBA-HOOK: .fba input dispatch
-  if (in_ext == "fba") return RunFbaDecode({.tool = kTool, .input = input, .output = output, .stats = stats_path, .decimals = decimals});
+  if (in_ext == "fba") {
+    const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .stats = stats_path,
+                                 .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .outputs = &plan});
+    return rc == kExitOk ? plan.Commit(kTool) : rc;
+  }
   if (out_ext != "bvh" && out_ext != "json") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be .bvh or .json"));
   }
@@ -62,10 +89,14 @@ int main(int argc, char** argv) {
   auto decoded = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input, {.strict = strict, .from_frame = from_frame});
   if (in != stdin) std::fclose(in);
   if (!decoded.ok()) return ReportError(kTool, decoded.error());
+  if (from_frame > decoded->last_frame)
+    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, "--from-frame " + std::to_string(from_frame) + ": " + input +
+                                                                         " has frames 0.." + std::to_string(decoded->last_frame)));
+  if (decimals < 0) decimals = BvhDecimalsForHeader(decoded->header);
   const DecodedClip* clip = &decoded->clip;
   for (const auto& m : decoded->messages) Warn(kTool, input + ": " + m);
-  Status st = out_ext == "bvh" ? WriteOutputBytes(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
-                               : WriteOutputBytes(output, MotionJson(*clip).dump() + "\n");
+  Status st = out_ext == "bvh" ? plan.Write(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
+                               : plan.Write(output, MotionJson(*clip).dump() + "\n");
   if (!st.ok()) return ReportError(kTool, st.error());
   const double duration = static_cast<double>(clip->motion.frames.size()) * clip->motion.frame_time;
   const auto bytes = decoded->bytes;
@@ -76,11 +107,14 @@ int main(int argc, char** argv) {
                                 {"bytes", bytes},
                                 {"concealed_frames", decoded->concealed_frames},
                                 {"recovered", decoded->recovered},
-                                {"kbps", duration > 0 ? static_cast<double>(bytes) * 8.0 / duration / 1000.0 : 0.0}});
+                                {"kbps", duration > 0 ? static_cast<double>(bytes) * 8.0 / duration / 1000.0 : 0.0}},
+                   &plan);
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", kTool, input.c_str(), output.c_str(),
-               clip->motion.frames.size(), clip->motion.fps());
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", kTool, input.c_str(), output.c_str(),
+                 clip->motion.frames.size(), clip->motion.fps());
   if (decoded->recovered) {
     std::fprintf(stderr, "%s: %s: recovered from damaged input (%llu frames concealed; exit code %d)\n", kTool, input.c_str(),
                  static_cast<unsigned long long>(decoded->concealed_frames), kExitRecovered);

@@ -28,7 +28,12 @@
 #include "bonestream/scene/sb_pose.hpp"
 #include "bonestream/scene/sb_validate.hpp"
 #include "joints_json.hpp"
+#include "command_line.hpp"
 #include "model_loader.hpp"
+#include "bonestream/scene/armature_bake.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
+#include "skeleton_match.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -186,33 +191,52 @@ int Run(int argc, char** argv) {
   long frame = -1;
   bool dqs = false;
   std::vector<std::string> sets;
-  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl or .xmt")->required();
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  sb_pose model.glb --time 0.5 -o posed.obj\n"
+                   "  sb_pose model.glb --set \"bone:3.rotation=0 0 1 0.5\" -o posed.glb\n"
+                   "  sb_pose model.glb --stream clip.bba --frame 10 -o posed.obj\n"
+                   "  sb_pose model.glb --weights weights.csv");
+  app.add_option("model", input, "model: .gltf, .glb, .sbm, .bt, .wrl, .xmt, or a .bba with an embedded model (posed by its own frames)")->required();
   app.add_option("-o,--output", output, "posed skin: .obj, .glb or .gltf");
   auto* time_opt = app.add_option("--time", time, "pose at this time (seconds): the model's own animation, or the stream a scene's SBVCAnimation names");
-  app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
+  auto* anim_opt = app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
   auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
-  app.add_option("--frame", frame,
+  auto* frame_opt = app.add_option("--frame", frame,
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
+  std::string map = "ids";
+  auto* map_opt = app.add_option("--map", map, "--stream: match stream bones to model bones by boneID (checked: names, rest offsets) or by name")
+                      ->check(CLI::IsMember({"ids", "names"}));
   app.add_option("--weights", weights_path, "write the final normalized weights: vertex,boneID,weight (.csv)");
   app.add_option("--joints", joints_path, "write every bone's world position and rotation (.json), IK results included");
   app.add_option("--joint-limits", joint_limits, "anatomical joint models (.json, scene/README.md) the IK solver honours");
-  app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
+  auto* dqs_opt = app.add_flag("--dqs", dqs, "dual-quaternion skinning instead of linear blend skinning");
   time_opt->excludes(set_opt)->excludes(stream_opt);
   set_opt->excludes(stream_opt);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitUsage;
-  }
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
+  OptionRules rules(kTool);
+  rules.OnlyWith(anim_opt, time_opt->count() > 0, "it chooses the animation --time samples");
+  rules.OnlyWith(frame_opt, stream_opt->count() > 0 || Extension(input) == "bba", "it picks a frame of --stream (or of a .bba model)");
+  rules.OnlyWith(dqs_opt, !output.empty(), "it changes the posed skin (-o), not the weights");
+  if (!rules.ok()) return rules.exit_code();
+  if (map_opt->count() > 0 && stream_opt->count() == 0) return ReportError(kTool, Usage("--map does nothing for this run: it matches the bones of --stream"));
   if (output.empty() && weights_path.empty() && joints_path.empty())
     return ReportError(kTool, Usage("give -o OUT.obj|.glb|.gltf, --weights OUT.csv and/or --joints OUT.json"));
   const std::string out_ext = Extension(output);
   if (!output.empty() && out_ext != "obj" && out_ext != "glb" && out_ext != "gltf")
     return ReportError(kTool, Usage(output + ": the output must be .obj, .glb or .gltf"));
 
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddInput(stream_path);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(weights_path, "--weights");
+  plan.AddInput(joint_limits);
+  plan.AddOutput(joints_path, "--joints");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   auto loaded = LoadModel(input);
   if (!loaded.ok()) return ReportError(kTool, loaded.error());
   for (const auto& w : loaded->warnings) Warn(kTool, w);
@@ -230,10 +254,10 @@ int Run(int argc, char** argv) {
   }
 
   if (!weights_path.empty()) {
-    const Status st = WriteFileAtomic(weights_path, FormatWeights(model, poser->weights()));
+    const Status st = plan.Write(weights_path, FormatWeights(model, poser->weights()));
     if (!st.ok()) return ReportError(kTool, st.error());
   }
-  if (output.empty() && joints_path.empty()) return kExitOk;
+  if (output.empty() && joints_path.empty()) return plan.Commit(kTool);
 
   Result<scene::PosedModel> posed = Usage("no pose");
   std::string what = "rest pose";
@@ -268,6 +292,25 @@ int Run(int argc, char** argv) {
     }
     posed = poser->PoseFields(animated, targets);
     what = std::to_string(sets.size()) + " field change(s)";
+  } else if (stream_opt->count() == 0 && loaded->stream_motion) {  // MODEL is a .bba with an embedded model
+    const scene::Motion& m = *loaded->stream_motion;
+    if (frame < 0) {
+      if (out_ext == "obj") return ReportError(kTool, Usage(input + ": a stream with an .obj output needs --frame N"));
+      scene::GltfExportOptions o;
+      o.binary = out_ext == "glb";
+      o.animation_name = input;
+      std::vector<std::string> warnings;
+      auto bytes = scene::EncodeGltf(model, &m, o, &warnings);
+      for (const auto& w : warnings) Warn(kTool, w);
+      if (!bytes.ok()) return ReportError(kTool, bytes.error());
+      if (Status st = plan.Write(output, *bytes); !st.ok()) return ReportError(kTool, st.error());
+      return plan.Commit(kTool);
+    }
+    if (static_cast<size_t>(frame) >= m.frames.size())
+      return ReportError(kTool, Usage(input + ": --frame " + std::to_string(frame) + " does not exist (the stream has " +
+                                      std::to_string(m.frames.size()) + " frames)"));
+    posed = poser->PoseDeltas(m.frames[static_cast<size_t>(frame)]);
+    what = "frame " + std::to_string(frame) + " of its own stream";
   } else if (stream_opt->count() > 0 || scene_stream) {
     auto file = codec::ReadBbaFile(stream_path);
     if (!file.ok()) return ReportError(kTool, file.error());
@@ -277,28 +320,22 @@ int Run(int argc, char** argv) {
       const double f = clip->motion.frame_time > 0 ? std::floor(time / clip->motion.frame_time + 0.5) : 0.0;
       frame = static_cast<long>(std::min(f, static_cast<double>(clip->motion.frames.empty() ? 0 : clip->motion.frames.size() - 1)));
     }
-    // Stream bones -> model bones by boneID.
-    std::vector<int> model_bone(clip->skeleton.bones.size(), -1);
-    size_t matched = 0;
-    std::vector<int> unknown;
-    for (size_t i = 0; i < clip->skeleton.bones.size(); ++i) {
-      model_bone[i] = model.BoneIndexOfId(clip->skeleton.bones[i].id);
-      if (model_bone[i] < 0) {
-        unknown.push_back(clip->skeleton.bones[i].id);
-      } else {
-        ++matched;
-      }
-    }
-    if (matched == 0)
-      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, stream_path + ": no bone ID of the stream is in " + input));
-    if (!unknown.empty()) Warn(kTool, stream_path + ": " + std::to_string(unknown.size()) + " stream bone(s) not in the model (first ID " +
-                                          std::to_string(unknown.front()) + ") ignored");
+    // Stream bones -> model bones, after checking that the skeletons fit (skeleton_match.hpp).
+    std::vector<std::string> match_warnings;
+    // the stream's skeleton has the model's own transform baked in (armature_bake.hpp)
+    const scene::ArmatureTransform armature = scene::ArmatureOf(model, nullptr);
+    scene::Skeleton baked = SkeletonOf(model);
+    scene::BakeArmature(armature, &baked, nullptr);
+    auto match = MatchStreamToModel(clip->skeleton, baked, map == "names" ? BoneMapping::kNames : BoneMapping::kIds, &match_warnings);
+    if (!match.ok()) return ReportError(kTool, MakeError(match.error().code, stream_path + " on " + input + ": " + match.error().message));
+    for (const auto& w : match_warnings) Warn(kTool, stream_path + ": " + w);
+    const std::vector<int>& model_bone = *match;
     // Stream values are relative to the registration of the stream's skeleton; a model with
     // another registration (a .bt carries the bind pose in its rest fields) gets them rebased.
     size_t rebased = 0;
     for (size_t i = 0; i < model_bone.size(); ++i)
-      if (model_bone[i] >= 0 && !scene::SameRegistration(clip->skeleton.bones[i], poser->skeleton().bones[static_cast<size_t>(model_bone[i])])) ++rebased;
-    if (rebased > 0)
+      if (model_bone[i] >= 0 && !scene::SameRegistration(clip->skeleton.bones[i], baked.bones[static_cast<size_t>(model_bone[i])])) ++rebased;
+    if (rebased > 0 && !Quiet())
       std::fprintf(stderr, "%s: %zu bone(s) of %s have another registration than the stream's skeleton: values rebased\n", kTool,
                    rebased, input.c_str());
     // the stream's mask per model bone: an IK chain end whose translation it carries is solved
@@ -306,14 +343,14 @@ int Run(int argc, char** argv) {
     for (size_t i = 0; i < model_bone.size(); ++i)
       if (model_bone[i] >= 0) mask[static_cast<size_t>(model_bone[i])] = clip->skeleton.bones[i].animated;
     auto to_model = [&](const scene::Pose& values) {
-      scene::Pose pose = scene::RestPose(poser->skeleton());
+      scene::Pose pose = scene::RestPose(baked);
       for (size_t i = 0; i < model_bone.size() && i < values.size(); ++i) {
         if (model_bone[i] < 0) continue;
         const scene::Bone& from = clip->skeleton.bones[i];
-        const scene::Bone& to = poser->skeleton().bones[static_cast<size_t>(model_bone[i])];
+        const scene::Bone& to = baked.bones[static_cast<size_t>(model_bone[i])];
         pose[static_cast<size_t>(model_bone[i])] = scene::SameRegistration(from, to) ? values[i] : scene::RebaseBoneValues(from, values[i], to);
       }
-      return pose;
+      return scene::UnbakePose(armature, poser->skeleton(), std::move(pose));
     };
     if (frame < 0) {
       if (out_ext == "obj" || output.empty()) return ReportError(kTool, Usage("--stream with an .obj or --joints output needs --frame N"));
@@ -331,9 +368,10 @@ int Run(int argc, char** argv) {
       auto bytes = scene::EncodeGltf(model, &motion, o, &warnings);
       for (const auto& w : warnings) Warn(kTool, w);
       if (!bytes.ok()) return ReportError(kTool, bytes.error());
-      const Status st = WriteFileAtomic(output, *bytes);
+      const Status st = plan.Write(output, *bytes);
       if (!st.ok()) return ReportError(kTool, st.error());
-      std::fprintf(stderr, "%s: %s + %s -> %s: animated glTF, %zu frames\n", kTool, input.c_str(), stream_path.c_str(),
+      if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+      if (!Quiet()) std::fprintf(stderr, "%s: %s + %s -> %s: animated glTF, %zu frames\n", kTool, input.c_str(), stream_path.c_str(),
                    output.c_str(), motion.frames.size());
       return kExitOk;
     }
@@ -347,22 +385,24 @@ int Run(int argc, char** argv) {
   }
   if (!posed.ok()) return ReportError(kTool, posed.error());
   if (!joints_path.empty()) {
-    const Status js = WriteJson(joints_path, JointsJson(model, *posed));
+    const Status js = plan.Write(joints_path, JointsJson(model, *posed).dump(2) + "\n");
     if (!js.ok()) return ReportError(kTool, js.error());
     for (const auto& [end, r] : posed->ik)
       if (!r.reached)
         Warn(kTool, "IK: the target of bone " + std::to_string(model.bones[static_cast<size_t>(end)].bone_id) + " is out of reach (" +
                         std::to_string(r.distance) + " away)");
     if (output.empty()) {
-      std::fprintf(stderr, "%s: %s (%s) -> %s: %zu bones\n", kTool, input.c_str(), what.c_str(), joints_path.c_str(),
+      if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+      if (!Quiet()) std::fprintf(stderr, "%s: %s (%s) -> %s: %zu bones\n", kTool, input.c_str(), what.c_str(), joints_path.c_str(),
                    posed->bone_world.size());
       return kExitOk;
     }
   }
-  const Status st = out_ext == "obj" ? WriteFileAtomic(output, FormatObj(model, posed->positions))
-                                     : scene::WritePosedGltf(output, model, posed->positions, posed->normals);
+  const Status st = out_ext == "obj" ? plan.Write(output, FormatObj(model, posed->positions))
+                                     : scene::WritePosedGltf(plan.StagingPath(output), model, posed->positions, posed->normals);
   if (!st.ok()) return ReportError(kTool, st.error());
-  std::fprintf(stderr, "%s: %s (%s) -> %s: %zu vertices\n", kTool, input.c_str(), what.c_str(), output.c_str(),
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet()) std::fprintf(stderr, "%s: %s (%s) -> %s: %zu vertices\n", kTool, input.c_str(), what.c_str(), output.c_str(),
                posed->positions.size());
   return kExitOk;
 }

@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "bba_syntax.hpp"
+#include "number_text.hpp"
 #include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/bba_mode_codec.hpp"
@@ -207,7 +208,7 @@ class DctEncoder final : public BbaModeEncoder {
         if (IsAngleKey(key)) v = bba::Unwrap(unwrap_, key, v);
         const double q = v / step;
         if (!std::isfinite(q) || std::fabs(q) > static_cast<double>(kDctMaxSample)) {
-          return MakeError(ErrorCode::kOutOfRange, FrameWhere(src.frame_number) + "value " + std::to_string(v) +
+          return MakeError(ErrorCode::kOutOfRange, FrameWhere(src.frame_number) + "value " + ShortNumber(v) +
                                                        " is more than 2^23 steps from 0, the DCT mode's limit; use a larger step");
         }
         tracks[i][static_cast<size_t>(n)] = static_cast<int32_t>(std::llround(q));

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "bba_syntax.hpp"
+#include "number_text.hpp"
 #include "bonestream/codec/bba_mode_codec.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/bit_reader.hpp"
@@ -293,7 +294,7 @@ Status PlanLevels(const BbaHeader& h, const BbaSourceFrame& src, std::map<uint32
     if (IsAngleKey(pf->keys[i])) v = bba::Unwrap(unwrap, pf->keys[i], v);
     const double q = v / h.LevelStep(bba::ClassOfKey(pf->keys[i]));
     if (!std::isfinite(q) || std::fabs(q) > static_cast<double>(kMaxLevel)) {
-      return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(pf->frame_number) + ": value " + std::to_string(v) +
+      return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(pf->frame_number) + ": value " + ShortNumber(v) +
                                                    " is more than 2^30 steps from 0; use a larger step or Q");
     }
     pf->levels[i] = std::llround(q);

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "bonestream/codec/quantizer.hpp"
+#include "bonestream/scene/armature_bake.hpp"
 #include "bonestream/scene/sbm_io.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 
@@ -131,7 +132,9 @@ Result<Skeleton> SkeletonOfBbaModel(codec::BbaModelType type, const uint8_t* dat
   if (type == codec::BbaModelType::kSbm) {
     auto model = DecodeSbm(std::vector<uint8_t>(data, data + size));
     if (!model.ok()) return MakeError(model.error().code, "model record (.sbm): " + model.error().message);
-    return SkeletonOf(*model);
+    Skeleton skeleton = SkeletonOf(*model);
+    BakeArmature(ArmatureOf(*model, nullptr), &skeleton, nullptr);  // as the encoder did (armature_bake.hpp)
+    return skeleton;
   }
   return MakeError(ErrorCode::kUnsupported, "the stream carries no model (the model travels elsewhere)");
 }

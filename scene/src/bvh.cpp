@@ -63,6 +63,10 @@ bool EqualsNoCase(std::string_view a, std::string_view b) {
 }
 
 // A finite decimal number; also reports the number of digits after the decimal point.
+// Channel values beyond this are no motion capture but a broken file (and would overflow the
+// coders' level ranges); rejected with their line (issue 10).
+constexpr double kMaxBvhValue = 1e9;
+
 std::optional<double> ParseNumber(std::string_view s, int* decimals = nullptr) {
   std::string_view body = s;
   if (!body.empty() && body[0] == '+') body.remove_prefix(1);
@@ -180,7 +184,17 @@ class Parser {
   }
 
  private:
-  static std::string Quote(std::string_view s) { return "\"" + std::string(s.substr(0, 40)) + "\""; }
+  // Built by append, not "\"" + std::string(...): GCC 12 -O3 (Release) reports a false
+  // -Wrestrict in that operator+ (issue 10).
+  static std::string Quote(std::string_view s) {
+    const std::string_view head = s.substr(0, 40);
+    std::string q;
+    q.reserve(head.size() + 2);
+    q.push_back('"');
+    q.append(head);
+    q.push_back('"');
+    return q;
+  }
   Error Err(int line, const std::string& msg) const {
     return MakeError(ErrorCode::kParse, name_ + ":" + std::to_string(line) + ": " + msg);
   }
@@ -386,6 +400,12 @@ class Parser {
           if (!v) {
             return Err(line, "frame " + std::to_string(rows) + " value " + std::to_string(n + 1) + " " + Quote(t.text) +
                                  ": expected a number");
+          }
+          if (std::fabs(*v) > kMaxBvhValue) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%.6g", *v);
+            return Err(line, "frame " + std::to_string(rows) + " value " + std::to_string(n + 1) + ": " + buf +
+                                 " is out of range (|value| <= 1e9 degrees or model units)");
           }
           max_decimals = std::max(max_decimals, d);
           const Slot& s = slots_[n];

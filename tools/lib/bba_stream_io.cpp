@@ -1,5 +1,7 @@
 #include "bba_stream_io.hpp"
 
+#include <algorithm>
+
 #include <cerrno>
 #include <cstring>
 
@@ -85,6 +87,7 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
       } else {
         close_range();
       }
+      report.last_frame = std::max(report.last_frame, frame.frame_number);
       if (frame.frame_number < start_frame) continue;
       scene::Pose pose = scene::RestPose(report.clip.skeleton);
       for (size_t i = 0; i < frame.bones.size(); ++i) pose[static_cast<size_t>(target[i])] = frame.bones[i];
@@ -99,6 +102,7 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
       switch (ev.type) {
         case codec::BbaDemuxEventType::kHeader:
           BS_RETURN_IF_ERROR(decoder.Init(demux.header()).WithContext(name + ": "));
+          report.header = demux.header();
           report.clip.motion.frame_time = 1.0 / demux.header().frame_rate;
           break;
         case codec::BbaDemuxEventType::kModel: {
@@ -161,6 +165,8 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
   if (legacy) {
     BS_ASSIGN_OR_RETURN(codec::BbaFile file, codec::ParseBbaFile(head.data(), head.size(), name));
     BS_ASSIGN_OR_RETURN(report.clip, DecodeBbaToClip(file, file.SeekUnit(options.from_frame)));
+    report.header = file.header;
+    if (!file.units.empty()) report.last_frame = file.units.back().frame_number;
     return report;
   }
   demux.PushEnd();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bba_jobs.hpp"
+#include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
 namespace bonestream::tools {
@@ -39,6 +40,8 @@ struct StreamDecodeReport {
   std::vector<std::string> messages;     // damage and lost frame ranges, for stderr
   uint64_t bytes = 0;                    // stream bytes read
   uint64_t concealed_frames = 0;
+  codec::BbaHeader header;               // the stream's header (its steps choose the BVH precision)
+  uint32_t last_frame = 0;               // the number of the last frame the stream holds
 };
 
 // Decodes a .bba stream from `in` (read in 64 KiB chunks) into a skeleton and motion.

@@ -4,6 +4,7 @@
 // in these three, only SBVCAnimation nodes naming streams.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "bonestream/scene/sb_nodes.hpp"
 #include "bonestream/scene/sb_text.hpp"
 #include "bonestream/scene/sbm_io.hpp"
+#include "output_plan.hpp"
 
 namespace bonestream::tools {
 
@@ -22,13 +24,17 @@ struct LoadedModel {
   std::vector<std::string> warnings;
   std::vector<scene::SBVCAnimation> scene_animations;  // .bt / .wrl / .xmt: the SBVCAnimation nodes
   std::vector<scene::SBOtherSkinShape> scene_other_skin;  // .bt / .wrl / .xmt: line / point skin shapes
+  // A .bba stream with an embedded model (bap_encode --embed-model): its decoded motion, one
+  // pose per frame in model bone order.
+  std::optional<scene::Motion> stream_motion;
 };
 
 // The model file kinds, from the extension ("" for an unknown one).
 // Returns "gltf", "sbm", "text" (.bt / .wrl) or "xmt".
 std::string ModelKind(const std::string& path);
 
-// Loads by extension and validates the model (scene::ValidateModel). Errors: unknown
+// Loads by extension (also .bba with an embedded .sbm model: the model and the stream's
+// motion) and validates the model (scene::ValidateModel). Errors: unknown
 // extension (kInvalidArgument), unreadable (kIo), malformed or invalid (kParse / kCorrupt / ...).
 Result<LoadedModel> LoadModel(const std::string& path);
 
@@ -39,7 +45,11 @@ struct SaveOptions {
 
 // Saves atomically by extension; what the format cannot carry is reported in `warnings`
 // (animations in the text format; muscles, sites, segments in glTF).
+// With `plan`, the file is staged there (committed by the caller's plan.Commit()).
 Status SaveModel(const std::string& path, const LoadedModel& model, const SaveOptions& options,
-                 std::vector<std::string>* warnings);
+                 std::vector<std::string>* warnings, OutputPlan* plan = nullptr);
+
+// How many of the model's animations a file of this kind carries (the text format: none).
+size_t AnimationsKept(const std::string& path, const LoadedModel& model);
 
 }  // namespace bonestream::tools
