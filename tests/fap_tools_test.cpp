@@ -84,3 +84,11 @@ TEST_F(FapTools, WrongOutputKindsAreRefused) {
   ASSERT_TRUE(text.ok());
   EXPECT_NE(text->find("\"faps\""), std::string::npos);
 }
+
+TEST_F(FapTools, InfoNamesTheFaps) {
+  ASSERT_EQ(tool_test::RunTool("bap_encode " + std::string(BONESTREAM_SHARED_DATA) + "/fap/jag.fap -o " + Path("j.fba") + " --q 2"), 0);
+  auto run = tool_test::RunToolCaptured("bba_info " + Path("j.fba"));
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_NE(run.out.find("MPEG-4 FBA (FAP)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("fap_quant 2, 66 FAPs used: 3 4 5"), std::string::npos) << run.out;  // jag.fap masks FAPs 3..68
+}

@@ -363,9 +363,22 @@ Result<nlohmann::json> DescribeFba(const std::string& path) {
   for (int b = 1; b <= codec::kNumBaps; ++b) {
     if (baps_used[static_cast<size_t>(b)]) used.push_back({{"bap", b}, {"name", std::string(codec::Bap(b).name)}});
   }
+  nlohmann::json faps_used = nlohmann::json::array();
+  for (int k = 0; k < codec::kNumFaps; ++k) {
+    for (const auto& f : d->face_frames) {
+      if (f.mask[static_cast<size_t>(k)]) {
+        faps_used.push_back(k + 1);
+        break;
+      }
+    }
+  }
+  for (size_t i = 0; i < planes.size(); ++i) planes[i]["faps"] = d->plane_info[i].faps;
   const double duration = Duration(d->frames, d->fps);
+  const char* format = d->object_mask == 1 ? "MPEG-4 FBA (FAP)" : d->object_mask == 3 ? "MPEG-4 FBA (FAP+BAP)" : "MPEG-4 FBA (BAP)";
   return nlohmann::json{{"file", path},
-                        {"format", "MPEG-4 FBA (BAP)"},
+                        {"format", format},
+                        {"fap_quant", d->fap_quant},
+                        {"faps", faps_used},
                         {"bytes", bytes.size()},
                         {"fps", d->fps},
                         {"q", d->quant},
@@ -398,6 +411,11 @@ int RunFbaInfo(const FbaInfoOptions& o) {
   std::string names;
   for (const auto& b : j["baps"]) names += " " + std::to_string(b["bap"].get<int>());
   std::printf("  %zu BAPs used:%s\n", j["baps"].size(), names.c_str());
+  if (!j["faps"].empty()) {
+    std::string faps;
+    for (const auto& f : j["faps"]) faps += " " + std::to_string(f.get<int>());
+    std::printf("  fap_quant %d, %zu FAPs used:%s\n", j["fap_quant"].get<int>(), j["faps"].size(), faps.c_str());
+  }
   if (o.frames) {
     for (const auto& p : j["planes"]) {
       std::printf("  frame %6d %s %3d BAPs %6llu bits%s%s\n", p["frame"].get<int>(), p["intra"].get<bool>() ? "I" : "P",
