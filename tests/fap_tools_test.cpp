@@ -10,6 +10,7 @@
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/file_io.hpp"
+#include "real_bap_files.hpp"
 #include "tool_test_support.hpp"
 
 using namespace bonestream::codec;
@@ -18,19 +19,10 @@ namespace {
 
 class FapTools : public tool_test::ScratchTest {};
 
-std::vector<std::string> FapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(BONESTREAM_SHARED_DATA))) {
-    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 }  // namespace
 
 TEST_F(FapTools, EncodeDecodeEveryVrengFapFile) {
-  const auto files = FapFiles();
+  const auto files = RealFapFiles();
   ASSERT_GE(files.size(), 20u);
   for (const std::string& in : files) {
     const int q = 3;

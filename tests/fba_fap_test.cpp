@@ -25,14 +25,6 @@ using namespace bonestream::codec;
 
 namespace {
 
-std::vector<std::string> RealFapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(BONESTREAM_SHARED_DATA))) {
-    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 FapSequence ReadFaps(const std::string& path) {
   auto t = ReadFapFile(path, {}, nullptr);

@@ -1,4 +1,5 @@
-// The VREng .bap files under ../shared/data/bap (GPL: read there, never copied), sorted.
+// The VREng .bap files under ../shared/data/bap and .fap files anywhere under ../shared/data
+// (GPL: read there, never copied), sorted.
 #pragma once
 
 #include <algorithm>
@@ -15,6 +16,15 @@ inline std::vector<std::string> RealBapFiles() {
     const std::string name = e.path().filename().string();
     if (name == "SOURCE.md" || name == "INVENTORY.tsv") continue;
     files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+inline std::vector<std::string> RealFapFiles() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(BONESTREAM_SHARED_DATA))) {
+    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
   return files;
