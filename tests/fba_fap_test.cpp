@@ -339,3 +339,18 @@ TEST(FbaFap, FapTextWritesWhatItReads) {
     EXPECT_DOUBLE_EQ(back->header.fps, t->header.fps);
   }
 }
+
+TEST(FbaFap, EveryFlippedBitDecodesOrFailsWithABitOffset) {
+  auto enc = FbaEncoder().Encode(ReadFaps(std::string(BONESTREAM_SHARED_DATA) + "/fap/S102_sad.fap"));
+  ASSERT_TRUE(enc.ok());
+  int errors = 0;
+  for (size_t bit = 32; bit < enc->bytes.size() * 8; ++bit) {
+    std::vector<uint8_t> bad = enc->bytes;
+    bad[bit / 8] = static_cast<uint8_t>(bad[bit / 8] ^ (0x80u >> (bit % 8)));
+    auto r = FbaDecoder().Decode(bad);
+    if (r.ok()) continue;
+    ++errors;
+    EXPECT_EQ(r.error().message.rfind("bit ", 0), 0u) << "flip " << bit << ": " << r.error().message;
+  }
+  EXPECT_GT(errors, 0);
+}
