@@ -59,6 +59,10 @@ TEST_F(FapTools, WrongOutputKindsAreRefused) {
   EXPECT_NE(run.code, 0);
   EXPECT_NE(run.out.find("a .fap file is encoded to an .fba stream"), std::string::npos) << run.out;
   EXPECT_FALSE(std::filesystem::exists(Path("a.bba")));
+  run = tool_test::RunToolCaptured("bap_encode " + in + " -o " + Path("a.fba") + " --mode dct");
+  EXPECT_NE(run.code, 0);
+  EXPECT_NE(run.out.find("FAP data is coded in predictive mode only"), std::string::npos) << run.out;
+  EXPECT_FALSE(std::filesystem::exists(Path("a.fba")));
   ASSERT_EQ(tool_test::RunTool("bap_encode " + in + " -o " + Path("a.fba")), 0);
   run = tool_test::RunToolCaptured("bba_decode " + Path("a.fba") + " -o " + Path("a.bap"));
   EXPECT_NE(run.code, 0);
