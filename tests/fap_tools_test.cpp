@@ -10,6 +10,7 @@
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/file_io.hpp"
+#include "real_bap_files.hpp"
 #include "tool_test_support.hpp"
 
 using namespace bonestream::codec;
@@ -18,19 +19,10 @@ namespace {
 
 class FapTools : public tool_test::ScratchTest {};
 
-std::vector<std::string> FapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(BONESTREAM_SHARED_DATA))) {
-    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 }  // namespace
 
 TEST_F(FapTools, EncodeDecodeEveryVrengFapFile) {
-  const auto files = FapFiles();
+  const auto files = RealFapFiles();
   ASSERT_GE(files.size(), 20u);
   for (const std::string& in : files) {
     const int q = 3;
@@ -67,6 +59,10 @@ TEST_F(FapTools, WrongOutputKindsAreRefused) {
   EXPECT_NE(run.code, 0);
   EXPECT_NE(run.out.find("a .fap file is encoded to an .fba stream"), std::string::npos) << run.out;
   EXPECT_FALSE(std::filesystem::exists(Path("a.bba")));
+  run = tool_test::RunToolCaptured("bap_encode " + in + " -o " + Path("a.fba") + " --mode dct");
+  EXPECT_NE(run.code, 0);
+  EXPECT_NE(run.out.find("FAP data is coded in predictive mode only"), std::string::npos) << run.out;
+  EXPECT_FALSE(std::filesystem::exists(Path("a.fba")));
   ASSERT_EQ(tool_test::RunTool("bap_encode " + in + " -o " + Path("a.fba")), 0);
   run = tool_test::RunToolCaptured("bba_decode " + Path("a.fba") + " -o " + Path("a.bap"));
   EXPECT_NE(run.code, 0);
@@ -83,4 +79,12 @@ TEST_F(FapTools, WrongOutputKindsAreRefused) {
   auto text = bonestream::ReadFileText(Path("a.json"));
   ASSERT_TRUE(text.ok());
   EXPECT_NE(text->find("\"faps\""), std::string::npos);
+}
+
+TEST_F(FapTools, InfoNamesTheFaps) {
+  ASSERT_EQ(tool_test::RunTool("bap_encode " + std::string(BONESTREAM_SHARED_DATA) + "/fap/jag.fap -o " + Path("j.fba") + " --q 2"), 0);
+  auto run = tool_test::RunToolCaptured("bba_info " + Path("j.fba"));
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_NE(run.out.find("MPEG-4 FBA (FAP)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("fap_quant 2, 66 FAPs used: 3 4 5"), std::string::npos) << run.out;  // jag.fap masks FAPs 3..68
 }

@@ -25,14 +25,6 @@ using namespace bonestream::codec;
 
 namespace {
 
-std::vector<std::string> RealFapFiles() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(BONESTREAM_SHARED_DATA))) {
-    if (e.is_regular_file() && e.path().extension() == ".fap") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 FapSequence ReadFaps(const std::string& path) {
   auto t = ReadFapFile(path, {}, nullptr);
@@ -346,4 +338,19 @@ TEST(FbaFap, FapTextWritesWhatItReads) {
     EXPECT_TRUE(back->frames == t->frames) << path;
     EXPECT_DOUBLE_EQ(back->header.fps, t->header.fps);
   }
+}
+
+TEST(FbaFap, EveryFlippedBitDecodesOrFailsWithABitOffset) {
+  auto enc = FbaEncoder().Encode(ReadFaps(std::string(BONESTREAM_SHARED_DATA) + "/fap/S102_sad.fap"));
+  ASSERT_TRUE(enc.ok());
+  int errors = 0;
+  for (size_t bit = 32; bit < enc->bytes.size() * 8; ++bit) {
+    std::vector<uint8_t> bad = enc->bytes;
+    bad[bit / 8] = static_cast<uint8_t>(bad[bit / 8] ^ (0x80u >> (bit % 8)));
+    auto r = FbaDecoder().Decode(bad);
+    if (r.ok()) continue;
+    ++errors;
+    EXPECT_EQ(r.error().message.rfind("bit ", 0), 0u) << "flip " << bit << ": " << r.error().message;
+  }
+  EXPECT_GT(errors, 0);
 }
