@@ -4,6 +4,9 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 DECODER_BUILD ?= build-decoder
 PREFIX ?= /usr/local
+# ccache (installed by the deps script) makes rebuilds after a branch switch or a fresh
+# build directory cheap; the build does not need it.
+LAUNCHER := $(if $(shell command -v ccache 2>/dev/null),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
 .PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install
 
@@ -14,7 +17,7 @@ deps-extra:
 	@bash scripts/install-deps.sh --extra
 
 $(BUILD)/CMakeCache.txt:
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(LAUNCHER)
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
@@ -24,7 +27,7 @@ tools: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS) --target tools
 
 $(ASAN_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DBONESTREAM_SANITIZE=ON -DBONESTREAM_BENCH=OFF
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DBONESTREAM_SANITIZE=ON -DBONESTREAM_BENCH=OFF $(LAUNCHER)
 
 asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
@@ -54,7 +57,7 @@ fuzz-smoke: deps-extra
 # The embeddable decoder alone (needs only a C/C++ compiler): bonestream_decoder and
 # bonestream_codec, the C API, the installed-package example test.
 $(DECODER_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(DECODER_BUILD) -DCMAKE_BUILD_TYPE=Release -DBONESTREAM_DECODER_ONLY=ON
+	cmake -S . -B $(DECODER_BUILD) -DCMAKE_BUILD_TYPE=Release -DBONESTREAM_DECODER_ONLY=ON $(LAUNCHER)
 
 decoder: $(DECODER_BUILD)/CMakeCache.txt
 	cmake --build $(DECODER_BUILD) -j $(JOBS)

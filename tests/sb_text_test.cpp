@@ -336,9 +336,33 @@ TEST(SbText, InvalidNamesBecomeIdNames) {
   auto r = bs::ParseSBText(text, "names");
   ASSERT_TRUE(r.ok()) << r.error().ToString() << text;
   ASSERT_EQ(r->bones.size(), 2u);
-  EXPECT_EQ(r->bones[0].name, "bone3_2");  // the valid name "bone3" is kept by its bone
+  EXPECT_EQ(r->bones[0].name, "Armature|Upper_arm");  // the space made '_' (SceneIdentifier)
   EXPECT_EQ(r->bones[1].name, "bone3");
   EXPECT_EQ(r->bones[1].parent, 0);
+}
+
+TEST(SbText, ValidNamesWinOverNamesMadeIdentifiers) {
+  bs::SBSkinnedModel m;
+  bs::SBBone a, b, c;
+  a.name = "Bone.001";  // '.' cannot stand in an identifier: "Bone_001"
+  a.bone_id = 1;
+  b.name = "Bone_001";  // valid, and the same identifier: keeps it
+  b.bone_id = 2;
+  b.parent = 0;
+  c.name = "";  // no name: generated from the ID
+  c.bone_id = 7;
+  c.parent = 1;
+  m.bones = {a, b, c};
+  auto r = bs::ParseSBText(bs::FormatSBText(m), "names");
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  ASSERT_EQ(r->bones.size(), 3u);
+  EXPECT_EQ(r->bones[0].name, "bone1");  // its identifier is taken: generated from the ID
+  EXPECT_EQ(r->bones[1].name, "Bone_001");
+  EXPECT_EQ(r->bones[2].name, "bone7");
+  EXPECT_EQ(bs::SceneIdentifier("Bone.001"), "Bone_001");
+  EXPECT_EQ(bs::SceneIdentifier("3 spine"), "_3_spine");
+  EXPECT_EQ(bs::SceneIdentifier("TRUE"), "TRUE_");
+  EXPECT_EQ(bs::SceneIdentifier("hips"), "hips");
 }
 
 TEST(SbText, ListedBonesOutsideTheSkeletonAreRoots) {

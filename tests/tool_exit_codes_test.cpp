@@ -114,7 +114,10 @@ TEST_F(ExitCodes, OptionsThatWouldDoNothingAreRefused) {
   Expect("bap_encode " + kBvh + " -o " + bba + " --rotation-step -1", 2, "--rotation-step");
   EXPECT_FALSE(fs::exists(bba));
   EXPECT_FALSE(fs::exists(fba));
-  Expect("bap_encode " BONESTREAM_SHARED_DATA "/fap/joy.fap -o " + fba, 1, "FAP");
+  // .fap input (FAP face animation): the skeleton and .bba options do nothing
+  Expect("bap_encode " BONESTREAM_SHARED_DATA "/fap/joy.fap -o " + fba + " --clamp-joints limits.json", 2, "--clamp-joints");
+  Expect("bap_encode " BONESTREAM_SHARED_DATA "/fap/joy.fap -o " + fba + " --repeat-model", 2, "--repeat-model");
+  EXPECT_FALSE(fs::exists(fba));
   // bba_decode: --from-frame on .fba, beyond the stream; --precision for a .json output
   ASSERT_EQ(RunToolCaptured("bap_encode " + kBap + " -o " + fba).code, 0);
   ASSERT_EQ(RunToolCaptured("bap_encode " + kBvh + " -o " + bba).code, 0);

@@ -1287,16 +1287,24 @@ class Writer {
   std::string Run() {
     if (o_.vrml_header) out_ += "#VRML V2.0 utf8\n";
     out_ += "# Skin&Bones model written by bonestream\n";
-    // DEF names for bones and muscles first (their names), then generated ones.
-    // Valid names are reserved before any generated one, so that a name never loses to a
-    // generated "bone<ID>" of an earlier node.
+    // DEF names for bones and muscles first (their names), then their names made identifiers
+    // (SceneIdentifier), then generated ones. Valid names are reserved before any other, so
+    // that a name never loses to a made or generated "bone<ID>" of an earlier node.
     bone_def_.resize(m_.bones.size());
     muscle_def_.resize(m_.muscles.size());
     for (size_t i = 0; i < m_.bones.size(); ++i) {
       if (ValidId(m_.bones[i].name) && used_.insert(m_.bones[i].name).second) bone_def_[i] = m_.bones[i].name;
     }
+    for (size_t i = 0; i < m_.bones.size(); ++i) {  // then names made identifiers ("Bone.001" -> "Bone_001")
+      const std::string id = SceneIdentifier(m_.bones[i].name);
+      if (bone_def_[i].empty() && !id.empty() && used_.insert(id).second) bone_def_[i] = id;
+    }
     for (size_t i = 0; i < m_.muscles.size(); ++i) {
       if (ValidId(m_.muscles[i].name) && used_.insert(m_.muscles[i].name).second) muscle_def_[i] = m_.muscles[i].name;
+    }
+    for (size_t i = 0; i < m_.muscles.size(); ++i) {  // then names made identifiers ("Bone.001" -> "Bone_001")
+      const std::string id = SceneIdentifier(m_.muscles[i].name);
+      if (muscle_def_[i].empty() && !id.empty() && used_.insert(id).second) muscle_def_[i] = id;
     }
     for (size_t i = 0; i < m_.bones.size(); ++i) {
       if (bone_def_[i].empty()) bone_def_[i] = Unique("", "bone" + std::to_string(m_.bones[i].bone_id));
@@ -1698,6 +1706,15 @@ class Writer {
 };
 
 }  // namespace
+
+std::string SceneIdentifier(const std::string& name) {
+  if (name.empty() || ValidId(name)) return name;
+  std::string s;
+  for (char c : name) s.push_back(IsIdentChar(c) && c != '.' ? c : '_');
+  if (!IsIdentStart(s[0])) s.insert(s.begin(), '_');
+  if (!ValidId(s)) s += '_';  // a reserved word
+  return s;
+}
 
 namespace text_tree {
 namespace {

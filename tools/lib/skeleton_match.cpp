@@ -1,5 +1,7 @@
 #include "skeleton_match.hpp"
 
+#include "bonestream/scene/sb_text.hpp"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -33,7 +35,8 @@ Result<std::vector<int>> MatchStreamToModel(const scene::Skeleton& stream, const
     }
     const scene::Bone& b = model.bones[static_cast<size_t>(m)];
     if (mapping == BoneMapping::kIds) {
-      if (!s.name.empty() && !b.name.empty() && s.name != b.name) {
+      // a name compares as the scene identifier it becomes (a .bt cannot hold "Bone.001")
+      if (!s.name.empty() && !b.name.empty() && scene::SceneIdentifier(s.name) != scene::SceneIdentifier(b.name)) {
         return MakeError(ErrorCode::kInvalidArgument, "the stream's skeleton does not fit the model: stream " + Describe(s) +
                                                           " is the model's " + Describe(b) +
                                                           " (another skeleton; --map names matches bones by name)");

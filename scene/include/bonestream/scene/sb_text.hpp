@@ -97,6 +97,12 @@ std::string FormatSBText(const SBSkinnedModel& model, const SBTextOptions& optio
 // The model, its other skin shapes and its SBVCAnimation nodes.
 std::string FormatSBScene(const SBScene& scene, const SBTextOptions& options = {},
                           std::vector<std::string>* warnings = nullptr);
+// The DEF name the writer gives a bone or muscle named `name`: the name itself when it is a
+// valid BT/VRML identifier, else the name with every character an identifier cannot hold
+// ('.', spaces, quotes, ...) replaced by '_' ("Bone.001" -> "Bone_001"), '_' put before a
+// leading digit or sign and after a reserved word; "" for an empty name. Two names are the
+// same bone name in a scene when their identifiers are equal.
+std::string SceneIdentifier(const std::string& name);
 // Writes atomically; ".wrl" gets the VRML header.
 Status WriteSBText(const std::string& path, const SBSkinnedModel& model, const SBTextOptions& options = {},
                    std::vector<std::string>* warnings = nullptr);
