@@ -116,3 +116,26 @@ TEST_F(ToolWording, NumbersInMessagesAreReadableAndNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// Progress: one line on a terminal, updated in place with '\r'; nothing in a pipe or with -q.
+TEST_F(ToolWording, ProgressOnlyOnATerminal) {
+  const std::string bba = Path("p.bba");
+  const std::string encode = std::string(BONESTREAM_BIN_DIR) + "/bap_encode " + kBvh + " -o " + bba + " -y";
+  // script(1) gives the program a pseudo-terminal as its standard error
+  auto tty = tool_test::RunShellCaptured("script -q -e -c '" + encode + "' /dev/null");
+  ASSERT_EQ(tty.code, 0) << tty.out;
+  EXPECT_NE(tty.out.find("\rbap_encode: encode "), std::string::npos) << tty.out;
+  EXPECT_NE(tty.out.find("(100%)"), std::string::npos) << tty.out;
+  // the clip has 600 frames: 3 x 600 units of work, reported in whole percents
+  EXPECT_NE(tty.out.find("/1800 ("), std::string::npos) << tty.out;
+  auto quiet = tool_test::RunShellCaptured("script -q -e -c '" + encode + " -q' /dev/null");
+  ASSERT_EQ(quiet.code, 0) << quiet.out;
+  EXPECT_EQ(quiet.out.find("encode "), std::string::npos) << quiet.out;
+  auto pipe = RunToolCaptured("bap_encode " + kBvh + " -o " + bba + " -y");
+  ASSERT_EQ(pipe.code, 0) << pipe.out;
+  EXPECT_EQ(pipe.out.find('\r'), std::string::npos) << pipe.out;
+}
+
+}  // namespace

@@ -152,7 +152,9 @@ int main(int argc, char** argv) {
     if (!Quiet()) std::fprintf(stderr, "%s: --clamp-joints %s: %zu bone-frame(s) clamped\n", kTool, clamp_joints.c_str(), n);
   }
   if (clip->motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kParse, input + ": the motion has no frames to encode"));
-  auto report = EncodeClipToBba(*clip, settings);
+  Progress progress(kTool, "encode", static_cast<long>(3 * clip->motion.frames.size()));
+  auto report = EncodeClipToBba(*clip, settings, &progress);
+  progress.Done();
   if (!report.ok()) return ReportError(kTool, InFile(input, report.error()));
   codec::BbaMuxerOptions mux;
   mux.write_index = !IsStdio(output);  // the index goes into files, not pipes

@@ -11,7 +11,10 @@ Result<codec::BbaHeader> MakeBbaHeader(const SkeletalClip& clip, const BbaEncode
   return h;
 }
 
-Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncodeSettings& settings) {
+Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncodeSettings& settings, Progress* progress) {
+  auto done = [&](size_t work) {
+    if (progress) progress->Update(static_cast<long>(work));
+  };
   BS_ASSIGN_OR_RETURN(codec::BbaHeader header, MakeBbaHeader(clip, settings));
   const size_t n = clip.motion.frames.size();
   if (n == 0) return MakeError(ErrorCode::kInvalidArgument, clip.source + ": the clip has no frames");
@@ -30,14 +33,20 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
   const codec::BbaFrameMask mask = scene::AnimatedMask(clip.skeleton);
   std::vector<codec::BbaSourceFrame> frames;
   frames.reserve(keys.size());
-  for (size_t k : keys) frames.push_back(scene::BbaSourceFrameOf(mask, clip.motion.frames[k], static_cast<uint32_t>(k)));
+  for (size_t k : keys) {
+    frames.push_back(scene::BbaSourceFrameOf(mask, clip.motion.frames[k], static_cast<uint32_t>(k)));
+    done(k + 1);
+  }
   codec::BbaEncoderOptions encoder_options;
   encoder_options.latency = settings.latency;
   codec::BbaEncoder encoder(encoder_options);
   BbaEncodeReport report;
   if (settings.live) {
     BS_RETURN_IF_ERROR(encoder.Start(header));
-    for (const auto& f : frames) BS_RETURN_IF_ERROR(encoder.PushFrame(f, &report.file.units));
+    for (const auto& f : frames) {
+      BS_RETURN_IF_ERROR(encoder.PushFrame(f, &report.file.units));
+      done(n + f.frame_number + 1);
+    }
     BS_RETURN_IF_ERROR(encoder.Finish(&report.file.units));
     header = encoder.header();
   } else {
@@ -53,6 +62,7 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
     report.file.model.bytes = scene::SerializeSkeleton(clip.skeleton);
   }
   report.stats = encoder.stats();
+  done(2 * n);
 
   BS_ASSIGN_OR_RETURN(DecodedClip decoded, DecodeBbaToClip(report.file));
   if (decoded.motion.frames.size() != n) {
@@ -60,6 +70,7 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
                                               " frames for " + std::to_string(n));
   }
   report.error = CompareMotions(clip.skeleton, clip.motion, decoded.motion);
+  done(3 * n);
   report.frames = n;
   report.key_frames = keys.size();
   report.bytes = codec::SerializeBbaFile(report.file).size();

@@ -3,6 +3,8 @@
 // motion. Each returns errors; only the tool mains print.
 #pragma once
 
+#include "tool_common.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +59,9 @@ struct BbaEncodeReport {
 // with the clip's frame time and precision; errors name the source).
 Result<codec::BbaHeader> MakeBbaHeader(const SkeletalClip& clip, const BbaEncodeSettings& settings);
 // Encodes, decodes the result again with the real decoder, and measures the error.
-Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncodeSettings& settings);
+// `progress` (optional) is told the work done out of 3 x frames: the source frames built,
+// encoded (frame by frame in a live encode, at once otherwise) and decoded back to measure
+// the error.
+Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncodeSettings& settings, Progress* progress = nullptr);
 
 }  // namespace bonestream::tools
