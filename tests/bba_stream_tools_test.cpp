@@ -85,3 +85,18 @@ TEST_F(StreamTools, LiveLatencyAndRepeatModel) {
   EXPECT_EQ(RunTool("bap_encode " + kBvh + " -o " + Path("x.bba") + " --latency low --mode dct"), 1);  // DCT has no low latency
   for (const char* f : {"low.bba", "normal.bba"}) EXPECT_EQ(RunTool("bba_decode " + Path(f) + " -o " + Path(std::string(f) + ".bvh")), 0) << f;
 }
+
+// --stats reports the size of the file written: with --repeat-model the header and model stand
+// again before every intra unit, so the file is larger than the job's default layout.
+TEST_F(StreamTools, StatsBytesAreTheFileWritten) {
+  for (const char* extra : {"", " --repeat-model"}) {
+    const std::string out = Path("s.bba"), stats = Path("s.json");
+    ASSERT_EQ(RunTool("bap_encode " + kBvh + " -o " + out + " --stats " + stats + " -y" + extra), 0) << extra;
+    auto json = ReadFileBytes(stats);
+    ASSERT_TRUE(json.ok());
+    const std::string text(json->begin(), json->end());
+    const auto file = ReadFileBytes(out);
+    ASSERT_TRUE(file.ok());
+    EXPECT_NE(text.find("\"bytes\": " + std::to_string(file->size()) + ","), std::string::npos) << extra << "\n" << text;
+  }
+}

@@ -1,6 +1,7 @@
 // bap_encode: motion (BVH, glTF, MPEG-4 .bap) -> a BBA (.bba) or FBA (.fba) stream.
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -159,7 +160,12 @@ int main(int argc, char** argv) {
   codec::BbaMuxerOptions mux;
   mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
   mux.repeat_model = repeat_model;
-  Status st = plan.Write(output, codec::SerializeBbaFile(report->file, mux));
+  const std::vector<uint8_t> bytes = codec::SerializeBbaFile(report->file, mux);
+  // the size and rate reported are those of the file written (an index only in files, the
+  // header and model again at each intra unit with --repeat-model), not of the job's default layout
+  report->bytes = bytes.size();
+  report->kbps = static_cast<double>(report->bytes) * 8.0 / report->duration_s / 1000.0;
+  Status st = plan.Write(output, bytes);
   if (!st.ok()) return ReportError(kTool, st.error());
   if (!stats_path.empty()) {
     st = WriteJson(stats_path, ReportJson(*report), &plan);
