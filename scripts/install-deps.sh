@@ -3,7 +3,11 @@
 # Works as root and through sudo; does nothing when everything is there.
 set -euo pipefail
 PACKAGES=(cmake make g++ libglm-dev libtinygltf-dev libdraco-dev zlib1g-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev libbenchmark-dev libtinyxml2-dev ccache)
+          libcli11-dev libgtest-dev libbenchmark-dev libtinyxml2-dev ccache
+          # transport (MP4/DASH/MQTT tools and their tests: real servers on loopback)
+          libcurl4-openssl-dev libmosquitto-dev mosquitto nginx
+          # browser player: the WASM build and the headless-browser tests
+          emscripten chromium)
 if [ "${1:-}" = "--extra" ]; then
   # fuzzing and plotting: only `make fuzz` and `make bench` need these
   PACKAGES+=(clang libclang-rt-14-dev gnuplot-nox)
