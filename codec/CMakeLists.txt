@@ -24,6 +24,9 @@ set_target_properties(bonestream_decoder PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(bonestream::decoder ALIAS bonestream_decoder)
+# SPEC.md §6.5: no fused multiply-add may change a rounding (x86-64 g++ has no FMA without
+# -march, but clang, emscripten and other targets contract by default).
+target_compile_options(bonestream_decoder PRIVATE -ffp-contract=off)
 
 add_library(bonestream_codec STATIC ${CODEC_FILE_SOURCES})
 target_link_libraries(bonestream_codec PUBLIC bonestream_decoder)

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -17,6 +19,7 @@
 
 #include "bonestream/codec/bap_table.hpp"
 #include "bonestream/codec/bba_container.hpp"
+#include "bonestream/codec/bba_mode_codec.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/fba_stream.hpp"
@@ -131,6 +134,55 @@ inline std::string DumpFapPart(const codec::FapFrame& f) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Comparing a dump with its expectation (SPEC.md §6.9): every line byte for byte, except
+// that a BBA interpolated frame ("<n> I ...") conforms when it has the same tokens and each
+// number differs from the expected one by at most kInterpolationTolerance * max(1, |expected|)
+// (sin, cos, acos, atan2 and sqrt of different C libraries may differ in the last bits).
+inline constexpr double kInterpolationTolerance = 1e-9;
+
+inline std::vector<std::string> SplitTokens(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream in(line);
+  std::string t;
+  while (in >> t) out.push_back(t);
+  return out;
+}
+
+// "" when the lines conform, else why not.
+inline std::string CompareDumpLine(const std::string& got, const std::string& want) {
+  if (got == want) return "";
+  const auto g = SplitTokens(got), w = SplitTokens(want);
+  if (w.size() < 2 || w[1] != "I") return "differs (a key frame or FBA frame must match byte for byte)";
+  if (g.size() != w.size()) return "has " + std::to_string(g.size()) + " tokens, expected " + std::to_string(w.size());
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (g[i] == w[i]) continue;
+    char* end_g = nullptr;
+    char* end_w = nullptr;
+    const double a = std::strtod(g[i].c_str(), &end_g), b = std::strtod(w[i].c_str(), &end_w);
+    if (i < 2 || *end_g != '\0' || *end_w != '\0') return "token " + std::to_string(i + 1) + " is '" + g[i] + "', expected '" + w[i] + "'";
+    const double tolerance = kInterpolationTolerance * std::max(1.0, std::fabs(b));
+    if (!(std::fabs(a - b) <= tolerance)) {
+      return "value " + std::to_string(i + 1) + " of an interpolated frame is " + g[i] + ", expected " + w[i] + " (tolerance " +
+             FormatDouble(tolerance) + ")";
+    }
+  }
+  return "";
+}
+
+// "" when the dumps conform, else the first line that does not.
+inline std::string CompareDumps(const std::string& got, const std::string& want) {
+  std::istringstream a(got), b(want);
+  std::string la, lb;
+  for (size_t line = 1;; ++line) {
+    const bool ha = static_cast<bool>(std::getline(a, la)), hb = static_cast<bool>(std::getline(b, lb));
+    if (!ha && !hb) return "";
+    if (ha != hb) return "line " + std::to_string(line) + ": " + (ha ? "an extra frame" : "a frame missing");
+    const std::string why = CompareDumpLine(la, lb);
+    if (!why.empty()) return "line " + std::to_string(line) + " " + why;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Features: the syntax elements a stream exercises, read back from the stream (header and
 // the fixed-length part of every access unit), as sorted "key=value" / "key" tokens.
 inline std::string Join(const std::set<std::string>& s) {
@@ -152,7 +204,10 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   std::set<int> orders;
   for (const auto& b : h.bones) orders.insert(b.rotation_order);
   if (!h.bones.empty()) f.insert("rotation_orders=" + std::to_string(orders.size()));
-  size_t intra = 0, predicted = 0, repeats = 0, explicit_p = 0, kfi = 0;
+  size_t intra = 0, predicted = 0, repeats = 0, explicit_p = 0, kfi = 0, kfi_intra = 0, empty_masks = 0, partial_p = 0;
+  size_t muscle_dropped = 0;     // intra masks lacking a muscle the previous intra mask had
+  size_t intra_values = 0;       // values of the last intra mask
+  std::set<uint16_t> intra_muscles;
   BoneMask components = 0;
   int groups = 0;
   bool cp = false, w = false, k = false, count_change = false;
@@ -163,8 +218,19 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
     if (s.mask_repeat) ++repeats;
     if (!s.intra && s.has_mask) ++explicit_p;
     if (s.key_frame_index > 0) ++kfi;
+    if (s.key_frame_index > 0 && s.intra) ++kfi_intra;
     if (s.intra && h.mode == BbaCodingMode::kPredictive) f.insert("value_coding=" + std::to_string(s.value_coding));
     if (!s.has_mask) continue;
+    if (s.mask.ValueCount() == 0) ++empty_masks;
+    if (s.intra) {
+      std::set<uint16_t> now;
+      for (const auto& e : s.mask.muscles) now.insert(e.muscle);
+      for (uint16_t m : intra_muscles) muscle_dropped += now.count(m) ? 0 : 1;
+      intra_muscles = now;
+      intra_values = s.mask.ValueCount();
+    } else if (s.mask.ValueCount() > 0 && s.mask.ValueCount() < intra_values) {
+      ++partial_p;
+    }
     for (const auto& e : s.mask.bones) {
       components = static_cast<BoneMask>(components | e.mask);
       for (int g = 0; g < kBoneGroups; ++g) {
@@ -187,6 +253,10 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   if (repeats) f.insert("mask_repeat");
   if (explicit_p) f.insert("p_mask_explicit");
   if (kfi) f.insert("key_frame_index");
+  if (kfi_intra) f.insert("key_frame_index_intra=" + std::to_string(kfi_intra));
+  if (empty_masks) f.insert("empty_masks=" + std::to_string(empty_masks));
+  if (partial_p) f.insert("p_mask_partial=" + std::to_string(partial_p));
+  if (muscle_dropped) f.insert("muscle_left_intra_mask=" + std::to_string(muscle_dropped));
   char hex[16];
   std::snprintf(hex, sizeof hex, "%04x", static_cast<unsigned>(components));
   f.insert(std::string("components=") + hex);
@@ -198,6 +268,45 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   size_t interpolated = 0;
   for (const auto& fr : frames) interpolated += fr.interpolated ? 1 : 0;
   if (interpolated) f.insert("interpolated=" + std::to_string(interpolated));
+  // interpolated frames whose scaleOrientation / muscle values are neither key frame's
+  size_t so_moving = 0, muscles_moving = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (!frames[i].interpolated) continue;
+    size_t a = i, b = i;
+    while (a > 0 && frames[a].interpolated) --a;
+    while (b + 1 < frames.size() && frames[b].interpolated) ++b;
+    bool so = false, mus = false;
+    for (size_t bone = 0; bone < frames[i].bones.size(); ++bone) {
+      for (int c = kSoX; c <= kSoAngle; ++c) {
+        const double v = frames[i].bones[bone][static_cast<size_t>(c)];
+        so = so || (v != frames[a].bones[bone][static_cast<size_t>(c)] && v != frames[b].bones[bone][static_cast<size_t>(c)]);
+      }
+    }
+    for (size_t m = 0; m < frames[i].muscles.size(); ++m) {
+      mus = mus || (frames[i].muscles[m].control_points != frames[a].muscles[m].control_points &&
+                    frames[i].muscles[m].control_points != frames[b].muscles[m].control_points);
+    }
+    so_moving += so ? 1 : 0;
+    muscles_moving += mus ? 1 : 0;
+  }
+  if (so_moving) f.insert("interpolated_scale_orientation=" + std::to_string(so_moving));
+  if (muscles_moving) f.insert("interpolated_muscles=" + std::to_string(muscles_moving));
+  // coder paths, from a second decode that counts them (SPEC.md §3)
+  auto mode = MakeBbaModeDecoder(h.mode);
+  if (mode && mode->Init(h).ok()) {
+    BbaFrameQueue queue;
+    for (const auto& u : file.units) {
+      BS_RETURN_IF_ERROR(mode->Decode(ViewOf(u), &queue));
+      queue.Clear();
+    }
+    const BbaDecodeEvents ev = mode->events();
+    if (ev.coder.stuffing_bits) f.insert("stuffing_bits=" + std::to_string(ev.coder.stuffing_bits));
+    if (ev.coder.lookahead_zero_runs) f.insert("lookahead_zero_runs=" + std::to_string(ev.coder.lookahead_zero_runs));
+    if (ev.rescales) f.insert("rescales=" + std::to_string(ev.rescales));
+    if (ev.rescales_max_alphabet) f.insert("rescales_16383=" + std::to_string(ev.rescales_max_alphabet));
+    if (ev.escapes_positive) f.insert("escapes_positive=" + std::to_string(ev.escapes_positive));
+    if (ev.escapes_negative) f.insert("escapes_negative=" + std::to_string(ev.escapes_negative));
+  }
   f.insert("frames=" + std::to_string(frames.size()));
   return Join(f);
 }

@@ -1,5 +1,6 @@
 // The conformance runner: decodes every stream of conformance/streams/MANIFEST.txt and
-// compares it with its expected dump and hashes and the features it must exercise, and checks
+// compares it with its expected dump (interpolated frames within the tolerance of SPEC.md
+// §6.9) and hashes and the features it must exercise, and checks
 // that every stream of conformance/negative/MANIFEST.txt fails with its listed error.
 //
 //   conformance_run [CONFORMANCE_DIR] [-v]     (default ./conformance)
@@ -58,14 +59,10 @@ int Run(const fs::path& dir, bool verbose) {
       fail(stem + ".expected.txt: SHA-256 differs from the manifest");
       continue;
     }
-    if (decoded->dump != *expected) {
-      // the first differing line
-      size_t line = 1, i = 0;
-      while (i < decoded->dump.size() && i < expected->size() && decoded->dump[i] == (*expected)[i]) {
-        if (decoded->dump[i] == '\n') ++line;
-        ++i;
-      }
-      fail(e.file + ": decoded output differs from " + stem + ".expected.txt at line " + std::to_string(line));
+    // key frames byte for byte, interpolated frames within the tolerance of SPEC.md §6.9
+    const std::string mismatch = CompareDumps(decoded->dump, *expected);
+    if (!mismatch.empty()) {
+      fail(e.file + ": decoded output differs from " + stem + ".expected.txt: " + mismatch);
       continue;
     }
     if (decoded->features != e.features) {

@@ -580,3 +580,51 @@ TEST(ArithDecoderTest, UniformAlphabetSizeIsChecked) {
 
 }  // namespace
 }  // namespace bonestream::codec
+
+namespace bonestream::codec {
+namespace {
+
+// SPEC.md §3: "rescale if C[0] >= 16383". Below 16383 symbols the total reaches exactly 16383
+// and the rescale happens on the next update (the FBA rule "C[0] = 16383"); at 16383 symbols
+// every update rescales and the total stays 16384.
+TEST(FrequencyModelTest, UpdateReportsEveryRescale) {
+  FrequencyModel fba(3721);
+  for (int t = 0; t < 16383 - 3721; ++t) ASSERT_FALSE(fba.Update(t % 3721)) << t;
+  EXPECT_EQ(fba.total(), 16383u);
+  EXPECT_TRUE(fba.Update(0));
+  EXPECT_LE(fba.total(), 16383u);
+  FrequencyModel widest(kArithMaxSymbols);
+  for (int t = 0; t < 50; ++t) {
+    ASSERT_TRUE(widest.Update((t * 7919) % kArithMaxSymbols)) << t;
+    ASSERT_EQ(widest.total(), 16384u);
+  }
+}
+
+// 10 uniform symbols at the bottom of 16383 values emit 14 coded zeros each: 140 zeros, so a
+// stuffing bit before zeros 23, 45, 67, 89, 111 and 133 (6), then the flush "0 1".
+TEST(ArithDecoderTest, CountsTheStuffingBitsItRemoves) {
+  BitWriter w;
+  ArithEncoder e(&w);
+  for (int i = 0; i < 10; ++i) e.EncodeUniform(16382, 16383);
+  e.Flush();
+  w.WriteBits(0xFFFF, 16);  // fixed-length data after the segment: no zero run in the look-ahead
+  const auto bytes = w.TakeBytes();
+  BitReader r(bytes.data(), bytes.size());
+  ArithDecoder d(&r);
+  ASSERT_TRUE(d.StartSegment().ok());
+  for (int i = 0; i < 10; ++i) {
+    auto v = d.DecodeUniform(16383);
+    ASSERT_TRUE(v.ok());
+    ASSERT_EQ(*v, 16382u);
+  }
+  ASSERT_TRUE(d.EndSegment().ok());
+  EXPECT_EQ(d.events().stuffing_bits, 6u);
+  EXPECT_EQ(d.events().lookahead_zero_runs, 0u);
+  EXPECT_EQ(r.position(), 140u + 6u + 2u);  // the segment's raw bits: zeros, stuffing, flush
+  auto field = r.ReadBits(16);
+  ASSERT_TRUE(field.ok());
+  EXPECT_EQ(*field, 0xFFFFu);
+}
+
+}  // namespace
+}  // namespace bonestream::codec

@@ -90,6 +90,75 @@ TEST(Conformance, CoversEverySyntaxElement) {
                         "full_groups=31", "intra_period=4", "fba", "mask_type=0", "mask_type=1", "mask_type=3", "skip_frames"}) {
     EXPECT_TRUE(tokens.count(t)) << t;
   }
+  // the coder and interpolation paths of issue 14, counted while decoding (features "<name>=<count>")
+  for (const char* prefix : {"stuffing_bits=", "lookahead_zero_runs=", "rescales_16383=", "escapes_positive=", "escapes_negative=",
+                             "interpolated_scale_orientation=", "interpolated_muscles=", "key_frame_index_intra=", "p_mask_partial=",
+                             "empty_masks=", "muscle_left_intra_mask="}) {
+    bool found = false;
+    for (const auto& t : tokens) found = found || t.rfind(prefix, 0) == 0;
+    EXPECT_TRUE(found) << prefix;
+  }
+}
+
+// SPEC.md §6.6.7: key frames byte for byte; interpolated frames within 1e-9 * max(1, |e|).
+TEST(ConformanceTolerance, InterpolatedFramesWithinToleranceKeyFramesExact) {
+  const std::string key = "2 K b0 0.10000000000000001 0.5\n";
+  const std::string interp = "3 I b0 0.5 1000 -0 0.25\n";
+  EXPECT_EQ(CompareDumps(key + interp, key + interp), "");
+  // a key frame differing in the last digit, or in the sign of zero, fails
+  EXPECT_NE(CompareDumps("2 K b0 0.10000000000000002 0.5\n" + interp, key + interp), "");
+  EXPECT_NE(CompareDumps("2 K b0 -0 0.5\n", "2 K b0 0 0.5\n"), "");
+  // an interpolated frame within the tolerance passes: 4e-10 absolute, 5e-7 on 1000, -0 vs 0
+  EXPECT_EQ(CompareDumps(key + "3 I b0 0.50000000040000003 1000.0000005 0 0.25\n", key + interp), "");
+  // beyond it fails: 2e-9 on 0.5, 2e-6 on 1000
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.50000000200000002 1000 -0 0.25\n", key + interp), "");
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.5 1000.000002 -0 0.25\n", key + interp), "");
+  // the frame number, flag and labels are exact; token counts and line counts must match
+  EXPECT_NE(CompareDumps(key + "4 I b0 0.5 1000 -0 0.25\n", key + interp), "");
+  EXPECT_NE(CompareDumps(key + "3 I b1 0.5 1000 -0 0.25\n", key + interp), "");
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.5 1000 -0\n", key + interp), "");
+  EXPECT_NE(CompareDumps(key, key + interp), "");
+  EXPECT_NE(CompareDumps(key + interp + interp, key + interp), "");
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.5 1000 -0 nan\n", key + interp), "");
+}
+
+// The runner program applies the tolerance: a copy of the suite whose expected interpolated
+// value moved by 1e-12 (manifest hash updated) passes; moved by 1e-6 it fails.
+TEST(ConformanceTolerance, RunnerAcceptsWithinToleranceAndRejectsBeyond) {
+  const fs::path runner = fs::path(BONESTREAM_BIN_DIR) / "conformance_run";
+  ASSERT_TRUE(fs::exists(runner)) << runner;
+  for (double delta : {1e-12, 1e-6}) {
+    const fs::path tmp = fs::temp_directory_path() / ("bonestream_tolerance_" + std::to_string(::getpid()));
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    fs::copy(kDir / "streams", tmp / "streams", fs::copy_options::recursive);
+    fs::copy(kDir / "negative", tmp / "negative", fs::copy_options::recursive);
+    const fs::path expected = tmp / "streams" / "keyframe_slerp.expected.txt";
+    auto text = ReadFileText(expected.string());
+    ASSERT_TRUE(text.ok());
+    std::string t = *text;
+    // the first value of bone 0 (tx) of the first interpolated frame
+    const size_t line = t.find(" I b0 ");
+    ASSERT_NE(line, std::string::npos);
+    const size_t start = line + 6, end = t.find(' ', start);
+    const double v = std::stod(t.substr(start, end - start));
+    t.replace(start, end - start, FormatDouble(v + delta));
+    std::ofstream(expected, std::ios::binary) << t;
+    auto manifest = ReadFileText((tmp / "streams" / "MANIFEST.txt").string());
+    ASSERT_TRUE(manifest.ok());
+    std::string m = *manifest;
+    const size_t at = m.find(Sha256Hex(*text));
+    ASSERT_NE(at, std::string::npos);
+    m.replace(at, 64, Sha256Hex(t));
+    std::ofstream(tmp / "streams" / "MANIFEST.txt", std::ios::binary) << m;
+    const std::string cmd = runner.string() + " " + tmp.string() + " > /dev/null 2>&1";
+    if (delta < 1e-9) {
+      EXPECT_EQ(std::system(cmd.c_str()), 0) << "within the tolerance";
+    } else {
+      EXPECT_NE(std::system(cmd.c_str()), 0) << "beyond the tolerance";
+    }
+    fs::remove_all(tmp);
+  }
 }
 
 TEST(Conformance, RunnerProgramPassesAndDetectsAWrongExpectation) {

@@ -22,13 +22,14 @@ void FrequencyModel::Reset(int n) {
   for (int j = 0; j <= n; ++j) cum_[static_cast<size_t>(j)] = static_cast<uint32_t>(n - j);
 }
 
-void FrequencyModel::Update(int s) {
+bool FrequencyModel::Update(int s) {
   const int n = size();
   assert(s >= 0 && s < n);
   // ">=" rather than "==": identical for n < kArithMaxSymbols (the total then never passes
   // 16383), and for n = kArithMaxSymbols, where halving all-1 counts cannot lower the total,
   // it keeps the total at 16384 instead of letting it grow past the coder's range.
-  if (cum_[0] >= static_cast<uint32_t>(kArithMaxFrequency)) {
+  const bool rescale = cum_[0] >= static_cast<uint32_t>(kArithMaxFrequency);
+  if (rescale) {
     uint32_t running = 0;
     for (int j = n - 1; j >= 0; --j) {
       freq_[static_cast<size_t>(j)] = (freq_[static_cast<size_t>(j)] + 1) / 2;
@@ -39,6 +40,7 @@ void FrequencyModel::Update(int s) {
   }
   ++freq_[static_cast<size_t>(s)];
   for (int j = 0; j <= s; ++j) ++cum_[static_cast<size_t>(j)];
+  return rescale;
 }
 
 // ---- ArithEncoder ------------------------------------------------------------------------
@@ -124,8 +126,11 @@ void ArithEncoder::Flush() {
   };
   int bit = raw();
   if (zero_run_ == kMaxZeroRun) {
+    last_check_ = coded_bits_ - 1;
+    last_check_dropped_ = bit == 1;
     if (bit == 1) {
       zero_run_ = 0;
+      ++segment_drops_;
       bit = raw();  // the stuffing bit is dropped
     } else if (virtual_bits_ == 0) {
       // A 0 where the encoder must have stuffed a 1. Inside the 14 look-ahead bits this can
@@ -146,6 +151,9 @@ Status ArithDecoder::StartSegment() {
   virtual_bits_ = 0;
   coded_bits_ = 0;
   first_violation_ = kNoViolation;
+  segment_drops_ = 0;
+  last_check_ = kNoViolation;
+  last_check_dropped_ = false;
   for (int i = 0; i < kLookAhead; ++i) code_ = (code_ << 1) | static_cast<uint32_t>(NextBit());
   return Status::Ok();
 }
@@ -222,6 +230,9 @@ Status ArithDecoder::EndSegment() {
   if (target > in_->size_bits()) {
     return MakeError(ErrorCode::kTruncated, in_->Where() + "the data ends inside an arithmetic-coded segment");
   }
+  const bool in_lookahead = last_check_ != kNoViolation && last_check_ >= coded_bits_ - kRewind;
+  events_.stuffing_bits += segment_drops_ - (in_lookahead && last_check_dropped_ ? 1 : 0);
+  if (in_lookahead) ++events_.lookahead_zero_runs;
   return in_->Rewind(in_->position() - target);
 }
 

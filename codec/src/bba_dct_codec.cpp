@@ -332,8 +332,9 @@ Status DctDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   BitReader r(unit.data, unit.size);
   auto head = ReadUnitHead(r);
   if (!head.ok()) return fail(head.error());
-  if (!head->intra && !have_intra_) return Status::Ok();  // joining mid-stream: skip to an intra segment
+  // checked first (SPEC.md §9.1): an intra record whose unit says "predicted" is an error
   if (head->intra != unit.intra) return fail(MakeError(ErrorCode::kCorrupt, "the unit's intra flag differs from its container record's"));
+  if (!head->intra && !have_intra_) return Status::Ok();  // joining mid-stream: skip to an intra segment
   if (have_intra_ && unit.frame_number != next_frame_) {
     return fail(MakeError(ErrorCode::kCorrupt, "the segment starts at frame " + std::to_string(unit.frame_number) +
                                                    ", the previous one ended before frame " + std::to_string(next_frame_)));

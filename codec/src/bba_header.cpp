@@ -166,7 +166,14 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
       BS_ASSIGN_OR_RETURN(uint32_t id, r.ReadBits(10));
       m.id = static_cast<uint16_t>(id);
     }
-    return h.Validate();
+    BS_RETURN_IF_ERROR(h.Validate());
+    // the record holds the header and its padding, nothing else (SPEC.md §9)
+    if (r.bits_left() >= 8) {
+      return MakeError(ErrorCode::kCorrupt, r.Where() + std::to_string(r.bits_left() / 8) + " bytes after the header's padding");
+    }
+    BS_ASSIGN_OR_RETURN(uint32_t pad, r.ReadBits(static_cast<int>(r.bits_left())));
+    if (pad != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the header");
+    return Status::Ok();
   };
   Status st = parse();
   if (!st.ok()) return fail(st.error());

@@ -507,9 +507,11 @@ class PredictiveDecoder final : public BbaModeDecoder {
   }
 
   Status Decode(const BbaUnitView& unit, BbaFrameQueue* out) override;
+  BbaDecodeEvents events() const override { return events_; }
 
  private:
   BbaHeader header_;
+  BbaDecodeEvents events_;
   std::array<double, kBbaClasses> level_step_{};
   bool have_intra_ = false;
   bool have_previous_ = false;
@@ -539,8 +541,10 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   auto intra_bit = r.ReadBit();
   if (!intra_bit.ok()) return fail(intra_bit.error());
   const bool intra = *intra_bit;
-  if (!intra && !have_intra_) return Status::Ok();  // joining mid-stream: skip to an intra frame
+  // checked first: an intra record whose unit says "predicted" is an error even before the
+  // first intra unit (SPEC.md §9), not a predicted unit to skip
   if (intra != unit.intra) return fail(MakeError(ErrorCode::kCorrupt, "the unit's intra flag differs from its container record's"));
+  if (!intra && !have_intra_) return Status::Ok();  // joining mid-stream: skip to an intra frame
   auto kfi = r.ReadUe();
   if (!kfi.ok()) return fail(kfi.error());
   if (have_previous_ && static_cast<uint64_t>(unit.frame_number) != static_cast<uint64_t>(last_frame_number_) + *kfi + 1) {
@@ -639,11 +643,16 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
     } else {
       auto symbol = d.DecodeSymbol(slot.model);
       if (!symbol.ok()) return fail(symbol.error());
-      slot.model.Update(*symbol);
+      if (slot.model.Update(*symbol)) {
+        ++events_.rescales;
+        if (slot.model.size() == kArithMaxSymbols) ++events_.rescales_max_alphabet;
+      }
       if (*symbol == static_cast<int>(slot.range.span())) {
         auto esc = bba::DecodeEscape(d);
         if (!esc.ok()) return fail(esc.error());
         residual = *esc;
+        if (residual > 0) ++events_.escapes_positive;
+        if (residual < 0) ++events_.escapes_negative;
       } else {
         residual = slot.range.min + *symbol;
       }
@@ -655,6 +664,8 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   }
   st = d.EndSegment();
   if (!st.ok()) return fail(st.error());
+  events_.coder.stuffing_bits += d.events().stuffing_bits;
+  events_.coder.lookahead_zero_runs += d.events().lookahead_zero_runs;
   if (r.bits_left() >= 8) {
     return fail(MakeError(ErrorCode::kCorrupt, r.Where() + std::to_string(r.bits_left()) + " bits of unexpected data after the frame"));
   }

@@ -168,7 +168,7 @@ Quat Slerp(const Quat& a, const Quat& b0, double t) {
     wa = 1.0 - t;
     wb = t;
   } else {
-    const double theta = std::acos(d > 1.0 ? 1.0 : d);
+    const double theta = std::acos(d);  // d <= 1 - 1e-12 here (SPEC.md §6.6.6)
     const double st = std::sin(theta);
     wa = std::sin((1.0 - t) * theta) / st;
     wb = std::sin(t * theta) / st;

@@ -38,7 +38,8 @@ class FrequencyModel {
   // kArithMaxFrequency, then add 1 to freq[s] and to C[0..s]. The total stays <= 16383, except
   // for n = kArithMaxSymbols (halving cannot lower n counts of 1): there it stays <= 16384,
   // still below the smallest renormalized range (16385), so every symbol remains codable.
-  void Update(int s);
+  // Returns true when the update halved the frequencies (a rescale).
+  bool Update(int s);
 
  private:
   std::vector<uint32_t> freq_;
@@ -72,6 +73,13 @@ class ArithEncoder {
   int zero_run_ = 0;
 };
 
+// What a decoder met in the segments it decoded (diagnostics: the conformance suite reads
+// these back to show that a stream exercises the stuffing paths, SPEC.md §3).
+struct ArithDecoderEvents {
+  uint64_t stuffing_bits = 0;      // stuffing 1s removed inside segments
+  uint64_t lookahead_zero_runs = 0;  // 22-zero runs completed in the 14 look-ahead bits beyond a segment
+};
+
 class ArithDecoder {
  public:
   explicit ArithDecoder(BitReader* in) : in_(in) {}
@@ -86,6 +94,8 @@ class ArithDecoder {
   // encoder's 2 flush bits, counting stuffing bits correctly (fact sheet §21.6: rewinding
   // 14 decoded bits, not 14 raw bits). Fails if the segment ran past the end of the data.
   Status EndSegment();
+  // Totals over the segments ended so far.
+  const ArithDecoderEvents& events() const { return events_; }
 
  private:
   // Narrows the interval to [cum_lo, cum_hi) of `total` and renormalizes.
@@ -103,6 +113,13 @@ class ArithDecoder {
   uint64_t coded_bits_ = 0;       // coded bits read in this segment
   static constexpr uint64_t kNoViolation = ~uint64_t{0};
   uint64_t first_violation_ = kNoViolation;  // coded-bit index of a missing stuffing bit
+  // Zero-run checks of this segment: stuffing bits dropped, and the coded-bit index of the
+  // last check and whether it dropped a bit (checks are >= 22 coded bits apart, so at most
+  // the last one can lie in the 14 look-ahead bits).
+  uint64_t segment_drops_ = 0;
+  uint64_t last_check_ = kNoViolation;
+  bool last_check_dropped_ = false;
+  ArithDecoderEvents events_;
 };
 
 }  // namespace bonestream::codec

@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "bonestream/codec/arith_coder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -40,6 +41,16 @@ class BbaFrameQueue {
   size_t count_ = 0;
 };
 
+// Coder paths a decoder went through in the units it decoded since Init (diagnostics: the
+// conformance suite reads them back to show which paths a stream exercises).
+struct BbaDecodeEvents {
+  ArithDecoderEvents coder;
+  uint64_t rescales = 0;               // adaptive value models (value_coding 0 / 1) halved
+  uint64_t rescales_max_alphabet = 0;  // ... of those, models of 16383 symbols
+  uint64_t escapes_positive = 0;       // escaped residuals > 0
+  uint64_t escapes_negative = 0;       // escaped residuals < 0
+};
+
 // The decoder of one coding mode: access units in, frames (dense, complete state) out.
 class BbaModeDecoder {
  public:
@@ -58,6 +69,8 @@ class BbaModeDecoder {
   virtual const BbaDecodedFrame& state() const = 0;
   // What the fixed-length part of a unit says (bba_info).
   virtual Result<BbaUnitSummary> Inspect(const BbaUnitView& unit) const = 0;
+  // The coder paths met so far (a mode without them reports zeros).
+  virtual BbaDecodeEvents events() const { return {}; }
 };
 
 // The encoder of one coding mode: frames in (one at a time), access units out.
