@@ -56,6 +56,14 @@ Result<std::vector<BbaDecodedFrame>> EncodeChecked(const BbaHeader& h, const std
   return out;
 }
 
+// EncodeChecked, then the features the stream is made for.
+Result<Made> EncodedCase(const BbaHeader& h, const std::vector<BbaSourceFrame>& frames, const std::vector<std::string>& prefixes) {
+  Made m;
+  BS_RETURN_IF_ERROR(EncodeChecked(h, frames, &m).status());
+  BS_RETURN_IF_ERROR(RequireFeaturePrefixes(m.bytes, prefixes));
+  return m;
+}
+
 // ---------------------------------------------------------------------------------------
 // A hand-written predictive stream of bones that carry translation x only (class 0), value
 // coding 0, every P frame a mask repeat, written from SPEC.md §5 with the codec's
@@ -162,11 +170,16 @@ Result<BbaDecodeEvents> EventsOf(const std::vector<uint8_t>& bytes) {
 
 // Intra levels at the top of a 16383-level range code the symbol of [0, 1): 14 coded zeros
 // each, so three in a row make 22-zero runs that the encoder breaks with stuffing bits.
-Result<Made> StuffingZeroRun() {
+HandStream StuffedStream() {
   HandStream s(3, {0, 16382}, {-8, 8});
   s.Intra(0, 0, {16382, 16382, 16382});
   s.Predicted(1, 0, {16381, 16383, 16382});
   s.Predicted(2, 0, {16380, 16384, 16383});
+  return s;
+}
+
+Result<Made> StuffingZeroRun() {
+  const HandStream s = StuffedStream();
   Made m;
   m.bytes = s.Bytes();
   BS_RETURN_IF_ERROR(s.Check(m.bytes));
@@ -316,11 +329,7 @@ Result<Made> InterpolationAcrossIntra() {
     }
     frames.push_back(f);
   }
-  Made m;
-  BS_ASSIGN_OR_RETURN(auto out, EncodeChecked(h, frames, &m));
-  (void)out;
-  BS_RETURN_IF_ERROR(RequireFeaturePrefixes(m.bytes, {"key_frame_index_intra=", "interpolated="}));
-  return m;
+  return EncodedCase(h, frames, {"key_frame_index_intra=", "interpolated="});
 }
 
 // Prediction order 2 where values drop out of some P masks: a value's prediction uses the
@@ -339,11 +348,7 @@ Result<Made> Order2PartialMasks() {
     if (n % 4 != 3) f.mask.bones.push_back({1, b1});  // bone 1 missing from every fourth mask
     frames.push_back(f);
   }
-  Made m;
-  BS_ASSIGN_OR_RETURN(auto out, EncodeChecked(h, frames, &m));
-  (void)out;
-  BS_RETURN_IF_ERROR(RequireFeaturePrefixes(m.bytes, {"order=2", "p_mask_partial="}));
-  return m;
+  return EncodedCase(h, frames, {"order=2", "p_mask_partial="});
 }
 
 // A P frame whose mask is empty (0 bone and 0 muscle entries): an empty segment (only the
@@ -539,6 +544,22 @@ std::vector<NegCase> EdgeNegativeCases() {
                  w.AlignZero();
                  u[1].bytes = w.TakeBytes();
                  return Container(ValidHead(), u);
+               }});
+  n.push_back({"stuffing_bit_missing.bba", "corrupt", "zero-run stuffing error", "stuffing_zero_run.bba with its stuffing bit set to 0", [] {
+                 HandStream s = StuffedStream();
+                 // the intra unit: 80 fixed-length bits (flag, KeyFrameIndex, 3-bone mask,
+                 // value_coding), then the segment; the stuffing bit is the first 1 after 22 zeros
+                 auto& bytes = s.units[0].bytes;
+                 auto bit = [&](size_t i) { return (bytes[i / 8] >> (7 - i % 8)) & 1; };
+                 int zeros = 0;
+                 for (size_t i = 80; i < bytes.size() * 8; ++i) {
+                   if (zeros == 22) {
+                     if (bit(i)) bytes[i / 8] = static_cast<uint8_t>(bytes[i / 8] & ~(0x80u >> (i % 8)));
+                     break;
+                   }
+                   zeros = bit(i) ? 0 : zeros + 1;
+                 }
+                 return s.Bytes();
                }});
   n.push_back({"v2_intra_flag_mismatch.bba", "corrupt", "the unit's intra flag differs from its container record's",
                "an intra record whose unit's is_intra bit is 0", [] {
