@@ -1,0 +1,184 @@
+// The fast entropy coder of the BBA stream (entropy_coder 1, conformance/SPEC.md §10): rANS
+// with a 32-bit state, byte-wise renormalization and a 15-bit probability scale, adaptive
+// 16-symbol models whose totals are always 2^15 (no division on the decode path: a symbol
+// is found by counting cumulative counts, the state is updated by one multiply), and
+// uniform "raw" symbols of 1..15 bits coded through the same state.
+//
+// rANS decodes in the reverse order of encoding: RansEncoder records the symbols of a
+// segment in decoding order and codes them backwards in Finish.
+#pragma once
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace bonestream::codec {
+
+inline constexpr int kRansScaleBits = 15;
+inline constexpr uint32_t kRansScale = 1u << kRansScaleBits;  // every model's total
+inline constexpr uint32_t kRansLow = 1u << 23;                // state interval [2^23, 2^31)
+inline constexpr int kRansSymbols = 16;                       // adaptive model alphabet
+inline constexpr int kRansRate = 4;                           // adaptation shift
+inline constexpr int kRansMaxRawBits = 15;
+
+// One adaptive model over the symbols 0..15: a cumulative array C[0..16], C[0] = 0,
+// C[16] = 2^15, strictly increasing; symbol s occupies [C[s], C[s+1]).
+struct RansModel {
+  uint16_t cdf[kRansSymbols + 1];
+
+  RansModel() { Reset(); }
+  // Uniform: C[i] = 2048 i.
+  void Reset() {
+    static constexpr uint16_t kUniform[kRansSymbols + 1] = {0,     2048,  4096,  6144,  8192,  10240, 12288, 14336, 16384,
+                                                            18432, 20480, 22528, 24576, 26624, 28672, 30720, 32768};
+    std::memcpy(cdf, kUniform, sizeof cdf);
+  }
+  // The symbol whose interval holds `slot` (< 2^15): the number of i in 1..15 with
+  // C[i] <= slot (C[16] = 2^15 never counts). Branch-free; SSE2 when the target has it.
+  int Find(uint32_t slot) const {
+#if defined(__SSE2__)
+    const __m128i v = _mm_set1_epi16(static_cast<int16_t>(slot));
+    const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cdf + 1));
+    const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cdf + 9));
+    const __m128i zero = _mm_setzero_si128();
+    // C <= slot (unsigned)  <=>  saturating C - slot == 0
+    const __m128i le_lo = _mm_cmpeq_epi16(_mm_subs_epu16(lo, v), zero);
+    const __m128i le_hi = _mm_cmpeq_epi16(_mm_subs_epu16(hi, v), zero);
+    // C is increasing: the lanes with C <= slot are a prefix, so s = the trailing ones
+    const unsigned bits = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)));
+    return std::countr_one(bits);
+#else
+    int s = 0;
+    for (int i = 1; i < kRansSymbols; ++i) s += cdf[i] <= slot;
+    return s;
+#endif
+  }
+  // After coding s: C[i] += (t_i - C[i]) >> 4 (arithmetic shift) for i = 1..15, with
+  // t_i = i for i <= s and t_i = 2^15 - 16 + i for i > s. Keeps every interval >= 1.
+  // (i = 16 has t = C[16] = 2^15: unchanged, so the vector form runs over 16 lanes.)
+  void Update(int s) {
+#if defined(__SSE2__)
+    const __m128i idx_lo = _mm_setr_epi16(1, 2, 3, 4, 5, 6, 7, 8);
+    const __m128i idx_hi = _mm_setr_epi16(9, 10, 11, 12, 13, 14, 15, 16);
+    const __m128i top = _mm_set1_epi16(static_cast<int16_t>(kRansScale - kRansSymbols));  // 32752
+    const __m128i sv = _mm_set1_epi16(static_cast<int16_t>(s + 1));
+    __m128i* p_lo = reinterpret_cast<__m128i*>(cdf + 1);
+    __m128i* p_hi = reinterpret_cast<__m128i*>(cdf + 9);
+    auto step = [&](__m128i* p, __m128i idx) {
+      const __m128i c = _mm_loadu_si128(p);
+      const __m128i below = _mm_cmpgt_epi16(sv, idx);  // i <= s
+      const __m128i t = _mm_add_epi16(idx, _mm_andnot_si128(below, top));
+      // t - c fits 16 bits (both in [1, 2^15], equal at i = 16)
+      _mm_storeu_si128(p, _mm_add_epi16(c, _mm_srai_epi16(_mm_sub_epi16(t, c), kRansRate)));
+    };
+    step(p_lo, idx_lo);
+    step(p_hi, idx_hi);
+#else
+    for (int i = 1; i < kRansSymbols; ++i) {
+      const int c = cdf[i];
+      const int t = i <= s ? i : static_cast<int>(kRansScale) - kRansSymbols + i;
+      cdf[i] = static_cast<uint16_t>(c + ((t - c) >> kRansRate));
+    }
+#endif
+  }
+};
+
+class RansEncoder {
+ public:
+  // Appends an adaptive symbol (the model is updated).
+  void Put(int s, RansModel& model) {
+    ops_.push_back({model.cdf[s], static_cast<uint16_t>(model.cdf[s + 1] - model.cdf[s])});
+    model.Update(s);
+  }
+  // Appends `bits` (1..15) raw bits of `value`.
+  void PutRaw(uint32_t value, int bits) {
+    const int shift = kRansScaleBits - bits;
+    ops_.push_back({static_cast<uint16_t>(value << shift), static_cast<uint16_t>(1u << shift)});
+  }
+  // Appends n = 0..64 raw bits of `value`, most significant first, in chunks of 15 bits of
+  // which the first takes ((n - 1) mod 15) + 1.
+  void PutWide(uint64_t value, int n);
+  // Codes the recorded symbols and appends the segment's bytes to *out; clears the encoder.
+  void Finish(std::vector<uint8_t>* out);
+  size_t symbols() const { return ops_.size(); }
+
+ private:
+  struct Op {
+    uint16_t start;
+    uint16_t freq;
+  };
+  std::vector<Op> ops_;
+};
+
+// Decodes one segment that fills [data, data + size). Bytes past the end read as 0 and are
+// counted; Finish says whether the segment was exactly the data.
+class RansDecoder {
+ public:
+  enum class End { kOk, kTruncated, kTrailing, kBadState };
+
+  // false if the data is shorter than 4 bytes or the initial state is outside [2^23, 2^31).
+  bool Start(const uint8_t* data, size_t size) {
+    p_ = data;
+    end_ = data + size;
+    over_ = 0;
+    if (size < 4) return false;
+    x_ = (uint32_t{data[0]} << 24) | (uint32_t{data[1]} << 16) | (uint32_t{data[2]} << 8) | data[3];
+    p_ += 4;
+    return x_ >= kRansLow && x_ < (1u << 31);
+  }
+  int Get(RansModel& model) {
+    const uint32_t slot = x_ & (kRansScale - 1);
+    const int s = model.Find(slot);
+    const uint32_t start = model.cdf[s];
+    x_ = (model.cdf[s + 1] - start) * (x_ >> kRansScaleBits) + slot - start;
+    Renormalize();
+    model.Update(s);
+    return s;
+  }
+  uint32_t GetRaw(int bits) {
+    const uint32_t slot = x_ & (kRansScale - 1);
+    const int shift = kRansScaleBits - bits;
+    const uint32_t v = slot >> shift;
+    x_ = ((x_ >> kRansScaleBits) << shift) + (slot & ((1u << shift) - 1));
+    Renormalize();
+    return v;
+  }
+  uint64_t GetWide(int n);
+  // After the last symbol: the state must be back at 2^23 and every byte read, none past
+  // the end.
+  End Finish() const {
+    if (over_ > 0) return End::kTruncated;
+    if (x_ != kRansLow) return End::kBadState;
+    if (p_ != end_) return End::kTrailing;
+    return End::kOk;
+  }
+  // Bytes read so far from the start of the segment (for messages).
+  size_t consumed(const uint8_t* data) const { return static_cast<size_t>(p_ - data) + over_; }
+
+ private:
+  uint32_t NextByte() {
+    if (p_ < end_) return *p_++;
+    ++over_;
+    return 0;
+  }
+  void Renormalize() {
+    // x >= 2^8 after any step, so at most two bytes
+    if (x_ < kRansLow) {
+      x_ = (x_ << 8) | NextByte();
+      if (x_ < kRansLow) x_ = (x_ << 8) | NextByte();
+    }
+  }
+
+  const uint8_t* p_ = nullptr;
+  const uint8_t* end_ = nullptr;
+  size_t over_ = 0;
+  uint32_t x_ = 0;
+};
+
+}  // namespace bonestream::codec

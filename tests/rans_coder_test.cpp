@@ -1,0 +1,259 @@
+// The fast entropy coder (rANS, SPEC.md §10.2): hand-computed model updates and streams, a
+// reference decoder written here from the SPEC text (64-bit state, linear symbol search,
+// floor division), round trips of random symbols over every context pattern, and
+// truncated / damaged segments.
+#include "bonestream/codec/rans_coder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace bonestream::codec {
+namespace {
+
+// ---- reference (SPEC.md §10.2, written from the text) ----
+struct RefModel {
+  int64_t c[17];
+  RefModel() {
+    for (int i = 0; i <= 16; ++i) c[i] = 2048 * i;
+  }
+  void Update(int s) {
+    for (int i = 1; i <= 15; ++i) {
+      const int64_t t = i <= s ? i : 32768 - 16 + i;
+      c[i] += static_cast<int64_t>(std::floor(static_cast<double>(t - c[i]) / 16.0));
+    }
+  }
+};
+
+struct RefDecoder {
+  const std::vector<uint8_t>& d;
+  size_t p = 0;
+  uint64_t x = 0;
+  bool past_end = false;
+  explicit RefDecoder(const std::vector<uint8_t>& data) : d(data) {
+    for (int i = 0; i < 4; ++i) x = x * 256 + Byte();
+  }
+  uint64_t Byte() {
+    if (p < d.size()) return d[p++];
+    past_end = true;
+    return 0;
+  }
+  void Renorm() {
+    while (x < (uint64_t{1} << 23)) x = x * 256 + Byte();
+  }
+  // the symbol s with C[s] <= slot < C[s+1], by linear search
+  int Get(RefModel& m) {
+    const uint64_t slot = x % 32768;
+    int s = 0;
+    while (!(static_cast<uint64_t>(m.c[s]) <= slot && slot < static_cast<uint64_t>(m.c[s + 1]))) ++s;
+    x = static_cast<uint64_t>(m.c[s + 1] - m.c[s]) * (x / 32768) + slot - static_cast<uint64_t>(m.c[s]);
+    Renorm();
+    m.Update(s);
+    return s;
+  }
+  uint32_t GetRaw(int n) {  // a symbol of frequency 2^(15-n) starting at v * 2^(15-n)
+    const uint64_t f = uint64_t{1} << (15 - n);
+    const uint64_t slot = x % 32768;
+    const uint64_t v = slot / f;
+    x = f * (x / 32768) + slot - v * f;
+    Renorm();
+    return static_cast<uint32_t>(v);
+  }
+};
+
+TEST(RansModel, UpdateMatchesHandComputedValues) {
+  RansModel m;
+  EXPECT_EQ(m.cdf[0], 0);
+  EXPECT_EQ(m.cdf[8], 16384);
+  EXPECT_EQ(m.cdf[16], 32768);
+  m.Update(0);
+  // i = 1 <= s? no (s = 0): every i moves up toward 32752 + i
+  EXPECT_EQ(m.cdf[1], 2048 + (32753 - 2048) / 16);          // 3967
+  EXPECT_EQ(m.cdf[2], 4096 + (32754 - 4096) / 16);          // 5887
+  m.Reset();
+  m.Update(3);
+  EXPECT_EQ(m.cdf[1], 2048 - 128);  // 2048 + floor((1 - 2048) / 16) = 2048 - 128
+  EXPECT_EQ(m.cdf[3], 6144 - 384);  // floor(-6141 / 16) = -384
+  EXPECT_EQ(m.cdf[4], 8192 + (32756 - 8192) / 16);  // 9727
+  EXPECT_EQ(m.Find(0), 0);
+  EXPECT_EQ(m.Find(m.cdf[3] - 1u), 2);
+  EXPECT_EQ(m.Find(m.cdf[3]), 3);
+  EXPECT_EQ(m.Find(32767), 15);
+}
+
+TEST(RansModel, IntervalsStayPositiveUnderAnySequence) {
+  std::mt19937 rng(7);
+  RansModel m;
+  RefModel ref;
+  for (int n = 0; n < 200000; ++n) {
+    // long runs of one symbol drive the others to their minimum of 1
+    const int s = n < 100000 ? 15 : (n < 150000 ? 0 : static_cast<int>(rng() % 16));
+    m.Update(s);
+    ref.Update(s);
+    for (int i = 0; i < 16; ++i) ASSERT_GE(m.cdf[i + 1] - m.cdf[i], 1) << n;
+    for (int i = 0; i <= 16; ++i) ASSERT_EQ(m.cdf[i], ref.c[i]) << n << " " << i;
+  }
+}
+
+TEST(RansCoder, RawSymbolStreamIsTheHandComputedBytes) {
+  // From x = 2^23: an 8-bit raw symbol 0xAB (f = 128, start = 0xAB * 128): x >= 2^16 * 128
+  // emits byte 00 and leaves 2^15; x = (2^15 / 128) * 2^15 + 0xAB * 128 = 0x805580.
+  RansEncoder e;
+  e.PutRaw(0xAB, 8);
+  std::vector<uint8_t> out;
+  e.Finish(&out);
+  EXPECT_EQ(out, (std::vector<uint8_t>{0x00, 0x80, 0x55, 0x80, 0x00}));
+  RansDecoder d;
+  ASSERT_TRUE(d.Start(out.data(), out.size()));
+  EXPECT_EQ(d.GetRaw(8), 0xABu);
+  EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
+  // no symbol at all: the state alone
+  RansEncoder empty;
+  std::vector<uint8_t> four;
+  empty.Finish(&four);
+  EXPECT_EQ(four, (std::vector<uint8_t>{0x00, 0x80, 0x00, 0x00}));
+}
+
+struct Op {
+  int kind;  // 0 adaptive (model index), 1 raw, 2 wide
+  int model_or_bits;
+  uint64_t value;
+};
+
+std::vector<Op> RandomOps(std::mt19937_64& rng, size_t n, int models, int pattern) {
+  std::vector<Op> ops;
+  std::geometric_distribution<int> geo(pattern == 0 ? 0.5 : 0.05);
+  for (size_t i = 0; i < n; ++i) {
+    const int kind = static_cast<int>(rng() % 5) < 3 ? 0 : static_cast<int>(rng() % 2) + 1;
+    if (kind == 0) {
+      // pattern 0: skewed symbols in a round-robin of contexts; 1: near-uniform, random
+      // contexts; 2: one symbol only (the extremes of the model)
+      const int model = pattern == 0 ? static_cast<int>(i % static_cast<size_t>(models)) : static_cast<int>(rng() % static_cast<uint64_t>(models));
+      const int s = pattern == 2 ? (model % 2 ? 15 : 0) : std::min(geo(rng), 15);
+      ops.push_back({0, model, static_cast<uint64_t>(s)});
+    } else if (kind == 1) {
+      const int bits = static_cast<int>(rng() % 15) + 1;
+      ops.push_back({1, bits, rng() & ((uint64_t{1} << bits) - 1)});
+    } else {
+      const int bits = static_cast<int>(rng() % 65);
+      ops.push_back({2, bits, bits == 64 ? rng() : rng() & ((uint64_t{1} << bits) - 1)});
+    }
+  }
+  return ops;
+}
+
+std::vector<uint8_t> EncodeOps(const std::vector<Op>& ops, int models) {
+  std::vector<RansModel> m(static_cast<size_t>(models));
+  RansEncoder e;
+  for (const Op& op : ops) {
+    if (op.kind == 0) e.Put(static_cast<int>(op.value), m[static_cast<size_t>(op.model_or_bits)]);
+    if (op.kind == 1) e.PutRaw(static_cast<uint32_t>(op.value), op.model_or_bits);
+    if (op.kind == 2) e.PutWide(op.value, op.model_or_bits);
+  }
+  std::vector<uint8_t> out;
+  e.Finish(&out);
+  return out;
+}
+
+TEST(RansCoder, RandomSymbolsRoundTripBitExactAgainstTheReference) {
+  std::mt19937_64 rng(2026);
+  for (int pattern = 0; pattern < 3; ++pattern) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const int models = 1 + static_cast<int>(rng() % 40);
+      const auto ops = RandomOps(rng, 1 + rng() % 3000, models, pattern);
+      const auto bytes = EncodeOps(ops, models);
+      std::vector<RansModel> m(static_cast<size_t>(models));
+      std::vector<RefModel> rm(static_cast<size_t>(models));
+      RansDecoder d;
+      ASSERT_TRUE(d.Start(bytes.data(), bytes.size()));
+      RefDecoder ref(bytes);
+      for (size_t i = 0; i < ops.size(); ++i) {
+        const Op& op = ops[i];
+        uint64_t got = 0, want_ref = 0;
+        if (op.kind == 0) {
+          got = static_cast<uint64_t>(d.Get(m[static_cast<size_t>(op.model_or_bits)]));
+          want_ref = static_cast<uint64_t>(ref.Get(rm[static_cast<size_t>(op.model_or_bits)]));
+        } else if (op.kind == 1) {
+          got = d.GetRaw(op.model_or_bits);
+          want_ref = ref.GetRaw(op.model_or_bits);
+        } else {
+          got = d.GetWide(op.model_or_bits);
+          for (int n = op.model_or_bits; n > 0;) {
+            const int chunk = (n - 1) % 15 + 1;
+            n -= chunk;
+            want_ref = (want_ref << chunk) | ref.GetRaw(chunk);
+          }
+        }
+        ASSERT_EQ(got, op.value) << "pattern " << pattern << " trial " << trial << " op " << i;
+        ASSERT_EQ(want_ref, op.value) << "reference, op " << i;
+      }
+      EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
+      EXPECT_EQ(ref.x, uint64_t{1} << 23);
+      EXPECT_EQ(ref.p, bytes.size());
+      EXPECT_FALSE(ref.past_end);
+    }
+  }
+}
+
+TEST(RansCoder, SkewedSymbolsCostLittle) {
+  // 10000 zeros from one model: the adapted model gives symbol 0 about (32768 - 15) / 32768,
+  // so the segment is a few bytes beyond the 4 of the state.
+  RansModel m;
+  RansEncoder e;
+  for (int i = 0; i < 10000; ++i) e.Put(0, m);
+  std::vector<uint8_t> out;
+  e.Finish(&out);
+  EXPECT_LT(out.size(), 4u + 40u);
+}
+
+std::vector<uint8_t> Cut(const std::vector<uint8_t>& bytes, size_t n) {
+  // a copy of exactly n bytes: any read beyond would be caught by ASan
+  return std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+RansDecoder::End DecodeOps(const std::vector<Op>& ops, int models, const std::vector<uint8_t>& data) {
+  std::vector<RansModel> m(static_cast<size_t>(models));
+  RansDecoder d;
+  if (!d.Start(data.data(), data.size())) return RansDecoder::End::kBadState;
+  for (const Op& op : ops) {
+    if (op.kind == 0) d.Get(m[static_cast<size_t>(op.model_or_bits)]);
+    if (op.kind == 1) d.GetRaw(op.model_or_bits);
+    if (op.kind == 2) d.GetWide(op.model_or_bits);
+  }
+  return d.Finish();
+}
+
+TEST(RansCoder, TruncatedSegmentsAreReportedNeverReadPastTheEnd) {
+  std::mt19937_64 rng(99);
+  const int models = 8;
+  const auto ops = RandomOps(rng, 400, models, 0);
+  const auto bytes = EncodeOps(ops, models);
+  ASSERT_EQ(DecodeOps(ops, models, bytes), RansDecoder::End::kOk);
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_NE(DecodeOps(ops, models, Cut(bytes, n)), RansDecoder::End::kOk) << n;
+  std::vector<uint8_t> longer = bytes;
+  longer.push_back(0);
+  EXPECT_EQ(DecodeOps(ops, models, longer), RansDecoder::End::kTrailing);
+}
+
+TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
+  // Raw bits are stored as they are (a flipped raw bit is another valid value); a flip under
+  // adaptive symbols changes the state for good, so the final-state check catches it.
+  std::mt19937_64 rng(98);
+  const int models = 4;
+  std::vector<Op> ops;
+  for (int i = 0; i < 1500; ++i) ops.push_back({0, i % models, static_cast<uint64_t>(std::min<int>(static_cast<int>(rng() % 8), 15))});
+  const auto bytes = EncodeOps(ops, models);
+  int detected = 0;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    std::vector<uint8_t> bad = bytes;
+    bad[i] ^= static_cast<uint8_t>(1u << (i % 8));
+    detected += DecodeOps(ops, models, bad) != RansDecoder::End::kOk;
+  }
+  EXPECT_GE(detected * 100, static_cast<int>(bytes.size()) * 99) << detected << " of " << bytes.size();
+}
+
+}  // namespace
+}  // namespace bonestream::codec
