@@ -600,6 +600,8 @@ Result<Made> FbaFaces(int fap_quant, bool with_body) {
   return m;
 }
 
+#include "generate_fast_coder_streams.hpp"  // rANS profile streams (SPEC.md §10)
+
 std::vector<Case> PositiveCases() {
   std::vector<Case> cases;
   for (int c = 0; c < kBoneComponents; ++c) {
@@ -632,6 +634,7 @@ std::vector<Case> PositiveCases() {
                    [] { return FbaFaces(3, false); }});
   cases.push_back({"fba_face_body.fba", "FBA FAP+BAP (fba_object_mask 3): temporal fields on the FAP side, BAPs every other frame; fap_quant 1",
                    [] { return FbaFaces(1, true); }});
+  AddFastCoderCases(cases);
   return cases;
 }
 
@@ -795,10 +798,8 @@ std::vector<uint8_t> IntraPrefix(const std::vector<RawBoneEntry>& bones, uint32_
   return w.TakeBytes();
 }
 
-// A valid two-bone stream (IDs 10 and 20, translation x), from the encoder: its units.
-std::vector<RawUnit> ValidUnits(int frames = 4) {
-  BbaHeader h = MakeHeader({10, 20});
-  h.intra_period = 0;
+// The frames of the valid two-bone stream (IDs 10 and 20, translation x).
+std::vector<BbaSourceFrame> ValidSource(const BbaHeader& h, int frames = 4) {
   std::vector<BbaSourceFrame> src;
   for (uint32_t n = 0; n < static_cast<uint32_t>(frames); ++n) {
     BbaSourceFrame f = Frame(h, n);
@@ -807,6 +808,14 @@ std::vector<RawUnit> ValidUnits(int frames = 4) {
     f.mask.bones = {{0, 0x1}, {1, 0x1}};
     src.push_back(f);
   }
+  return src;
+}
+
+// A valid two-bone stream (IDs 10 and 20, translation x), from the encoder: its units.
+std::vector<RawUnit> ValidUnits(int frames = 4) {
+  BbaHeader h = MakeHeader({10, 20});
+  h.intra_period = 0;
+  const std::vector<BbaSourceFrame> src = ValidSource(h, frames);
   BbaEncoder enc(Keep());
   auto units = enc.Encode(&h, src);
   std::vector<RawUnit> out;
@@ -817,14 +826,7 @@ std::vector<RawUnit> ValidUnits(int frames = 4) {
 std::vector<uint8_t> ValidHead() {
   BbaHeader h = MakeHeader({10, 20});
   h.intra_period = 0;
-  std::vector<BbaSourceFrame> src;
-  for (uint32_t n = 0; n < 4; ++n) {
-    BbaSourceFrame f = Frame(h, n);
-    f.bones[0][kTx] = 0.001 * n;
-    f.bones[1][kTx] = -0.002 * n;
-    f.mask.bones = {{0, 0x1}, {1, 0x1}};
-    src.push_back(f);
-  }
+  const std::vector<BbaSourceFrame> src = ValidSource(h);
   BbaEncoder enc(Keep());
   (void)enc.Encode(&h, src);
   return SerializeBbaHeader(h);
@@ -861,6 +863,8 @@ struct NegCase {
   std::function<std::vector<uint8_t>()> make;
 };
 
+
+#include "generate_fast_coder_negative.hpp"  // rANS profile negative streams (SPEC.md §10)
 
 std::vector<NegCase> NegativeCases() {
   std::vector<NegCase> n;
@@ -1199,6 +1203,7 @@ std::vector<NegCase> NegativeCases() {
                  b.resize(20);
                  return b;
                }});
+  AddFastCoderNegativeCases(n);
   return n;
 }
 

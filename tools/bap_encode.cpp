@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
   auto* order_opt = app.add_option("--prediction-order", settings.prediction_order, "1: previous frame, 2: linear extrapolation (.bba)")
                         ->check(CLI::Range(1, 2));
   app.add_option("--mode", mode, "coding mode: predictive or dct")->check(CLI::IsMember({"predictive", "dct"}));
+  std::string coder;
+  auto* coder_opt = app.add_option("--entropy-coder", coder, "predictive .bba: fba (MPEG-4 arithmetic coder, default) or rans (fast profile)")
+                        ->check(CLI::IsMember({"fba", "rans"}));
   auto* rot_opt = app.add_option("--rotation-step", settings.rotation_step, "base rotation step in rad, > 0 (.bba; 0 = the default 2e-4)")
                       ->check(CLI::PositiveNumber);
   auto* tr_opt = app.add_option("--translation-step", settings.translation_step,
@@ -93,6 +96,7 @@ int main(int argc, char** argv) {
   auto* union_opt = app.add_flag("--union-mask", fba.union_mask, ".bap -> .fba: one mask for the clip, unset BAPs hold their value (fewer intra frames)");
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
+  settings.entropy_coder = coder == "rans" ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
 
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
@@ -107,6 +111,7 @@ int main(int argc, char** argv) {
   rules.OnlyWith(embed_opt, out_ext == "bba" && (in_ext == "gltf" || in_ext == "glb"),
                  "only a glTF input carries a skinned model and only .bba has a model chunk");
   for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
+  rules.OnlyWith(coder_opt, out_ext == "bba" && mode != "dct", "the rANS entropy coder is a profile of the predictive .bba stream");
   rules.OnlyWith(clamp_opt, in_ext != "bap" && in_ext != "fap", "it clamps skeleton joints: .bvh / glTF input");
   for (auto* o : {repeat_opt, latency_opt}) rules.OnlyWith(o, out_ext == "bba", "it is an option of the .bba container / encoder");
   (void)intra_opt;

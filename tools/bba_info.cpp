@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
                    {"q", h.quant},
                    {"intra_period", h.intra_period},
                    {"prediction_order", h.prediction_order},
+                   {"entropy_coder", h.entropy_coder == codec::BbaEntropyCoder::kRans ? "rans" : "fba"},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
   nlohmann::json classes = nlohmann::json::array();
@@ -211,6 +212,7 @@ int main(int argc, char** argv) {
   std::printf("%s: %zu bytes, BBA stream version %u\n", input.c_str(), doc["bytes"].get<size_t>(), h.version);
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
+  if (h.entropy_coder == codec::BbaEntropyCoder::kRans) std::printf("  rANS entropy coder (SPEC.md §10)\n");
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());
   for (const auto& c : classes) {
     std::printf("  %-24s step %-12.6g intra %s  predicted %s\n", c["class"].get<std::string>().c_str(), c["qstep"].get<double>(),

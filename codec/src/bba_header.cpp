@@ -54,6 +54,12 @@ Status BbaHeader::Validate() const {
   if (bones.size() > static_cast<size_t>(kMaxIdCount) || muscles.size() > static_cast<size_t>(kMaxIdCount)) {
     return MakeError(ErrorCode::kLimit, "more than 1024 bones or muscles");
   }
+  if (entropy_coder != BbaEntropyCoder::kFba && entropy_coder != BbaEntropyCoder::kRans) {
+    return MakeError(ErrorCode::kUnsupported, "unknown entropy coder " + std::to_string(static_cast<int>(entropy_coder)));
+  }
+  if (entropy_coder == BbaEntropyCoder::kRans && mode != BbaCodingMode::kPredictive) {
+    return MakeError(ErrorCode::kUnsupported, "the rANS entropy coder is defined for the predictive mode only");
+  }
   std::set<int> seen;
   for (const auto& b : bones) {
     if (b.id > kMaxBoneId) return MakeError(ErrorCode::kOutOfRange, "boneID " + std::to_string(b.id) + " out of 0..1023");
@@ -100,6 +106,41 @@ Result<LevelRange> ReadRange(BitReader& r) {
   return out;
 }
 
+// ---- header extensions (SPEC.md §10.1) ----
+// After the padded base header: zero or more fields ext_type u8, ext_length u8, ext_length
+// bytes. A header that ends after the padding has every field at its default.
+constexpr uint32_t kExtEntropyCoder = 1;  // 1 byte: BbaEntropyCoder
+
+void WriteHeaderExtensions(BitWriter& w, const BbaHeader& h) {
+  if (h.entropy_coder != BbaEntropyCoder::kFba) {
+    w.WriteBits(kExtEntropyCoder, 8);
+    w.WriteBits(1, 8);
+    w.WriteBits(static_cast<uint32_t>(h.entropy_coder), 8);
+  }
+}
+
+Status ReadHeaderExtensions(BitReader& r, BbaHeader* h) {
+  const uint64_t pad = r.bits_left() % 8;
+  BS_ASSIGN_OR_RETURN(uint32_t zeros, r.ReadBits(static_cast<int>(pad)));
+  if (zeros != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the muscle ID set");
+  bool seen_coder = false;
+  while (r.bits_left() > 0) {
+    BS_ASSIGN_OR_RETURN(uint32_t type, r.ReadBits(8));
+    BS_ASSIGN_OR_RETURN(uint32_t length, r.ReadBits(8));
+    if (static_cast<uint64_t>(length) * 8 > r.bits_left()) {
+      return MakeError(ErrorCode::kTruncated, r.Where() + "header extension " + std::to_string(type) + " longer than the header");
+    }
+    if (type != kExtEntropyCoder) {
+      return MakeError(ErrorCode::kUnsupported, r.Where() + "unknown header extension " + std::to_string(type));
+    }
+    if (length != 1 || seen_coder) return MakeError(ErrorCode::kCorrupt, r.Where() + "entropy_coder extension: one byte, once");
+    seen_coder = true;
+    BS_ASSIGN_OR_RETURN(uint32_t coder, r.ReadBits(8));
+    h->entropy_coder = static_cast<BbaEntropyCoder>(coder);
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
@@ -123,6 +164,7 @@ std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
   w.WriteBits(static_cast<uint32_t>(h.muscles.size()), 11);
   for (const auto& m : h.muscles) w.WriteBits(m.id, 10);
   w.AlignZero();
+  WriteHeaderExtensions(w, h);
   return w.TakeBytes();
 }
 
@@ -166,6 +208,7 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
       BS_ASSIGN_OR_RETURN(uint32_t id, r.ReadBits(10));
       m.id = static_cast<uint16_t>(id);
     }
+    BS_RETURN_IF_ERROR(ReadHeaderExtensions(r, &h));
     return h.Validate();
   };
   Status st = parse();

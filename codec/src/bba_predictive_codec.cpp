@@ -6,6 +6,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "bba_fast_values.hpp"
 #include "bba_syntax.hpp"
 #include "number_text.hpp"
 #include "bonestream/codec/bba_mode_codec.hpp"
@@ -134,7 +135,11 @@ class PeriodCoder {
     position_.clear();
     for (size_t i = 0; i < intra.keys.size(); ++i) position_[intra.keys[i]] = i;
     slots_.assign(intra.keys.size(), bba::PredictedSlot{});
-    if (coding == bba::kCodingMagnitude) magnitude_.Reset();
+    if (h.entropy_coder == BbaEntropyCoder::kRans) {
+      fast_.Begin(intra.keys.size(), coding);
+    } else if (coding == bba::kCodingMagnitude) {
+      magnitude_.Reset();
+    }
     have_previous_mask_ = false;
   }
   bool Carries(uint32_t key) const { return position_.count(key) != 0; }
@@ -160,6 +165,11 @@ class PeriodCoder {
     }
     previous_mask_ = f.mask;
     have_previous_mask_ = true;
+    if (h.entropy_coder == BbaEntropyCoder::kRans) {
+      CodeFast(f, w);
+      *bits += w.bit_count();
+      return {f.frame_number, f.intra, w.TakeBytes()};
+    }
     ArithEncoder e(&w);
     for (size_t i = 0; i < f.keys.size(); ++i) {
       const int64_t level = f.levels[i];
@@ -192,7 +202,30 @@ class PeriodCoder {
   }
 
  private:
+  // values() under the rANS coder (SPEC.md §10.3): byte aligned, one rANS segment.
+  void CodeFast(const PlannedFrame& f, BitWriter& w) {
+    w.AlignZero();
+    classes_.resize(f.keys.size());
+    slot_of_.resize(f.keys.size());
+    for (size_t i = 0; i < f.keys.size(); ++i) {
+      classes_[i] = bba::ClassOfKey(f.keys[i]);
+      slot_of_[i] = position_.at(f.keys[i]);
+    }
+    RansEncoder e;
+    if (f.intra) {
+      fast_.EncodeIntra(e, *h_, classes_.data(), f.levels.data(), f.keys.size());
+    } else {
+      fast_.EncodePredicted(e, h_->prediction_order, classes_.data(), slot_of_.data(), f.levels.data(), f.keys.size());
+    }
+    std::vector<uint8_t> bytes;
+    e.Finish(&bytes);
+    w.WriteBytes(bytes.data(), bytes.size());
+  }
+
   const BbaHeader* h_ = nullptr;
+  bba::FastValueCoder fast_;
+  std::vector<int> classes_;
+  std::vector<size_t> slot_of_;
   bba::ValueCoding coding_ = bba::kCodingClassRanges;
   std::vector<LevelRange> key_ranges_;
   std::unordered_map<uint32_t, size_t> position_;
@@ -240,8 +273,21 @@ PeriodCode CodePeriod(const BbaHeader& h, const std::vector<PlannedFrame>& perio
   return out;
 }
 
-// The cheapest of the three value codings for a whole period (SPEC.md §7).
+// The value coding of a live low-latency stream (one frame at a time: no choice).
+bba::ValueCoding LiveCoding(const BbaHeader& h) {
+  return h.entropy_coder == BbaEntropyCoder::kRans ? bba::kCodingMagnitude : bba::kCodingClassRanges;
+}
+
+// The cheapest of the value codings for a whole period (SPEC.md §7; §10.4 for rANS).
 PeriodCode CodePeriodBest(const BbaHeader& h, const std::vector<PlannedFrame>& period, const BbaEncoderOptions& options) {
+  if (h.entropy_coder == BbaEntropyCoder::kRans) {
+    PeriodCode best = CodePeriod(h, period, bba::kCodingMagnitude);
+    if (period.size() > 1) {
+      PeriodCode other = CodePeriod(h, period, bba::kCodingMagnitudePerValue);
+      if (other.bits < best.bits) best = std::move(other);
+    }
+    return best;
+  }
   PeriodCode best = CodePeriod(h, period, bba::kCodingClassRanges);
   if (!options.header_ranges_only && period.size() > 1) {
     for (bba::ValueCoding c : {bba::kCodingValueRanges, bba::kCodingMagnitude}) {
@@ -352,7 +398,7 @@ class PredictiveEncoder final : public BbaModeEncoder {
     if (options_.latency == BbaLatency::kLow) {
       pf.mask = frame.mask;
       BS_RETURN_IF_ERROR(PlanLevels(h_, frame, unwrap_, &pf));
-      if (pf.intra) coder_.Begin(h_, pf, bba::kCodingClassRanges, KeyRanges(h_, {pf}, bba::kCodingClassRanges));
+      if (pf.intra) coder_.Begin(h_, pf, LiveCoding(h_), KeyRanges(h_, {pf}, LiveCoding(h_)));
       size_t escapes = 0;
       out->push_back(coder_.Code(pf, &stats_.bits, &escapes));
       stats_.escapes += escapes;
@@ -509,6 +555,10 @@ class PredictiveDecoder final : public BbaModeDecoder {
   Status Decode(const BbaUnitView& unit, BbaFrameQueue* out) override;
 
  private:
+  bool fast() const { return header_.entropy_coder == BbaEntropyCoder::kRans; }
+  Status DecodeArith(BitReader& r, bool intra, bool per_key_ranges);
+  Status DecodeFast(BitReader& r, const BbaUnitView& unit, bool intra);
+
   BbaHeader header_;
   std::array<double, kBbaClasses> level_step_{};
   bool have_intra_ = false;
@@ -527,7 +577,74 @@ class PredictiveDecoder final : public BbaModeDecoder {
   BbaDecodedFrame previous_;  // scratch: the state before it (interpolation)
   bba::ValueCoding coding_ = bba::kCodingClassRanges;
   bba::MagnitudeModels magnitude_;
+  bba::FastValueCoder fast_;  // rANS coder state (SPEC.md §10)
 };
+
+// values() through the FBA arithmetic coder (SPEC.md §5.4), and the padding after it.
+Status PredictiveDecoder::DecodeArith(BitReader& r, bool intra, bool per_key_ranges) {
+  ArithDecoder d(&r);
+  Status st = d.StartSegment();
+  if (!st.ok()) return st.error();
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    const int cls = classes_[i];
+    if (intra) {
+      auto level = bba::DecodeWide(d, header_.ranges[static_cast<size_t>(cls)].intra);
+      if (!level.ok()) return level.error();
+      levels_[i] = *level;
+      slots_[i].Start(per_key_ranges ? key_ranges_[i] : header_.ranges[static_cast<size_t>(cls)].predicted, *level);
+      continue;
+    }
+    bba::PredictedSlot& slot = slots_[slot_of_[i]];
+    int64_t residual;
+    if (coding_ == bba::kCodingMagnitude) {
+      int k = 0;
+      auto res = bba::DecodeMagnitude(d, magnitude_.For(cls, slot.magnitude_class), &k);
+      if (!res.ok()) return res.error();
+      slot.magnitude_class = k;
+      residual = *res;
+    } else {
+      auto symbol = d.DecodeSymbol(slot.model);
+      if (!symbol.ok()) return symbol.error();
+      slot.model.Update(*symbol);
+      if (*symbol == static_cast<int>(slot.range.span())) {
+        auto esc = bba::DecodeEscape(d);
+        if (!esc.ok()) return esc.error();
+        residual = *esc;
+      } else {
+        residual = slot.range.min + *symbol;
+      }
+    }
+    const int64_t level = slot.Predict(header_.prediction_order) + residual;
+    if (level > bba::kMaxLevel || level < -bba::kMaxLevel) return MakeError(ErrorCode::kCorrupt, "a decoded level beyond 2^30");
+    slot.Push(level);
+    levels_[i] = level;
+  }
+  st = d.EndSegment();
+  if (!st.ok()) return st.error();
+  if (r.bits_left() >= 8) {
+    return MakeError(ErrorCode::kCorrupt, r.Where() + std::to_string(r.bits_left()) + " bits of unexpected data after the frame");
+  }
+  auto pad = r.ReadBits(static_cast<int>(r.bits_left()));
+  if (!pad.ok() || *pad != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the frame");
+
+  return Status::Ok();
+}
+
+// values() through the rANS coder (SPEC.md §10.3): zero bits to a byte boundary, then one
+// rANS segment that ends with the unit.
+Status PredictiveDecoder::DecodeFast(BitReader& r, const BbaUnitView& unit, bool intra) {
+  const int pad_bits = static_cast<int>(r.bits_left() % 8);
+  auto pad = r.ReadBits(pad_bits);
+  if (!pad.ok() || *pad != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding before the rANS segment");
+  const size_t at = static_cast<size_t>(r.position() / 8);
+  const uint8_t* data = unit.data + at;
+  const size_t size = unit.size - at;
+  Status st = intra ? fast_.DecodeIntra(data, size, header_, classes_.data(), levels_.data(), keys_.size())
+                    : fast_.DecodePredicted(data, size, header_.prediction_order, classes_.data(), slot_of_.data(),
+                                            levels_.data(), keys_.size());
+  if (!st.ok()) return MakeError(st.error().code, "byte " + std::to_string(at) + " of the unit: " + st.error().message);
+  return Status::Ok();
+}
 
 Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   BitReader r(unit.data, unit.size);
@@ -557,8 +674,11 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
     mask_ = std::move(*m);
     auto c = r.ReadBits(2);
     if (!c.ok()) return fail(c.error());
-    if (*c > bba::kCodingMagnitude) return fail(MakeError(ErrorCode::kCorrupt, r.Where() + "reserved value_coding 3"));
     coding = static_cast<bba::ValueCoding>(*c);
+    if (fast() && !fast_.Accepts(coding)) {
+      return fail(MakeError(ErrorCode::kCorrupt, r.Where() + "value_coding " + std::to_string(*c) + " is not defined for the rANS coder"));
+    }
+    if (!fast() && coding > bba::kCodingMagnitude) return fail(MakeError(ErrorCode::kCorrupt, r.Where() + "reserved value_coding 3"));
     per_key_ranges = coding == bba::kCodingValueRanges;
     const size_t n = mask_.ValueCount();
     if (per_key_ranges) {
@@ -613,53 +733,20 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   }
   if (intra) {
     coding_ = coding;
-    if (coding_ == bba::kCodingMagnitude) magnitude_.Reset();
+    if (fast()) {
+      fast_.Begin(keys_.size(), coding_);
+    } else if (coding_ == bba::kCodingMagnitude) {
+      magnitude_.Reset();
+    }
   }
   levels_.resize(keys_.size());
-  ArithDecoder d(&r);
-  Status st = d.StartSegment();
-  if (!st.ok()) return fail(st.error());
-  for (size_t i = 0; i < keys_.size(); ++i) {
-    const int cls = classes_[i];
-    if (intra) {
-      auto level = bba::DecodeWide(d, header_.ranges[static_cast<size_t>(cls)].intra);
-      if (!level.ok()) return fail(level.error());
-      levels_[i] = *level;
-      slots_[i].Start(per_key_ranges ? key_ranges_[i] : header_.ranges[static_cast<size_t>(cls)].predicted, *level);
-      continue;
-    }
-    bba::PredictedSlot& slot = slots_[slot_of_[i]];
-    int64_t residual;
-    if (coding_ == bba::kCodingMagnitude) {
-      int k = 0;
-      auto res = bba::DecodeMagnitude(d, magnitude_.For(cls, slot.magnitude_class), &k);
-      if (!res.ok()) return fail(res.error());
-      slot.magnitude_class = k;
-      residual = *res;
-    } else {
-      auto symbol = d.DecodeSymbol(slot.model);
-      if (!symbol.ok()) return fail(symbol.error());
-      slot.model.Update(*symbol);
-      if (*symbol == static_cast<int>(slot.range.span())) {
-        auto esc = bba::DecodeEscape(d);
-        if (!esc.ok()) return fail(esc.error());
-        residual = *esc;
-      } else {
-        residual = slot.range.min + *symbol;
-      }
-    }
-    const int64_t level = slot.Predict(header_.prediction_order) + residual;
-    if (level > bba::kMaxLevel || level < -bba::kMaxLevel) return fail(MakeError(ErrorCode::kCorrupt, "a decoded level beyond 2^30"));
-    slot.Push(level);
-    levels_[i] = level;
+  if (fast()) {
+    Status fs = DecodeFast(r, unit, intra);
+    if (!fs.ok()) return fail(fs.error());
+  } else {
+    Status as = DecodeArith(r, intra, per_key_ranges);
+    if (!as.ok()) return fail(as.error());
   }
-  st = d.EndSegment();
-  if (!st.ok()) return fail(st.error());
-  if (r.bits_left() >= 8) {
-    return fail(MakeError(ErrorCode::kCorrupt, r.Where() + std::to_string(r.bits_left()) + " bits of unexpected data after the frame"));
-  }
-  auto pad = r.ReadBits(static_cast<int>(r.bits_left()));
-  if (!pad.ok() || *pad != 0) return fail(MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the frame"));
 
   // commit: the new key frame state
   const bool interpolate = have_previous_ && *kfi > 0;

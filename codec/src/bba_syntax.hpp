@@ -63,6 +63,7 @@ enum ValueCoding : uint32_t {
   kCodingClassRanges = 0,  // FBA-style models over the header's class ranges + ESC
   kCodingValueRanges = 1,  // FBA-style models over per-value ranges sent in the intra frame
   kCodingMagnitude = 2,    // magnitude classes: adaptive context models + uniform mantissa
+  kCodingMagnitudePerValue = 3,  // rANS coder only: one adaptive magnitude model per value
 };
 
 // Magnitude-class coding: symbol 0 for residual 0, 2k-1 / 2k for a positive / negative

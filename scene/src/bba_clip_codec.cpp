@@ -36,6 +36,7 @@ Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_ti
   h.mode = settings.mode;
   h.quant = settings.quant;
   h.prediction_order = settings.prediction_order;
+  h.entropy_coder = settings.entropy_coder;
   h.intra_period = settings.intra_period >= 0 ? static_cast<uint32_t>(settings.intra_period)
                                               : static_cast<uint32_t>(std::max(1.0, std::round(h.frame_rate)));
   const double height = std::max(skeleton.Height(), 1e-9);

@@ -23,6 +23,11 @@ namespace bonestream::codec {
 
 enum class BbaCodingMode : uint8_t { kPredictive = 0, kDct = 1 };
 
+// The entropy coder of the predictive mode's values (SPEC.md §10, header extension field
+// entropy_coder): the MPEG-4 FBA arithmetic coder (§3, the default; a header without the
+// field) or the fast rANS profile (rans_coder.hpp; predictive mode only).
+enum class BbaEntropyCoder : uint8_t { kFba = 0, kRans = 1 };
+
 // Quantization classes: one base step (and one default range) per class.
 enum BbaClass : int {
   kClassTranslation = 0,
@@ -73,6 +78,8 @@ struct BbaHeader {
   std::array<BbaClassRanges, kBbaClasses> ranges{};  // default ranges ("range estimates")
   std::vector<BbaBoneInfo> bones;      // the bone ID set, <= 1024 entries, unique IDs
   std::vector<BbaMuscleInfo> muscles;  // the muscle ID set, <= 1024 entries, unique IDs
+  // Header extension field (SPEC.md §10.1): written only when not kFba.
+  BbaEntropyCoder entropy_coder = BbaEntropyCoder::kFba;
 
   double QStep(int cls) const;  // step[cls] * RangeScaler(quant)
   // The step of one level: QStep in predictive mode; step[cls] in DCT mode (there Q
@@ -216,7 +223,8 @@ struct BbaUnitSummary {
   bool mask_repeat = false;   // P frames: the mask of the previous frame
   bool has_mask = false;      // a mask was sent (intra, or P without repeat)
   BbaFrameMask mask;          // when has_mask
-  uint32_t value_coding = 0;  // intra: 0 class ranges, 1 per-value ranges, 2 magnitude classes
+  uint32_t value_coding = 0;  // intra: 0 class ranges, 1 per-value ranges, 2 magnitude classes,
+                              // 3 magnitude classes per value (rANS coder only)
   uint64_t bits = 0;          // the unit's size in bits (byte aligned)
 };
 Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaUnitView& unit);

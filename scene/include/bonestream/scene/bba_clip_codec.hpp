@@ -22,6 +22,7 @@ struct BbaEncodeSettings {
   double keyframe_tolerance = 0.0;  // model units; 0 = keep every frame
   int prediction_order = 1;         // 1 or 2
   codec::BbaCodingMode mode = codec::BbaCodingMode::kPredictive;
+  codec::BbaEntropyCoder entropy_coder = codec::BbaEntropyCoder::kFba;  // predictive mode: FBA or rANS
   double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
   double translation_step = 0.0;    // base step in model units; 0 = default
   bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)

@@ -1,0 +1,143 @@
+// The rANS value coding of the predictive mode: SPEC.md §10.3 (syntax) and §10.4 (contexts).
+#include "bba_fast_values.hpp"
+
+#include <bit>
+#include <string>
+
+namespace bonestream::codec::bba {
+namespace {
+
+// Bits of the intra offset level - min of a class intra range.
+int IntraBits(const LevelRange& r) { return static_cast<int>(std::bit_width(r.span() - 1)); }
+
+int64_t Predict(int order, int64_t last, int64_t before, uint8_t history) {
+  return order == 2 && history >= 2 ? 2 * last - before : last;
+}
+
+Status SegmentEnd(const RansDecoder& d, const uint8_t* data, size_t size) {
+  switch (d.Finish()) {
+    case RansDecoder::End::kOk: return Status::Ok();
+    case RansDecoder::End::kTruncated:
+      return MakeError(ErrorCode::kTruncated, "byte " + std::to_string(size) + " of the rANS segment: the data ends inside it");
+    case RansDecoder::End::kBadState:
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(size) + " of the rANS segment: final state is not 2^23");
+    case RansDecoder::End::kTrailing:
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: " +
+                                                std::to_string(size - d.consumed(data)) + " bytes of unexpected data after it");
+  }
+  return Status::Ok();
+}
+
+Status BadStart(size_t size) {
+  if (size < 4) return MakeError(ErrorCode::kTruncated, "the data ends inside the rANS segment (" + std::to_string(size) + " bytes, at least 4)");
+  return MakeError(ErrorCode::kCorrupt, "byte 0 of the rANS segment: initial state outside [2^23, 2^31)");
+}
+
+}  // namespace
+
+void FastValueCoder::Begin(size_t slots, ValueCoding coding) {
+  coding_ = coding;
+  last_.resize(slots);
+  before_.resize(slots);
+  history_.resize(slots);
+  token_.resize(slots);
+  models_.resize(coding == kCodingMagnitude ? static_cast<size_t>(kBbaClasses) * 16 : slots);
+  for (RansModel& m : models_) m.Reset();
+}
+
+void FastValueCoder::EncodeIntra(RansEncoder& e, const BbaHeader& h, const int* classes, const int64_t* levels, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    const LevelRange& r = h.ranges[static_cast<size_t>(classes[i])].intra;
+    e.PutWide(static_cast<uint64_t>(levels[i] - r.min), IntraBits(r));
+    Start(i, levels[i]);
+  }
+}
+
+void FastValueCoder::EncodePredicted(RansEncoder& e, int prediction_order, const int* classes, const size_t* slot_of,
+                                     const int64_t* levels, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    const size_t s = slot_of[i];
+    const int64_t r = levels[i] - Predict(prediction_order, last_[s], before_[s], history_[s]);
+    const uint64_t mag = static_cast<uint64_t>(r < 0 ? -r : r);
+    const int k = static_cast<int>(std::bit_width(mag));
+    const int token = k < kFastEscapeToken ? k : kFastEscapeToken;
+    e.Put(token, ModelFor(classes[i], s));
+    const uint32_t sign = r < 0 ? 1u : 0u;
+    if (token == kFastEscapeToken) {
+      e.PutRaw(static_cast<uint32_t>(k - kFastEscapeToken), 5);
+      e.PutWide(mag - (uint64_t{1} << (k - 1)), k - 1);
+      e.PutRaw(sign, 1);
+    } else if (k > 0) {
+      e.PutRaw(static_cast<uint32_t>(((mag - (uint64_t{1} << (k - 1))) << 1) | sign), k);
+    }
+    token_[s] = static_cast<uint8_t>(token);
+    before_[s] = last_[s];
+    last_[s] = levels[i];
+    if (history_[s] < 2) ++history_[s];
+  }
+}
+
+Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels,
+                                   size_t n) {
+  RansDecoder d;
+  if (!d.Start(data, size)) return BadStart(size);
+  for (size_t i = 0; i < n; ++i) {
+    const LevelRange& r = h.ranges[static_cast<size_t>(classes[i])].intra;
+    const uint64_t v = d.GetWide(IntraBits(r));
+    if (v > r.span() - 1) {
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: intra level " +
+                                                "beyond its class range");
+    }
+    levels[i] = r.min + static_cast<int64_t>(v);
+    Start(i, levels[i]);
+  }
+  return SegmentEnd(d, data, size);
+}
+
+Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes,
+                                       const size_t* slot_of, int64_t* levels, size_t n) {
+  RansDecoder d;
+  if (!d.Start(data, size)) return BadStart(size);
+  int64_t* last = last_.data();
+  int64_t* before = before_.data();
+  uint8_t* history = history_.data();
+  uint8_t* tokens = token_.data();
+  RansModel* models = models_.data();
+  const bool per_class = coding_ == kCodingMagnitude;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t s = slot_of[i];
+    RansModel& model = models[per_class ? static_cast<size_t>(classes[i]) * 16 + tokens[s] : s];
+    const int token = d.Get(model);
+    int64_t r = 0;
+    if (token != 0) {
+      uint64_t mag;
+      uint32_t sign;
+      if (token != kFastEscapeToken) [[likely]] {
+        const uint32_t bits = d.GetRaw(token);
+        mag = (uint64_t{1} << (token - 1)) | (bits >> 1);
+        sign = bits & 1u;
+      } else {
+        const int k = static_cast<int>(d.GetRaw(5)) + kFastEscapeToken;
+        if (k > kFastEscapeToken + kFastMaxEscape) {
+          return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) +
+                                                    " of the rANS segment: escape magnitude beyond 32 bits");
+        }
+        mag = (uint64_t{1} << (k - 1)) | d.GetWide(k - 1);
+        sign = d.GetRaw(1);
+      }
+      r = sign ? -static_cast<int64_t>(mag) : static_cast<int64_t>(mag);
+    }
+    const int64_t level = (prediction_order == 2 && history[s] >= 2 ? 2 * last[s] - before[s] : last[s]) + r;
+    if (level > kMaxLevel || level < -kMaxLevel) [[unlikely]] {
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: a decoded level beyond 2^30");
+    }
+    tokens[s] = static_cast<uint8_t>(token);
+    before[s] = last[s];
+    last[s] = level;
+    history[s] = static_cast<uint8_t>(history[s] < 2 ? history[s] + 1 : 2);
+    levels[i] = level;
+  }
+  return SegmentEnd(d, data, size);
+}
+
+}  // namespace bonestream::codec::bba
