@@ -7,6 +7,7 @@
 #include <random>
 
 #include "bba_jobs.hpp"
+#include "cmu_clip.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_decoder.hpp"
 
@@ -15,14 +16,7 @@ using namespace bonestream::tools;
 
 namespace {
 
-const SkeletalClip& Clip() {
-  static const SkeletalClip clip = [] {
-    auto c = LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
-    EXPECT_TRUE(c.ok()) << c.error().ToString();
-    return c.ok() ? *c : SkeletalClip{};
-  }();
-  return clip;
-}
+const SkeletalClip& Clip() { return test_data::CmuClip(); }
 
 std::vector<codec::BbaDecodedFrame> DecodeAll(const codec::BbaFile& file) {
   codec::BbaDecoder d;
