@@ -213,8 +213,13 @@ inline std::string FbaFeatures(const codec::FbaDecoded& d, const uint8_t* data, 
     skip += p.skip > 0 ? 1 : 0;
     start_codes += p.start_code ? 1 : 0;
   }
+  size_t long_skips = 0;
+  for (const auto& p : d.plane_info) long_skips += p.skip >= 15 ? 1 : 0;
   if (skip) f.insert("skip_frames");
+  if (long_skips) f.insert("skip_chunks");  // number_of_frames_to_skip in more than one 4-bit chunk
   if (start_codes) f.insert("plane_start_codes=" + std::to_string(start_codes));
+  if (d.coding_type == 1) f.insert("coding_type=1");
+  if (d.dct_segments > 0) f.insert("dct_segments=" + std::to_string(d.dct_segments));
   // mask types of the intra planes' groups: 0 none set, 1 some, 3 all
   std::set<int> types;
   for (const auto& fr : d.frames) {
@@ -228,6 +233,11 @@ inline std::string FbaFeatures(const codec::FbaDecoded& d, const uint8_t* data, 
     }
   }
   for (int t : types) f.insert("mask_type=" + std::to_string(t));
+  bool extension = false;
+  for (const auto& fr : d.frames) {
+    for (int b = codec::kNumStandardBaps + 1; b <= codec::kNumBaps; ++b) extension = extension || fr.has(b);
+  }
+  if (extension) f.insert("extension_baps");  // a BAP of groups 20..24 (187..296) coded
   if (d.object_mask != 2) f.insert("object_mask=" + std::to_string(d.object_mask));
   if (!d.face_frames.empty()) {
     f.insert("fap_quant=" + std::to_string(d.fap_quant));

@@ -30,6 +30,8 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/codec/quantizer.hpp"
 #include "conformance_common.hpp"
+#include "generate_cases.hpp"
+#include "generate_fba_streams.hpp"
 
 namespace bonestream::conformance {
 namespace {
@@ -74,11 +76,6 @@ double Smooth(int b, int c, uint32_t n) {
   const double amp = (c >= kRa && c <= kRc) || c == kSoAngle ? 0.8 : 0.25;
   return amp * std::sin(0.21 * static_cast<double>(n) + 0.7 * b + 1.3 * c) + 0.01 * c;
 }
-
-struct Made {
-  std::vector<uint8_t> bytes;
-  std::vector<std::string> required;  // feature tokens the stream must show
-};
 
 Result<std::vector<uint8_t>> EncodeFile(BbaHeader h, const std::vector<BbaSourceFrame>& frames, BbaEncoderOptions options,
                                         BbaEncodeStats* stats = nullptr) {
@@ -178,12 +175,6 @@ Status CheckInterpolation(const BbaHeader& h, const std::vector<BbaDecodedFrame>
 
 // ---------------------------------------------------------------------------------------
 // Positive cases.
-
-struct Case {
-  std::string file;
-  std::string elements;  // the syntax elements it is there for (README table)
-  std::function<Result<Made>()> make;
-};
 
 const char* kComponentNames[kBoneComponents] = {"tx", "ty", "tz", "ra", "rb", "rc", "sx", "sy",
                                                 "sz", "sox", "soy", "soz", "soangle", "cx", "cy", "cz"};
@@ -632,6 +623,7 @@ std::vector<Case> PositiveCases() {
                    [] { return FbaFaces(3, false); }});
   cases.push_back({"fba_face_body.fba", "FBA FAP+BAP (fba_object_mask 3): temporal fields on the FAP side, BAPs every other frame; fap_quant 1",
                    [] { return FbaFaces(1, true); }});
+  AddFbaReferenceCases(cases);
   return cases;
 }
 
@@ -852,14 +844,6 @@ std::vector<uint8_t> ValidFileV2(std::vector<uint64_t>* unit_offsets = nullptr) 
   }
   return bytes;
 }
-
-struct NegCase {
-  std::string file;
-  std::string code;
-  std::string substring;
-  std::string what;
-  std::function<std::vector<uint8_t>()> make;
-};
 
 
 std::vector<NegCase> NegativeCases() {
@@ -1199,6 +1183,7 @@ std::vector<NegCase> NegativeCases() {
                  b.resize(20);
                  return b;
                }});
+  AddFbaNegativeCases(n);
   return n;
 }
 

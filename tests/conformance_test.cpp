@@ -87,7 +87,9 @@ TEST(Conformance, CoversEverySyntaxElement) {
   for (const char* t : {"value_coding=0", "value_coding=1", "value_coding=2", "mask_repeat", "p_mask_explicit", "key_frame_index",
                         "muscle_control_points", "muscle_weights", "muscle_knots", "muscle_count_change", "rotation_orders=24",
                         "bones=1", "bones=1024", "mode=dct", "mode=predictive", "q=0", "q=1", "q=31", "order=1", "order=2",
-                        "full_groups=31", "intra_period=4", "fba", "mask_type=0", "mask_type=1", "mask_type=3", "skip_frames"}) {
+                        "full_groups=31", "intra_period=4", "fba", "mask_type=0", "mask_type=1", "mask_type=3", "skip_frames",
+                        // FBA paths of generate_fba_streams.cpp: DCT mode, skip chunks, extension BAPs, FAP / FAP+BAP
+                        "coding_type=1", "skip_chunks", "extension_baps", "object_mask=1", "object_mask=3"}) {
     EXPECT_TRUE(tokens.count(t)) << t;
   }
 }
