@@ -455,8 +455,8 @@ void AddFbaNegativeCases(std::vector<NegCase>& n) {
                    SetBap(frames[static_cast<size_t>(k)], 1, 1000 * k);
                  }
                  auto out = ref::RefEncode(frames, RefOptions{});
-                 out.bytes.resize(out.bytes.size() - 4);
-                 return out.bytes;
+                 if (out.bytes.size() < 8) return std::vector<uint8_t>{};
+                 return std::vector<uint8_t>(out.bytes.begin(), out.bytes.end() - 4);
                }});
 }
 
