@@ -32,6 +32,8 @@ inline ref::RefFrame ToRefFrame(const codec::BapFrame* body, const codec::FapFra
       r.fap_mask[i] = face->mask[i];
       r.fap[i] = face->value[i];
     }
+    r.viseme = face->viseme;
+    r.expression = face->expression;
   }
   return r;
 }
@@ -98,6 +100,15 @@ inline std::string CompareWithReference(const ref::RefOutput& out, const ref::Re
         return at + "FAP " + std::to_string(i + 1) + ": the codec decodes " + std::to_string(ff.value[i]) + ", the reference reconstructs " +
                std::to_string(r.fap[i]);
       }
+    }
+    if (ff.viseme != r.viseme || ff.expression != r.expression) {
+      auto list = [](const auto& a) {
+        std::string t;
+        for (auto v : a) t += (t.empty() ? "" : ",") + std::to_string(v);
+        return t;
+      };
+      return at + "FAP 1/2: the codec decodes " + list(ff.viseme) + " / " + list(ff.expression) + ", the reference reconstructs " +
+             list(r.viseme) + " / " + list(r.expression);
     }
   }
   const double fps = o.frame_rate > 0 ? o.frame_rate + o.frame_rate_sixteenths / 16.0 : 30.0;

@@ -190,6 +190,26 @@ Result<Made> RefFaceOnlyQ0() {
                  {{"fap_range_flags", 0}, {"is_time_code", 1}, {"fap_mask_type g3", 1}});
 }
 
+// FAPs only with FAP 1 (viseme) and FAP 2 (expression): their own segments and flag bits,
+// blend and intensities quantized by fap_quant 3 (21 levels), a gap; low-level FAPs too.
+Result<Made> RefVisemeExpression() {
+  std::vector<RefFrame> frames;
+  for (int n = 0; n < 15; ++n) {
+    if (n == 7) continue;
+    RefFrame f;
+    f.number = n;
+    f.fap_mask[0] = f.fap_mask[1] = 1;
+    f.viseme = {(n * 2) % 15, (n + 5) % 15, (n * 11) % 64, n % 2};
+    f.expression = {n % 7, (n * 7) % 64, (n + 2) % 7, 63 - (n * 5) % 64, n == 0 ? 1 : 0, (n / 4) % 2};
+    for (int k : {19, 20}) SetFap(f, k, 500 * std::sin(0.3 * n + k));
+    frames.push_back(f);
+  }
+  RefOptions o;
+  o.object_mask = 1;
+  o.fap_quant = 3;
+  return RefCase(frames, o, {"fba", "object_mask=1", "fap_quant=3", "viseme", "expression", "skip_frames"}, {{"fap_mask_type g1", 3}});
+}
+
 // FAP+BAP with a per-plane fba_object_mask: planes with FAPs only (1), BAPs only (2) and both
 // (3); a part left out keeps its state and its next P part continues from it (SPEC-FBA §9.5).
 Result<Made> RefMixedObjectMasks() {
@@ -368,6 +388,8 @@ void AddFbaReferenceCases(std::vector<Case>& cases) {
   cases.push_back({"ref_fba_face_q0.fba",
                    "second encoder: FAPs only, fap_quant 0 (lossless), FAP range flags 0000 (ranges held), time code, intra_period 4",
                    RefFaceOnlyQ0});
+  cases.push_back({"ref_fba_face_visemes.fba",
+                   "second encoder: FAP 1 (viseme) and FAP 2 (expression) segments and flag bits, fap_quant 3, skip_frames", RefVisemeExpression});
   cases.push_back({"ref_fba_mixed_object_masks.fba",
                    "second encoder: fba_object_mask 1, 2 and 3 in one stream (a part left out keeps its state)", RefMixedObjectMasks});
   cases.push_back({"ref_fba_plane_start_code.fba", "second encoder: a plane start code before the last plane (the end code would be seen one plane early)", RefPlaneStartCode});

@@ -144,5 +144,64 @@ TEST(ReferenceFba, RealVrengFilesDecodeToTheReferenceReconstruction) {
   }
 }
 
+// The same on every real VREng .fap file (FAPs only; FAP 1 and 2 where the files set them) at
+// fap_quant 1 and 4.
+TEST(ReferenceFba, RealVrengFapFilesDecodeToTheReferenceReconstruction) {
+  const auto files = RealFapFiles();
+  if (files.empty()) GTEST_SKIP() << "no .fap files under " << BONESTREAM_SHARED_DATA;
+  for (int q : {1, 4}) {
+    size_t planes = 0, compared = 0, ref_bytes = 0, codec_bytes = 0;
+    int refused = 0;
+    for (const auto& path : files) {
+      auto text = codec::ReadFapFile(path, {}, nullptr);
+      ASSERT_TRUE(text.ok()) << text.error().ToString();
+      if (text->frames.empty()) continue;
+      codec::FapSequence seq{text->header.fps, text->frames};
+      std::vector<RefFrame> frames;
+      for (const auto& f : seq.frames) frames.push_back(ToRefFrame(nullptr, &f));
+      RefOptions o;
+      o.object_mask = 1;
+      o.fap_quant = q;
+      o.frame_rate = static_cast<int>(seq.fps);
+      o.frame_rate_sixteenths = static_cast<int>(std::lround((seq.fps - o.frame_rate) * 16));
+      const RefOutput out = RefEncode(frames, o);
+      codec::FbaEncodeOptions co;
+      co.fap_quant = q;
+      auto e = codec::FbaEncoder(co).Encode(seq);
+      ASSERT_EQ(out.error.empty(), e.ok()) << path << " q " << q << ": reference '" << out.error << "', codec "
+                                           << (e.ok() ? "ok" : e.error().ToString());
+      if (!e.ok()) {
+        ++refused;
+        continue;
+      }
+      auto d = codec::FbaDecoder().Decode(out.bytes);
+      ASSERT_TRUE(d.ok()) << path << ": " << d.error().ToString();
+      ASSERT_EQ(CompareWithReference(out, o, *d), "") << path << " q " << q;
+      auto codec_planes = codec::FbaDecoder().Decode(e->bytes);
+      ASSERT_TRUE(codec_planes.ok());
+      ASSERT_EQ(e->face_recon.size(), out.recon.size()) << path;
+      bool in_step = false;
+      for (size_t k = 0; k < out.recon.size(); ++k) {
+        const bool ref_intra = out.planes[k].intra, codec_intra = codec_planes->plane_info[k].intra;
+        if (ref_intra && codec_intra) in_step = true;
+        if (ref_intra != codec_intra) in_step = false;
+        if (!in_step) continue;
+        ++compared;
+        const RefFrame theirs = ToRefFrame(nullptr, &e->face_recon[k]);
+        EXPECT_TRUE(theirs.fap == out.recon[k].fap && theirs.fap_mask == out.recon[k].fap_mask && theirs.viseme == out.recon[k].viseme &&
+                    theirs.expression == out.recon[k].expression)
+            << path << " q " << q << " frame " << out.recon[k].number;
+      }
+      planes += out.recon.size();
+      ref_bytes += out.bytes.size();
+      codec_bytes += e->bytes.size();
+    }
+    EXPECT_GT(planes, 0u);
+    EXPECT_GT(compared, planes * 9 / 10);
+    std::printf("fap_quant %d: %zu files (%d refused by both), %zu planes, %zu compared, reference %zu bytes, codec %zu bytes (%.2fx)\n", q,
+                files.size(), refused, planes, compared, ref_bytes, codec_bytes, static_cast<double>(ref_bytes) / static_cast<double>(codec_bytes));
+  }
+}
+
 }  // namespace
 }  // namespace bonestream::conformance

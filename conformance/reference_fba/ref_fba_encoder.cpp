@@ -28,13 +28,74 @@ struct Track {
   RefModel p_model;
 };
 
+// FAP 1 and 2 fields coded as symbols (SPEC-FBA §9.3): viseme select1, select2, blend,
+// expression select1, intensity1, select2, intensity2.
+constexpr int kHighFields = 7;
+
 struct State {
   bool bap_started = false;  // a BAP intra part was written
   bool fap_started = false;
   int since_intra = 0;
   std::array<Track, kBaps> bap;
   std::array<Track, kFaps> fap;
+  std::array<int64_t, kHighFields> high_prev{};  // FAP 1/2 fields as the decoder has them
+  std::array<RefModel, kHighFields> high_model;
 };
+
+// Levels of a FAP 1/2 field: selects 14 or 6 (not quantized); blend and intensities
+// (63 + q div 2) div q, 63 at q = 0.
+int HighRange(int field, int q) {
+  if (field == 0 || field == 1) return 14;
+  if (field == 3 || field == 5) return 6;
+  return q == 0 ? 63 : (63 + q / 2) / q;
+}
+int64_t HighStep(int field, int q) {
+  if (field == 0 || field == 1 || field == 3 || field == 5) return 0;
+  return std::max(q, 1);
+}
+
+// The viseme (fields 0..2) or expression (3..6) segment: intra a uniform symbol over 0..L,
+// P a difference + L with the field's adaptive model of 2L + 1 symbols; then the flush.
+std::string WriteHighSegment(RefBits* bits, State& st, int first, int last, const std::array<int32_t, kHighFields>& v, bool intra,
+                             int q, int number) {
+  RefArithEncoder coder(bits);
+  for (int i = first; i <= last; ++i) {
+    const int range = HighRange(i, q);
+    const int64_t step = HighStep(i, q);
+    const size_t k = static_cast<size_t>(i);
+    if (intra) {
+      const int32_t level = RefQuant(v[k], step);
+      if (level < 0 || level > range) {
+        return "frame " + std::to_string(number) + ": FAP " + (i < 3 ? "1" : "2") + " field " + std::to_string(i) + " value " +
+               std::to_string(v[k]) + " is outside 0.." + std::to_string(range) + " levels";
+      }
+      coder.Symbol(level, RefModel(range + 1));
+      st.high_prev[k] = RefDequant(level, step);
+      st.high_model[k] = RefModel(2 * range + 1);
+    } else {
+      const int32_t d = RefQuant(v[k] - st.high_prev[k], step);
+      coder.Symbol(d + range, st.high_model[k]);
+      st.high_model[k].Update(d + range);
+      st.high_prev[k] += RefDequant(d, step);
+    }
+  }
+  coder.Flush();
+  return "";
+}
+
+std::array<int32_t, kHighFields> HighFields(const RefFrame& f) {
+  return {f.viseme[0], f.viseme[1], f.viseme[2], f.expression[0], f.expression[1], f.expression[2], f.expression[3]};
+}
+
+bool HighFitsP(const State& st, const RefFrame& f, int q) {
+  const auto v = HighFields(f);
+  for (int i = 0; i < kHighFields; ++i) {
+    if (!f.fap_mask[i < 3 ? 0 : 1]) continue;
+    const size_t k = static_cast<size_t>(i);
+    if (std::abs(RefQuant(v[k] - st.high_prev[k], HighStep(i, q))) > HighRange(i, q)) return false;
+  }
+  return true;
+}
 
 int64_t BapStep(int bap, int q) { return static_cast<int64_t>(kBqp[static_cast<size_t>(bap - 1)]) * kBapPredScale[static_cast<size_t>(q)]; }
 // Levels either side of 0 with the field 31 (sheet §9): (31 * 60) div scaler.
@@ -171,7 +232,7 @@ std::string EncodePlane(const RefFrame& f, int skip, const RefOptions& o, State&
   bool intra = (has_bap && !st.bap_started) || (has_fap && !st.fap_started) || mask_change ||
                (o.intra_period > 0 && st.since_intra >= o.intra_period);
   if (!intra && has_bap && !FitsP(st.bap, f.bap, bap_bound, bap_step)) intra = true;  // no escape (sheet §8.4)
-  if (!intra && has_fap && !FitsP(st.fap, f.fap, fap_bound, fap_step)) intra = true;
+  if (!intra && has_fap && (!FitsP(st.fap, f.fap, fap_bound, fap_step) || !HighFitsP(st, f, o.fap_quant))) intra = true;
   if (intra) {
     st.bap_started = st.bap_started || has_bap;
     st.fap_started = st.fap_started || has_fap;
@@ -216,7 +277,9 @@ std::string EncodePlane(const RefFrame& f, int skip, const RefOptions& o, State&
   }
 
   if (has_fap) {  // the FAP part comes first (sheet §5)
-    if (f.fap_mask[0] || f.fap_mask[1]) return "frame " + std::to_string(f.number) + ": FAP 1 and 2 (viseme, expression) are not supported";
+    for (int flag : {f.viseme[3], f.expression[4], f.expression[5]}) {
+      if (flag != 0 && flag != 1) return "frame " + std::to_string(f.number) + ": a FAP 1/2 flag is not 0 or 1";
+    }
     if (intra) {
       w.Field(static_cast<uint32_t>(o.fap_quant), 5);
       for (int g = 0; g < kFapGroupCount; ++g) {
@@ -235,7 +298,19 @@ std::string EncodePlane(const RefFrame& f, int skip, const RefOptions& o, State&
       for (size_t i = 0; i < kFaps; ++i) st.fap[i].masked = f.fap_mask[i] != 0;
       WriteRanges(w, st.fap, o.keep_ranges, "fap", FapRangeGroups());
     }
-    // no viseme / expression segment (FAP 1, 2 unmasked); the low-level segment always
+    // the viseme segment and viseme_def, the expression segment, init_face and
+    // expression_def, then the low-level segment (always there)
+    if (st.fap[0].masked) {
+      const std::string e = WriteHighSegment(bits, st, 0, 2, HighFields(f), intra, o.fap_quant, f.number);
+      if (!e.empty()) return e;
+      w.Bit(f.viseme[3] != 0);
+    }
+    if (st.fap[1].masked) {
+      const std::string e = WriteHighSegment(bits, st, 3, 6, HighFields(f), intra, o.fap_quant, f.number);
+      if (!e.empty()) return e;
+      w.Bit(f.expression[4] != 0);
+      w.Bit(f.expression[5] != 0);
+    }
     const std::string e = WriteSegment(bits, st.fap, FapOrder(), f.fap, intra, fap_bound, fap_step, "FAP", f.number);
     if (!e.empty()) return e;
   }
@@ -271,7 +346,13 @@ std::string EncodePlane(const RefFrame& f, int skip, const RefOptions& o, State&
   }
   for (size_t i = 0; i < kFaps; ++i) {
     recon->fap_mask[i] = has_fap && st.fap[i].masked ? 1 : 0;
-    recon->fap[i] = recon->fap_mask[i] ? static_cast<int32_t>(st.fap[i].prev) : 0;
+    recon->fap[i] = recon->fap_mask[i] && i >= 2 ? static_cast<int32_t>(st.fap[i].prev) : 0;
+  }
+  const auto& h = st.high_prev;
+  if (recon->fap_mask[0]) recon->viseme = {static_cast<int32_t>(h[0]), static_cast<int32_t>(h[1]), static_cast<int32_t>(h[2]), f.viseme[3]};
+  if (recon->fap_mask[1]) {
+    recon->expression = {static_cast<int32_t>(h[3]), static_cast<int32_t>(h[4]), static_cast<int32_t>(h[5]),
+                         static_cast<int32_t>(h[6]), f.expression[4], f.expression[5]};
   }
   return "";
 }

@@ -23,8 +23,10 @@ struct RefFrame {
   int number = 0;                           // frame number, increasing (gaps: skip_frames)
   std::array<uint8_t, kBaps> bap_mask{};    // index BAP - 1
   std::array<int32_t, kBaps> bap{};
-  std::array<uint8_t, kFaps> fap_mask{};    // index FAP - 1; FAPs 1 and 2 are not supported
-  std::array<int32_t, kFaps> fap{};
+  std::array<uint8_t, kFaps> fap_mask{};    // index FAP - 1
+  std::array<int32_t, kFaps> fap{};         // FAPs 3..68
+  std::array<int32_t, 4> viseme{};          // FAP 1: select1, select2, blend, viseme_def
+  std::array<int32_t, 6> expression{};      // FAP 2: select1, intensity1, select2, intensity2, init_face, expression_def
   bool operator==(const RefFrame&) const = default;
 };
 
