@@ -208,13 +208,12 @@ inline std::string FbaFeatures(const codec::FbaDecoded& d, const uint8_t* data, 
   f.insert("q=" + std::to_string(d.quant));
   f.insert("planes=" + std::to_string(d.planes));
   f.insert("intra=" + std::to_string(d.intra_frames));
-  size_t skip = 0, start_codes = 0;
+  size_t skip = 0, start_codes = 0, long_skips = 0;
   for (const auto& p : d.plane_info) {
     skip += p.skip > 0 ? 1 : 0;
+    long_skips += p.skip >= 15 ? 1 : 0;
     start_codes += p.start_code ? 1 : 0;
   }
-  size_t long_skips = 0;
-  for (const auto& p : d.plane_info) long_skips += p.skip >= 15 ? 1 : 0;
   if (skip) f.insert("skip_frames");
   if (long_skips) f.insert("skip_chunks");  // number_of_frames_to_skip in more than one 4-bit chunk
   if (start_codes) f.insert("plane_start_codes=" + std::to_string(start_codes));
