@@ -73,8 +73,30 @@ TEST(ReferenceFba, WorkedSizeExampleOfTheSheet) {
   EXPECT_EQ(CompareWithReference(out, RefOptions{}, *d), "");
 }
 
+void SetRate(RefOptions& o, double fps) {
+  o.frame_rate = static_cast<int>(fps);
+  o.frame_rate_sixteenths = static_cast<int>(std::lround((fps - o.frame_rate) * 16));
+}
+
+// The planes where both encoders are in step: since the last plane both coded intra, both made
+// the same intra/P choices (so the same quantizer gives the same reconstruction).
+std::vector<size_t> InStepPlanes(const RefOutput& out, const std::vector<uint8_t>& codec_bytes) {
+  auto codec_planes = codec::FbaDecoder().Decode(codec_bytes);
+  EXPECT_TRUE(codec_planes.ok());
+  std::vector<size_t> planes;
+  if (!codec_planes.ok() || codec_planes->plane_info.size() != out.planes.size()) return planes;
+  bool in_step = false;
+  for (size_t k = 0; k < out.planes.size(); ++k) {
+    const bool ref_intra = out.planes[k].intra, codec_intra = codec_planes->plane_info[k].intra;
+    if (ref_intra && codec_intra) in_step = true;
+    if (ref_intra != codec_intra) in_step = false;
+    if (in_step) planes.push_back(k);
+  }
+  return planes;
+}
+
 struct FileResult {
-  size_t ref_bytes = 0, codec_bytes = 0, frames = 0, compared = 0, differing = 0;
+  size_t ref_bytes = 0, codec_bytes = 0, frames = 0, compared = 0;
 };
 
 // One real file at bap_quant q: the codec decodes the reference stream to the reference
@@ -86,8 +108,7 @@ void CrossCheck(const std::string& path, int q, FileResult* total, int* refused)
   if (seq.frames.empty()) return;
   RefOptions o;
   o.bap_quant = q;
-  o.frame_rate = static_cast<int>(seq.fps);
-  o.frame_rate_sixteenths = static_cast<int>(std::lround((seq.fps - o.frame_rate) * 16));
+  SetRate(o, seq.fps);
   const RefOutput out = RefEncode(ToRefFrames(seq), o);
   codec::FbaEncodeOptions co;
   co.quant = q;
@@ -102,24 +123,11 @@ void CrossCheck(const std::string& path, int q, FileResult* total, int* refused)
   ASSERT_TRUE(d.ok()) << path << ": " << d.error().ToString();
   ASSERT_EQ(CompareWithReference(out, o, *d), "") << path << " q " << q;
   ASSERT_EQ(e->recon.size(), out.recon.size()) << path;
-  // In step: since the last plane both coded intra, both made the same intra/P choices.
-  auto codec_planes = codec::FbaDecoder().Decode(e->bytes);
-  ASSERT_TRUE(codec_planes.ok());
-  bool in_step = false;
-  for (size_t k = 0; k < out.recon.size(); ++k) {
-    const bool ref_intra = out.planes[k].intra, codec_intra = codec_planes->plane_info[k].intra;
-    if (ref_intra && codec_intra) in_step = true;
-    if (ref_intra != codec_intra) in_step = false;
-    if (!in_step) continue;
+  for (size_t k : InStepPlanes(out, e->bytes)) {
     ++total->compared;
-    for (size_t i = 0; i < kBaps; ++i) {
-      if (out.recon[k].bap[i] != e->recon[k].value[i] || (out.recon[k].bap_mask[i] != 0) != e->recon[k].has(static_cast<int>(i) + 1)) {
-        ++total->differing;
-        ADD_FAILURE() << path << " q " << q << " frame " << out.recon[k].number << " BAP " << i + 1 << ": reference "
-                      << out.recon[k].bap[i] << ", codec " << e->recon[k].value[i];
-        break;
-      }
-    }
+    const RefFrame theirs = ToRefFrame(&e->recon[k], nullptr);
+    EXPECT_TRUE(theirs.bap == out.recon[k].bap && theirs.bap_mask == out.recon[k].bap_mask)
+        << path << " q " << q << " frame " << out.recon[k].number;
   }
   total->frames += out.recon.size();
   total->ref_bytes += out.bytes.size();
@@ -162,8 +170,7 @@ TEST(ReferenceFba, RealVrengFapFilesDecodeToTheReferenceReconstruction) {
       RefOptions o;
       o.object_mask = 1;
       o.fap_quant = q;
-      o.frame_rate = static_cast<int>(seq.fps);
-      o.frame_rate_sixteenths = static_cast<int>(std::lround((seq.fps - o.frame_rate) * 16));
+      SetRate(o, seq.fps);
       const RefOutput out = RefEncode(frames, o);
       codec::FbaEncodeOptions co;
       co.fap_quant = q;
@@ -177,15 +184,8 @@ TEST(ReferenceFba, RealVrengFapFilesDecodeToTheReferenceReconstruction) {
       auto d = codec::FbaDecoder().Decode(out.bytes);
       ASSERT_TRUE(d.ok()) << path << ": " << d.error().ToString();
       ASSERT_EQ(CompareWithReference(out, o, *d), "") << path << " q " << q;
-      auto codec_planes = codec::FbaDecoder().Decode(e->bytes);
-      ASSERT_TRUE(codec_planes.ok());
       ASSERT_EQ(e->face_recon.size(), out.recon.size()) << path;
-      bool in_step = false;
-      for (size_t k = 0; k < out.recon.size(); ++k) {
-        const bool ref_intra = out.planes[k].intra, codec_intra = codec_planes->plane_info[k].intra;
-        if (ref_intra && codec_intra) in_step = true;
-        if (ref_intra != codec_intra) in_step = false;
-        if (!in_step) continue;
+      for (size_t k : InStepPlanes(out, e->bytes)) {
         ++compared;
         const RefFrame theirs = ToRefFrame(nullptr, &e->face_recon[k]);
         EXPECT_TRUE(theirs.fap == out.recon[k].fap && theirs.fap_mask == out.recon[k].fap_mask && theirs.viseme == out.recon[k].viseme &&
