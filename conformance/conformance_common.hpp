@@ -147,6 +147,12 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   f.insert("q=" + std::to_string(h.quant));
   f.insert("order=" + std::to_string(h.prediction_order));
   f.insert("intra_period=" + std::to_string(h.intra_period));
+  if (h.version != kBbaStreamVersion) f.insert("header_version=" + std::to_string(h.version));
+  if (!h.bone_step_shift.empty()) {
+    int most = 0;
+    for (uint8_t s : h.bone_step_shift) most = std::max(most, static_cast<int>(s));
+    f.insert("bone_step_shift_max=" + std::to_string(most));
+  }
   f.insert("bones=" + std::to_string(h.bones.size()));
   f.insert("muscles=" + std::to_string(h.muscles.size()));
   std::set<int> orders;

@@ -110,7 +110,7 @@ Status CheckAgainstSource(const BbaHeader& h, const std::vector<BbaSourceFrame>&
         if (!(e.mask & (1u << c))) continue;
         double d = out[j].bones[e.bone][static_cast<size_t>(c)] - s.bones[e.bone][static_cast<size_t>(c)];
         if ((c >= kRa && c <= kRc) || c == kSoAngle) d = std::remainder(d, 2 * std::numbers::pi);
-        const double tol = exact ? 0.0 : h.LevelStep(ClassOfBoneComponent(c)) * 0.5 + 1e-12;
+        const double tol = exact ? 0.0 : h.BoneLevelStep(e.bone, c) * 0.5 + 1e-12;
         if (std::fabs(d) > tol) {
           return MakeError(ErrorCode::kCorrupt, "frame " + std::to_string(s.frame_number) + " bone " + std::to_string(e.bone) +
                                                     " component " + std::to_string(c) + " off by " + FormatDouble(d));
@@ -455,6 +455,38 @@ Result<Made> Quant(int q) {
   return m;
 }
 
+// Header version 2 with per-bone step shifts (SPEC.md §4.1): bone 1's rotations and scales
+// are on a grid 2^5 times coarser than bone 0's; translations are not shifted.
+Result<Made> BoneStepShift() {
+  BbaHeader h = MakeHeader({0, 1}, 1, 10);
+  h.bone_step_shift = {0, 5};
+  std::vector<BbaSourceFrame> frames;
+  for (uint32_t n = 0; n < 12; ++n) {
+    BbaSourceFrame f = Frame(h, n);
+    for (int b = 0; b < 2; ++b) {
+      for (int c : {kTx, kRa, kRc, kSy}) f.bones[static_cast<size_t>(b)][static_cast<size_t>(c)] = Smooth(b, c, n);
+      f.mask.bones.push_back({static_cast<uint16_t>(b), static_cast<BoneMask>((1u << kTx) | (1u << kRa) | (1u << kRc) | (1u << kSy))});
+    }
+    frames.push_back(f);
+  }
+  Made m;
+  BS_ASSIGN_OR_RETURN(m.bytes, EncodeFile(h, frames, Keep()));
+  BS_ASSIGN_OR_RETURN(auto out, DecodeAll(m.bytes));
+  BS_RETURN_IF_ERROR(CheckAgainstSource(h, frames, out));
+  // read back: bone 1's rotation values are whole multiples of 32 rotation steps, and some
+  // are not multiples of 64 (the shift is 5, not more)
+  const double coarse = 32 * h.QStep(kClassRotation);
+  bool odd = false;
+  for (const auto& fr : out) {
+    const double k = fr.bones[1][kRa] / coarse;
+    if (std::fabs(k - std::round(k)) > 1e-9) return MakeError(ErrorCode::kCorrupt, "bone 1's rotation is not on its shifted grid");
+    odd = odd || std::fmod(std::fabs(std::round(k)), 2.0) == 1.0;
+  }
+  if (!odd) return MakeError(ErrorCode::kCorrupt, "bone 1's rotation levels are all even: the grid may be coarser than 2^5");
+  m.required = {"header_version=2", "bone_step_shift_max=5"};
+  return m;
+}
+
 Result<Made> PredictionOrder2() {
   BbaHeader h = MakeHeader({0, 1}, 1, 0, 2);
   std::vector<BbaSourceFrame> frames;
@@ -622,6 +654,7 @@ std::vector<Case> PositiveCases() {
   cases.push_back({"q1.bba", "Q = 1", [] { return Quant(1); }});
   cases.push_back({"q31.bba", "Q = 31", [] { return Quant(31); }});
   cases.push_back({"prediction_order_2.bba", "prediction order 2 (linear extrapolation); scaleOrientation values", PredictionOrder2});
+  cases.push_back({"bone_step_shift.bba", "header version 2: extension 2, per-bone step shifts (rotation and scale steps x 2^5 for one bone)", BoneStepShift});
   cases.push_back({"bones_1024.bba", "1024 bones (IDs 0..1023), 11-bit entry count", Bones1024});
   cases.push_back({"dct_partial_segment.bba", "DCT mode: 2 full segments + a partial one; intra segment refresh", [] { return DctPartial(false); }});
   cases.push_back({"dct_mask_change.bba", "DCT mode: the segment mask changes (a track enters and leaves)", [] { return DctPartial(true); }});
@@ -724,6 +757,13 @@ struct RawHeader {
   uint32_t bone_count_field = 0xffffffff;  // default: the list size
   std::vector<std::pair<uint32_t, uint32_t>> bones = {{10, 0}, {20, 0}};  // id, rotation order
   std::vector<uint32_t> muscles = {};
+  // version 2: header extensions (type, declared payload bits, ue(v) payload values)
+  struct Extension {
+    uint32_t type, bits;
+    std::vector<uint32_t> values;
+    int zero_bits = 0;  // written after the values
+  };
+  std::vector<Extension> extensions;
   std::vector<uint8_t> Bytes() const {
     BitWriter w;
     w.WriteBits(version, 8);
@@ -744,6 +784,15 @@ struct RawHeader {
     }
     w.WriteBits(static_cast<uint32_t>(muscles.size()), 11);
     for (uint32_t id : muscles) w.WriteBits(id, 10);
+    if (version == 2) {
+      w.WriteUe(static_cast<uint32_t>(extensions.size()));
+      for (const auto& e : extensions) {
+        w.WriteUe(e.type);
+        w.WriteUe(e.bits);
+        for (uint32_t v : e.values) w.WriteUe(v);
+        for (int i = 0; i < e.zero_bits; ++i) w.WriteBits(0, 1);
+      }
+    }
     w.AlignZero();
     return w.TakeBytes();
   }
@@ -1009,7 +1058,13 @@ std::vector<NegCase> NegativeCases() {
                    return Container(h.Bytes(), ValidUnits());
                  }});
   };
-  head_case("header_version_2.bba", "unsupported", "BBA stream version 2", "stream version 2", [](RawHeader& h) { h.version = 2; });
+  head_case("header_version_3.bba", "unsupported", "BBA stream version 3", "stream version 3 (1 and 2 exist)", [](RawHeader& h) { h.version = 3; });
+  head_case("header_extension_type_4.bba", "unsupported", "header extension type 4", "version 2, a required extension of unknown type 4",
+            [](RawHeader& h) { h.version = 2, h.extensions = {{4, 1, {0}}}; });
+  head_case("header_shift_length_mismatch.bba", "corrupt", "bone step shifts shorter than their extension length",
+            "extension 2 declares 5 bits for two 1-bit shifts", [](RawHeader& h) { h.version = 2, h.extensions = {{2, 5, {0, 0}, 3}}; });
+  head_case("header_shift_21.bba", "out of range", "bone step shift 21 over 20", "a bone step shift of 21",
+            [](RawHeader& h) { h.version = 2, h.extensions = {{2, 10, {21, 0}}}; });
   head_case("header_mode_2.bba", "unsupported", "unknown coding mode 2", "coding mode 2", [](RawHeader& h) { h.mode = 2; });
   head_case("header_order_3.bba", "corrupt", "prediction order must be 1 or 2, got 3", "prediction order 3", [](RawHeader& h) { h.order = 3; });
   head_case("header_order_0.bba", "corrupt", "prediction order must be 1 or 2, got 0", "prediction order 0", [](RawHeader& h) { h.order = 0; });

@@ -10,6 +10,7 @@
 #include "command_line.hpp"
 #include "option_rules.hpp"
 #include "output_plan.hpp"
+#include "rate_search.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/scene/joint_limits.hpp"
@@ -49,6 +50,8 @@ int main(int argc, char** argv) {
   std::string input, output, stats_path, clamp_joints;
   BbaEncodeSettings settings;
   std::string mode = "predictive";
+  std::string allocation, max_error;
+  double bitrate = 0.0;
   double gltf_fps = 30.0;
   CommonOptions common;
   SetUpCommandLine(kTool, app, &common, true,
@@ -80,6 +83,16 @@ int main(int argc, char** argv) {
                      ->check(CLI::PositiveNumber);
   auto* fps_opt = app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled (glTF input)")
                       ->check(CLI::Range(1e-3, 1e4));
+  auto* alloc_opt = app.add_option("--allocation", allocation,
+                                   ".bba: uniform (one step per class) or lever (coarser rotation steps for bones that move few joints; "
+                                   "header version 2). Default: lever with --max-error/--bitrate, else uniform")
+                        ->check(CLI::IsMember({"uniform", "lever"}));
+  auto* max_error_opt = app.add_option("--max-error", max_error,
+                                       ".bba: search steps, prediction order and key frames for the smallest stream whose max joint error "
+                                       "is at most E (model units, or E% of the skeleton height)");
+  auto* bitrate_opt = app.add_option("--bitrate", bitrate, ".bba: search for the smallest max joint error whose stream fits R kbit/s")
+                          ->check(CLI::PositiveNumber);
+  max_error_opt->excludes(bitrate_opt);
   app.add_option("--stats", stats_path, "write statistics as JSON");
   auto* clamp_opt = app.add_option("--clamp-joints", clamp_joints,
                  "clamp every frame to joint limits before encoding: LIMITS.json (anatomical joint models, scene/README.md) "
@@ -94,6 +107,8 @@ int main(int argc, char** argv) {
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
 
+  const bool targeted = !max_error.empty() || bitrate > 0;
+  settings.allocation = allocation == "lever" || (allocation.empty() && targeted) ? scene::BbaAllocation::kLever : scene::BbaAllocation::kUniform;
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
   const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
@@ -107,6 +122,10 @@ int main(int argc, char** argv) {
   rules.OnlyWith(embed_opt, out_ext == "bba" && (in_ext == "gltf" || in_ext == "glb"),
                  "only a glTF input carries a skinned model and only .bba has a model chunk");
   for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
+  for (auto* o : {alloc_opt, max_error_opt, bitrate_opt})
+    rules.OnlyWith(o, out_ext == "bba" && in_ext != "bap" && in_ext != "fap", "it allocates skeleton steps: .bvh / glTF input to .bba");
+  rules.OnlyWith(max_error_opt, settings.quant != 0, "--q 0 is lossless; a target error needs --q 1 or more");
+  rules.OnlyWith(bitrate_opt, settings.quant != 0, "--q 0 is lossless; a target rate needs --q 1 or more");
   rules.OnlyWith(clamp_opt, in_ext != "bap" && in_ext != "fap", "it clamps skeleton joints: .bvh / glTF input");
   for (auto* o : {repeat_opt, latency_opt}) rules.OnlyWith(o, out_ext == "bba", "it is an option of the .bba container / encoder");
   (void)intra_opt;
@@ -153,6 +172,26 @@ int main(int argc, char** argv) {
     if (!Quiet()) std::fprintf(stderr, "%s: --clamp-joints %s: %zu bone-frame(s) clamped\n", kTool, clamp_joints.c_str(), n);
   }
   if (clip->motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kParse, input + ": the motion has no frames to encode"));
+  if (targeted) {
+    RateSearchRequest request;
+    request.max_error = max_error;
+    request.kbps = bitrate;
+    request.search_key_frames = tol_opt->count() == 0 && settings.mode == codec::BbaCodingMode::kPredictive;
+    request.search_prediction_order = order_opt->count() == 0;
+    auto searched = SearchEncodeSettings(*clip, settings, request);
+    if (!searched.ok()) return ReportError(kTool, InFile(input, searched.error()));
+    const scene::BbaRateSearchResult& r = searched->result;
+    settings = r.settings;
+    if (!r.met) {
+      const std::string what = !max_error.empty() ? "max error " + Num(searched->target_error) : Num(bitrate) + " kbit/s";
+      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument,
+                                          input + ": no setting reaches " + what + " (the closest: max error " + Num(r.point.max_error) +
+                                              " at " + Num(r.point.kbps) + " kbit/s)"));
+    }
+    if (!Quiet())
+      std::fprintf(stderr, "%s: searched %zu encodes: step scale %.4g, prediction order %d, key-frame tolerance %.4g -> max error %.4g at %.2f kbit/s\n",
+                   kTool, r.evaluations, settings.step_scale, settings.prediction_order, settings.keyframe_tolerance, r.point.max_error, r.point.kbps);
+  }
   Progress progress(kTool, "encode", static_cast<long>(3 * clip->motion.frames.size()));
   auto report = EncodeClipToBba(*clip, settings, &progress);
   progress.Done();

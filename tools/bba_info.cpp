@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
                    {"prediction_order", h.prediction_order},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
+  if (!h.bone_step_shift.empty()) doc["header"]["bone_step_shift"] = h.bone_step_shift;
   nlohmann::json classes = nlohmann::json::array();
   for (int c = 0; c < codec::kBbaClasses; ++c) {
     const auto& r = h.ranges[static_cast<size_t>(c)];
@@ -194,6 +195,7 @@ int main(int argc, char** argv) {
     units.push_back(std::move(ju));
   }
   const double duration = static_cast<double>(frames_total) / h.frame_rate;
+  auto bone_names_of_model = [&bone_names](int id) { return bone_names.count(id) ? bone_names.at(id) : std::string(); };
   doc["summary"] = {{"access_units", file->units.size()},
                     {"frames", frames_total},
                     {"intra_units", intra},
@@ -212,6 +214,17 @@ int main(int argc, char** argv) {
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());
+  if (!h.bone_step_shift.empty()) {
+    // SPEC.md §4.1: rotation, scale and scaleOrientation-angle steps of a bone times 2^shift
+    std::string shifted;
+    for (size_t b = 0; b < h.bone_step_shift.size(); ++b) {
+      if (h.bone_step_shift[b] == 0) continue;
+      const int id = h.bones[b].id;
+      const auto name = bone_names_of_model(id);
+      shifted += " " + (name.empty() ? "boneID " + std::to_string(id) : name) + " x" + std::to_string(1u << h.bone_step_shift[b]);
+    }
+    std::printf("  per-bone rotation/scale steps (lever allocation):%s\n", shifted.empty() ? " none coarsened" : shifted.c_str());
+  }
   for (const auto& c : classes) {
     std::printf("  %-24s step %-12.6g intra %s  predicted %s\n", c["class"].get<std::string>().c_str(), c["qstep"].get<double>(),
                 c["intra_range"].dump().c_str(), c["predicted_range"].dump().c_str());

@@ -198,7 +198,7 @@ class DctEncoder final : public BbaModeEncoder {
     std::unordered_set<uint32_t> drop;
     for (size_t i = 0; i < wanted_keys.size(); ++i) {
       const uint32_t key = wanted_keys[i];
-      const double step = h.LevelStep(bba::ClassOfKey(key));
+      const double step = bba::KeyStep(h, key);
       for (int n = 0; n < count; ++n) {
         const BbaSourceFrame& src = segment_[static_cast<size_t>(n)];
         double v = 0;
@@ -381,7 +381,7 @@ Status DctDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   }
   SizeMuscles(current_, *mask);
   step_.resize(keys_.size());
-  for (size_t i = 0; i < keys_.size(); ++i) step_[i] = header_.LevelStep(bba::ClassOfKey(keys_[i]));
+  for (size_t i = 0; i < keys_.size(); ++i) step_[i] = bba::KeyStep(header_, keys_[i]);
   for (int n = 0; n < head->count; ++n) {
     for (size_t i = 0; i < keys_.size(); ++i) {
       SetValue(current_, keys_[i], static_cast<double>(samples_[i][static_cast<size_t>(n)]) * step_[i]);

@@ -23,10 +23,30 @@ double BbaHeader::LevelStep(int cls) const {
   return mode == BbaCodingMode::kDct ? step[static_cast<size_t>(cls)] : QStep(cls);
 }
 
+namespace {
+// The classes whose error grows with the lever of the bone (SPEC.md §4.1).
+bool IsLeverClass(int cls) {
+  return cls == kClassRotation || cls == kClassScale || cls == kClassScaleOrientationAngle;
+}
+}  // namespace
+
+double BbaHeader::BoneLevelStep(size_t bone, int component) const {
+  const int cls = ClassOfBoneComponent(component);
+  const double s = LevelStep(cls);
+  if (bone >= bone_step_shift.size() || !IsLeverClass(cls)) return s;
+  return std::ldexp(s, bone_step_shift[bone]);
+}
+
+uint32_t BbaHeader::WrittenVersion() const {
+  for (uint8_t shift : bone_step_shift)
+    if (shift != 0) return kBbaStreamVersionExtended;
+  return kBbaStreamVersion;
+}
+
 Status BbaHeader::Validate() const {
-  if (version != kBbaStreamVersion) {
-    return MakeError(ErrorCode::kUnsupported, "BBA stream version " + std::to_string(version) + " (this decoder reads version " +
-                                                  std::to_string(kBbaStreamVersion) + ")");
+  if (version != kBbaStreamVersion && version != kBbaStreamVersionExtended) {
+    return MakeError(ErrorCode::kUnsupported, "BBA stream version " + std::to_string(version) + " (this decoder reads versions " +
+                                                  std::to_string(kBbaStreamVersion) + " and " + std::to_string(kBbaStreamVersionExtended) + ")");
   }
   if (!(frame_rate > 0.0) || !std::isfinite(frame_rate) || frame_rate > 100000.0) {
     return MakeError(ErrorCode::kCorrupt, "frame rate must be in (0, 100000] frames/s");
@@ -65,6 +85,16 @@ Status BbaHeader::Validate() const {
     if (m.id > kMaxMuscleId) return MakeError(ErrorCode::kOutOfRange, "muscleID " + std::to_string(m.id) + " out of 0..1023");
     if (!seen.insert(m.id).second) return MakeError(ErrorCode::kCorrupt, "muscleID " + std::to_string(m.id) + " appears twice in the ID set");
   }
+  if (!bone_step_shift.empty() && bone_step_shift.size() != bones.size()) {
+    return MakeError(ErrorCode::kCorrupt, "bone step shifts: " + std::to_string(bone_step_shift.size()) + " for " +
+                                              std::to_string(bones.size()) + " bones");
+  }
+  for (size_t b = 0; b < bone_step_shift.size(); ++b) {
+    if (bone_step_shift[b] > kMaxBoneStepShift) {
+      return MakeError(ErrorCode::kOutOfRange, "step shift " + std::to_string(bone_step_shift[b]) + " of bone " + std::to_string(bones[b].id) +
+                                                   " over " + std::to_string(kMaxBoneStepShift));
+    }
+  }
   return Status::Ok();
 }
 
@@ -100,11 +130,62 @@ Result<LevelRange> ReadRange(BitReader& r) {
   return out;
 }
 
+// Header extensions (version 2, SPEC.md §4.1): type, payload length in bits, payload.
+// Even types change how the stream decodes (an unknown one is unsupported); odd types are
+// informative (an unknown one is skipped).
+constexpr uint32_t kExtensionBoneStepShift = 2;
+
+void WriteExtensions(BitWriter& w, const BbaHeader& h) {
+  BitWriter payload;
+  for (uint8_t shift : h.bone_step_shift) payload.WriteUe(shift);
+  const uint64_t bits = payload.bit_count();
+  w.WriteUe(1);  // extension_count
+  w.WriteUe(kExtensionBoneStepShift);
+  w.WriteUe(static_cast<uint32_t>(bits));
+  const std::vector<uint8_t> bytes = payload.TakeBytes();
+  for (uint64_t i = 0; i < bits; ++i) w.WriteBits((bytes[i / 8] >> (7 - i % 8)) & 1u, 1);
+}
+
+Status ReadExtensions(BitReader& r, BbaHeader* h) {
+  BS_ASSIGN_OR_RETURN(uint32_t count, r.ReadUe());
+  if (count > 64) return MakeError(ErrorCode::kLimit, r.Where() + "header extension count " + std::to_string(count) + " over 64");
+  bool seen_shift = false;
+  for (uint32_t e = 0; e < count; ++e) {
+    BS_ASSIGN_OR_RETURN(uint32_t type, r.ReadUe());
+    BS_ASSIGN_OR_RETURN(uint32_t bits, r.ReadUe());
+    if (bits > r.bits_left()) {
+      return MakeError(ErrorCode::kTruncated, r.Where() + "header extension " + std::to_string(type) + " of " + std::to_string(bits) +
+                                                  " bits is longer than the header");
+    }
+    const uint64_t end = r.bits_left() - bits;
+    if (type == kExtensionBoneStepShift) {
+      if (seen_shift) return MakeError(ErrorCode::kCorrupt, r.Where() + "header extension 2 (bone step shifts) twice");
+      seen_shift = true;
+      h->bone_step_shift.resize(h->bones.size());
+      for (auto& shift : h->bone_step_shift) {
+        BS_ASSIGN_OR_RETURN(uint32_t v, r.ReadUe());
+        if (v > static_cast<uint32_t>(kMaxBoneStepShift)) {
+          return MakeError(ErrorCode::kOutOfRange, r.Where() + "bone step shift " + std::to_string(v) + " over " + std::to_string(kMaxBoneStepShift));
+        }
+        shift = static_cast<uint8_t>(v);
+      }
+      if (r.bits_left() < end) return MakeError(ErrorCode::kCorrupt, r.Where() + "bone step shifts longer than their extension length");
+      if (r.bits_left() != end) return MakeError(ErrorCode::kCorrupt, r.Where() + "bone step shifts shorter than their extension length");
+    } else if (type % 2 == 0) {
+      return MakeError(ErrorCode::kUnsupported, r.Where() + "header extension type " + std::to_string(type) + " (this decoder knows type 2)");
+    } else {
+      for (uint32_t i = 0; i < bits; ++i) BS_RETURN_IF_ERROR(r.ReadBit().status());
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
   BitWriter w;
-  w.WriteBits(h.version, 8);
+  const uint32_t version = h.WrittenVersion();
+  w.WriteBits(version, 8);
   WriteF64(w, h.frame_rate);
   w.WriteBits(static_cast<uint32_t>(h.mode), 2);
   w.WriteBits(static_cast<uint32_t>(h.quant), 5);
@@ -122,6 +203,7 @@ std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
   }
   w.WriteBits(static_cast<uint32_t>(h.muscles.size()), 11);
   for (const auto& m : h.muscles) w.WriteBits(m.id, 10);
+  if (version == kBbaStreamVersionExtended) WriteExtensions(w, h);
   w.AlignZero();
   return w.TakeBytes();
 }
@@ -132,7 +214,7 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
   auto fail = [&](const Error& e) { return MakeError(e.code, "BBA header: " + e.message); };
   auto parse = [&]() -> Status {
     BS_ASSIGN_OR_RETURN(h.version, r.ReadBits(8));
-    if (h.version != kBbaStreamVersion) return h.Validate();
+    if (h.version != kBbaStreamVersion && h.version != kBbaStreamVersionExtended) return h.Validate();
     BS_ASSIGN_OR_RETURN(h.frame_rate, ReadF64(r));
     BS_ASSIGN_OR_RETURN(uint32_t mode, r.ReadBits(2));
     h.mode = static_cast<BbaCodingMode>(mode);
@@ -166,6 +248,7 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
       BS_ASSIGN_OR_RETURN(uint32_t id, r.ReadBits(10));
       m.id = static_cast<uint16_t>(id);
     }
+    if (h.version == kBbaStreamVersionExtended) BS_RETURN_IF_ERROR(ReadExtensions(r, &h));
     return h.Validate();
   };
   Status st = parse();

@@ -292,7 +292,7 @@ Status PlanLevels(const BbaHeader& h, const BbaSourceFrame& src, std::map<uint32
                                                         ": a muscle's value arrays are shorter than its mask counts");
     }
     if (IsAngleKey(pf->keys[i])) v = bba::Unwrap(unwrap, pf->keys[i], v);
-    const double q = v / h.LevelStep(bba::ClassOfKey(pf->keys[i]));
+    const double q = v / bba::KeyStep(h, pf->keys[i]);
     if (!std::isfinite(q) || std::fabs(q) > static_cast<double>(kMaxLevel)) {
       return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(pf->frame_number) + ": value " + ShortNumber(v) +
                                                    " is more than 2^30 steps from 0; use a larger step or Q");
@@ -475,7 +475,6 @@ class PredictiveDecoder final : public BbaModeDecoder {
   Status Init(const BbaHeader& header) override {
     BS_RETURN_IF_ERROR(header.Validate());
     header_ = header;
-    for (int c = 0; c < kBbaClasses; ++c) level_step_[static_cast<size_t>(c)] = header_.LevelStep(c);
     current_.bones.assign(header_.bones.size(), BoneValues{});
     current_.muscles.assign(header_.muscles.size(), MuscleValues{});
     Resync();
@@ -510,7 +509,6 @@ class PredictiveDecoder final : public BbaModeDecoder {
 
  private:
   BbaHeader header_;
-  std::array<double, kBbaClasses> level_step_{};
   bool have_intra_ = false;
   bool have_previous_ = false;
   uint32_t last_frame_number_ = 0;
@@ -518,6 +516,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
   BbaFrameMask mask_;                // scratch: the mask being read
   std::vector<uint32_t> keys_;       // of previous_mask_, in mask order
   std::vector<int> classes_;         // class of each key
+  std::vector<double> steps_;        // level step of each key
   std::vector<size_t> slot_of_;      // slot of each key
   std::vector<int64_t> levels_;      // scratch
   std::vector<LevelRange> key_ranges_;  // scratch
@@ -592,7 +591,11 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   if (!repeated) {
     keys_ = bba::ValueKeys(mask_);
     classes_.resize(keys_.size());
-    for (size_t i = 0; i < keys_.size(); ++i) classes_[i] = bba::ClassOfKey(keys_[i]);
+    steps_.resize(keys_.size());
+    for (size_t i = 0; i < keys_.size(); ++i) {
+      classes_[i] = bba::ClassOfKey(keys_[i]);
+      steps_[i] = bba::KeyStep(header_, keys_[i]);
+    }
     slot_of_.resize(keys_.size());
     if (intra) {
       position_.clear();
@@ -670,7 +673,7 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
   }
   bba::SizeMuscles(current_, repeated ? previous_mask_ : mask_);
   for (size_t i = 0; i < keys_.size(); ++i) {
-    bba::SetValue(current_, keys_[i], static_cast<double>(levels_[i]) * level_step_[static_cast<size_t>(classes_[i])]);
+    bba::SetValue(current_, keys_[i], static_cast<double>(levels_[i]) * steps_[i]);
   }
   current_.frame_number = unit.frame_number;
   current_.interpolated = false;

@@ -73,6 +73,11 @@ int ClassOfKey(uint32_t key) {
   return v < 189u ? kClassMuscleControlPoint : v < 252u ? kClassMuscleWeight : kClassMuscleKnot;
 }
 
+double KeyStep(const BbaHeader& h, uint32_t key) {
+  if (key < kMuscleKeyBase) return h.BoneLevelStep(key / 16u, static_cast<int>(key % 16u));
+  return h.LevelStep(ClassOfKey(key));
+}
+
 bool IsAngleKey(uint32_t key) {
   if (key >= kMuscleKeyBase) return false;
   const int c = static_cast<int>(key % 16u);

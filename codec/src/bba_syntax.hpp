@@ -24,6 +24,9 @@ inline constexpr uint32_t kChunkBits = 12;                   // wide uniform chu
 inline constexpr uint32_t kMuscleKeyBase = 1u << 24;
 std::vector<uint32_t> ValueKeys(const BbaFrameMask& mask);
 int ClassOfKey(uint32_t key);
+// The step of one level of the value a key names (BbaHeader::BoneLevelStep for bone keys,
+// LevelStep of the class for muscle keys).
+double KeyStep(const BbaHeader& h, uint32_t key);
 
 // Dense-frame access by key, shared by both coding modes.
 bool IsAngleKey(uint32_t key);  // an Euler angle or the scaleOrientation angle (unwrapped)

@@ -39,8 +39,11 @@ Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_ti
   h.intra_period = settings.intra_period >= 0 ? static_cast<uint32_t>(settings.intra_period)
                                               : static_cast<uint32_t>(std::max(1.0, std::round(h.frame_rate)));
   const double height = std::max(skeleton.Height(), 1e-9);
-  double rot = settings.rotation_step > 0 ? settings.rotation_step : kDefaultRotationStep;
-  double trans = settings.translation_step > 0 ? settings.translation_step : kDefaultTranslationFraction * height;
+  if (!(settings.step_scale > 0) || !std::isfinite(settings.step_scale)) {
+    return MakeError(ErrorCode::kInvalidArgument, "the step scale must be > 0");
+  }
+  double rot = (settings.rotation_step > 0 ? settings.rotation_step : kDefaultRotationStep) * settings.step_scale;
+  double trans = (settings.translation_step > 0 ? settings.translation_step : kDefaultTranslationFraction * height) * settings.step_scale;
   if (settings.quant == 0) {
     // lossless: one level = one unit of the source's last decimal
     const double unit = std::pow(10.0, -decimals);
@@ -56,8 +59,40 @@ Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_ti
   for (const Bone& b : skeleton.bones) {
     h.bones.push_back({static_cast<uint16_t>(b.id), static_cast<uint8_t>(b.rotation_order)});
   }
+  if (settings.allocation == BbaAllocation::kLever) h.bone_step_shift = LeverStepShifts(skeleton);
   BS_RETURN_IF_ERROR(h.Validate());
   return h;
+}
+
+std::vector<double> BoneLevers(const Skeleton& skeleton) {
+  const std::vector<glm::dvec3> p = JointPositions(skeleton, RestPose(skeleton));
+  std::vector<double> lever(skeleton.bones.size(), 0.0);
+  for (size_t d = 0; d < skeleton.bones.size(); ++d) {
+    for (int a = skeleton.bones[d].parent; a >= 0; a = skeleton.bones[static_cast<size_t>(a)].parent) {
+      double& l = lever[static_cast<size_t>(a)];
+      l = std::max(l, glm::distance(p[d], p[static_cast<size_t>(a)]));
+    }
+  }
+  return lever;
+}
+
+std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton) {
+  constexpr codec::BoneMask kLeverComponents =
+      codec::BoneMask{(1u << codec::kRa) | (1u << codec::kRb) | (1u << codec::kRc) | (1u << codec::kSx) | (1u << codec::kSy) |
+                      (1u << codec::kSz) | (1u << codec::kSoAngle)};
+  const std::vector<double> lever = BoneLevers(skeleton);
+  const double floor_lever = std::max(skeleton.Height(), 1e-9) / 64.0;
+  double longest = 0.0;
+  for (size_t b = 0; b < lever.size(); ++b)
+    if (skeleton.bones[b].animated & kLeverComponents) longest = std::max(longest, std::max(lever[b], floor_lever));
+  std::vector<uint8_t> shift(skeleton.bones.size(), 0);
+  for (size_t b = 0; b < lever.size(); ++b) {
+    if (!(skeleton.bones[b].animated & kLeverComponents)) continue;
+    const double ratio = longest / std::max(lever[b], floor_lever);
+    const int s = static_cast<int>(std::lround(std::log2(ratio)));
+    shift[b] = static_cast<uint8_t>(std::clamp(s, 0, codec::kMaxBoneStepShift));
+  }
+  return shift;
 }
 
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance,

@@ -51,7 +51,13 @@ struct BbaClassRanges {
   LevelRange predicted;  // predicted residuals
 };
 
+// Version 1: the header of SPEC.md §4. Version 2: the same fields followed by a list of
+// header extensions (SPEC.md §4.1); a writer uses version 2 only when it needs an extension.
 inline constexpr uint32_t kBbaStreamVersion = 1;
+inline constexpr uint32_t kBbaStreamVersionExtended = 2;
+// Largest per-bone step shift (SPEC.md §4.1): a bone's lever-class steps are at most
+// 2^20 times the class step.
+inline constexpr int kMaxBoneStepShift = 20;
 
 struct BbaBoneInfo {
   uint16_t id = 0;             // boneID 0..1023
@@ -73,11 +79,21 @@ struct BbaHeader {
   std::array<BbaClassRanges, kBbaClasses> ranges{};  // default ranges ("range estimates")
   std::vector<BbaBoneInfo> bones;      // the bone ID set, <= 1024 entries, unique IDs
   std::vector<BbaMuscleInfo> muscles;  // the muscle ID set, <= 1024 entries, unique IDs
+  // Per-bone step shifts (header extension 2, SPEC.md §4.1), one per entry of `bones`, or
+  // empty (all 0). Bone b's rotation, scale and scaleOrientation-angle values use the step
+  // LevelStep(class) * 2^bone_step_shift[b]: an encoder coarsens the bones whose errors move
+  // few joints (error-driven allocation, SPEC.md §7.2).
+  std::vector<uint8_t> bone_step_shift;
 
   double QStep(int cls) const;  // step[cls] * RangeScaler(quant)
   // The step of one level: QStep in predictive mode; step[cls] in DCT mode (there Q
   // quantizes the transform coefficients, not the samples).
   double LevelStep(int cls) const;
+  // The step of one level of a bone component: LevelStep(class of the component), times
+  // 2^bone_step_shift[bone] for the lever classes (rotation, scale, scaleOrientation angle).
+  double BoneLevelStep(size_t bone, int component) const;
+  // The version this header is written with: 2 when it needs an extension, else 1.
+  uint32_t WrittenVersion() const;
   Status Validate() const;
 };
 

@@ -16,6 +16,12 @@
 
 namespace bonestream::scene {
 
+// How the encoder spreads precision over the bones (SPEC.md §7.2).
+enum class BbaAllocation {
+  kUniform,  // one step per class for every bone (every stream before header version 2)
+  kLever,    // rotation/scale steps coarsened per bone by its lever (header extension 2)
+};
+
 struct BbaEncodeSettings {
   int quant = 1;                    // Q 0..31 (0 = lossless at the source precision)
   int intra_period = -1;            // frames; -1 = one second
@@ -24,6 +30,8 @@ struct BbaEncodeSettings {
   codec::BbaCodingMode mode = codec::BbaCodingMode::kPredictive;
   double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
   double translation_step = 0.0;    // base step in model units; 0 = default
+  double step_scale = 1.0;          // multiplies both base steps (Q >= 1): the rate search's knob
+  BbaAllocation allocation = BbaAllocation::kUniform;
   bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)
   // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
   // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
@@ -44,6 +52,15 @@ struct MotionError {
 // The ID set, steps, Q and period of a skeleton's stream (SPEC.md §7). `decimals`: the
 // source precision (BVH text), for the lossless Q = 0.
 Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_time, int decimals, const BbaEncodeSettings& settings);
+
+// The lever of every bone: the largest rest-pose distance from its joint to a joint below it
+// (End Sites included), in model units; 0 for a bone with nothing below it.
+std::vector<double> BoneLevers(const Skeleton& skeleton);
+// Per-bone step shifts for BbaAllocation::kLever (SPEC.md §7.2): shift = round(log2(L_max /
+// max(L, height / 64))), 0..kMaxBoneStepShift, for bones whose rotation or scale is animated
+// (0 for the others), so that every bone's step moves the joints below it about as far as
+// the longest-levered bone's step does (within a factor sqrt 2).
+std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton);
 
 // The mask of a skeleton's animated components, and one frame as the encoder takes it.
 codec::BbaFrameMask AnimatedMask(const Skeleton& skeleton);

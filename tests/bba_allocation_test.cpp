@@ -1,0 +1,294 @@
+// Error-driven allocation (SPEC.md §4.1, §7.2): the version-2 header with per-bone step
+// shifts (syntax written by hand here, independently of the codec's writer), decoding with
+// the shifted steps in both coding modes, the lever rule on a hand-measured skeleton, the
+// rate search on a known function, and on the real CMU clip: lever allocation is cheaper
+// than uniform steps at the same max joint error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "bba_jobs.hpp"
+#include "bonestream/codec/bba_decoder.hpp"
+#include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/bit_writer.hpp"
+#include "bonestream/scene/bba_rate_control.hpp"
+#include "rate_search.hpp"
+
+using namespace bonestream;
+using namespace bonestream::codec;
+
+namespace {
+
+BbaHeader SmallHeader() {
+  BbaHeader h;
+  h.frame_rate = 30;
+  h.quant = 1;
+  h.intra_period = 10;
+  h.step.fill(1e-3);
+  h.bones = {{5, 0}, {9, 3}, {12, 7}};
+  return h;
+}
+
+void WriteF64(BitWriter& w, double v) {
+  uint64_t u;
+  std::memcpy(&u, &v, 8);
+  w.WriteBits(static_cast<uint32_t>(u >> 32), 32);
+  w.WriteBits(static_cast<uint32_t>(u), 32);
+}
+
+// SPEC.md §4 / §4.1 field by field, with `extensions` written after the muscle set:
+// each {type, payload bits, payload value list written as ue(v)}.
+struct Ext {
+  uint32_t type;
+  std::vector<uint32_t> ue_values;
+  int extra_bits = 0;  // payload bits beyond the values (a wrong length)
+};
+std::vector<uint8_t> HandHeader(const BbaHeader& h, uint32_t version, const std::vector<Ext>& extensions) {
+  BitWriter w;
+  w.WriteBits(version, 8);
+  WriteF64(w, h.frame_rate);
+  w.WriteBits(0, 2);  // predictive
+  w.WriteBits(static_cast<uint32_t>(h.quant), 5);
+  w.WriteBits(static_cast<uint32_t>(h.prediction_order), 2);
+  w.WriteUe(h.intra_period);
+  for (double s : h.step) WriteF64(w, s);
+  for (const auto& r : h.ranges) {
+    w.WriteSe(static_cast<int32_t>(r.intra.min));
+    w.WriteUe(static_cast<uint32_t>(r.intra.max - r.intra.min));
+    w.WriteSe(static_cast<int32_t>(r.predicted.min));
+    w.WriteUe(static_cast<uint32_t>(r.predicted.max - r.predicted.min));
+  }
+  w.WriteBits(static_cast<uint32_t>(h.bones.size()), 11);
+  for (const auto& b : h.bones) {
+    w.WriteBits(b.id, 10);
+    w.WriteBits(b.rotation_order, 5);
+  }
+  w.WriteBits(0, 11);  // no muscles
+  if (version == 2) {
+    w.WriteUe(static_cast<uint32_t>(extensions.size()));
+    for (const Ext& e : extensions) {
+      // ue(v) of v is 2*floor(log2(v+1))+1 bits
+      uint32_t bits = static_cast<uint32_t>(e.extra_bits);
+      for (uint32_t v : e.ue_values) bits += 2 * static_cast<uint32_t>(std::floor(std::log2(v + 1.0))) + 1;
+      w.WriteUe(e.type);
+      w.WriteUe(bits);
+      for (uint32_t v : e.ue_values) w.WriteUe(v);
+      for (int i = 0; i < e.extra_bits; ++i) w.WriteBits(0, 1);
+    }
+  }
+  w.AlignZero();
+  return w.TakeBytes();
+}
+
+}  // namespace
+
+TEST(BbaHeaderV2, WriterMatchesTheSyntaxWrittenByHand) {
+  BbaHeader h = SmallHeader();
+  EXPECT_EQ(SerializeBbaHeader(h), HandHeader(h, 1, {}));  // no shifts: still version 1
+  h.bone_step_shift = {0, 3, 20};
+  EXPECT_EQ(h.WrittenVersion(), 2u);
+  const auto bytes = SerializeBbaHeader(h);
+  EXPECT_EQ(bytes, HandHeader(h, 2, {{2, {0, 3, 20}}}));
+  auto p = ParseBbaHeader(bytes.data(), bytes.size());
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  EXPECT_EQ(p->version, 2u);
+  EXPECT_EQ(p->bone_step_shift, (std::vector<uint8_t>{0, 3, 20}));
+  // every truncation fails cleanly
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(ParseBbaHeader(bytes.data(), n).ok()) << n;
+}
+
+TEST(BbaHeaderV2, ExtensionRules) {
+  const BbaHeader h = SmallHeader();
+  // an informative (odd) extension of unknown type is skipped
+  auto skip = HandHeader(h, 2, {{7, {4, 4}}, {2, {1, 1, 1}}});
+  auto p = ParseBbaHeader(skip.data(), skip.size());
+  ASSERT_TRUE(p.ok()) << p.error().ToString();
+  EXPECT_EQ(p->bone_step_shift, (std::vector<uint8_t>{1, 1, 1}));
+  // an unknown even type changes decoding: unsupported
+  auto even = HandHeader(h, 2, {{4, {0}}});
+  p = ParseBbaHeader(even.data(), even.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::kUnsupported);
+  // a length that disagrees with the shifts: corrupt
+  auto longer = HandHeader(h, 2, {{2, {1, 1, 1}, 3}});
+  p = ParseBbaHeader(longer.data(), longer.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::kCorrupt);
+  // a shift over 20: out of range
+  auto big = HandHeader(h, 2, {{2, {0, 21, 0}}});
+  p = ParseBbaHeader(big.data(), big.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::kOutOfRange);
+  // twice: corrupt
+  auto twice = HandHeader(h, 2, {{2, {0, 0, 0}}, {2, {0, 0, 0}}});
+  p = ParseBbaHeader(twice.data(), twice.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::kCorrupt);
+  // version 3: unsupported
+  auto v3 = HandHeader(h, 3, {});
+  p = ParseBbaHeader(v3.data(), v3.size());
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::kUnsupported);
+}
+
+TEST(BbaHeaderV2, BoneLevelStepShiftsTheLeverClassesOnly) {
+  BbaHeader h = SmallHeader();
+  h.quant = 4;  // s(4) = 5
+  h.bone_step_shift = {0, 3, 0};
+  EXPECT_EQ(h.BoneLevelStep(1, kRb), 1e-3 * 5 * 8);
+  EXPECT_EQ(h.BoneLevelStep(1, kSz), 1e-3 * 5 * 8);
+  EXPECT_EQ(h.BoneLevelStep(1, kSoAngle), 1e-3 * 5 * 8);
+  EXPECT_EQ(h.BoneLevelStep(1, kTx), 1e-3 * 5);   // translation: no lever
+  EXPECT_EQ(h.BoneLevelStep(1, kSoX), 1e-3 * 5);  // axis: no shift
+  EXPECT_EQ(h.BoneLevelStep(0, kRb), 1e-3 * 5);
+}
+
+TEST(BbaHeaderV2, BothModesDecodeWithTheShiftedSteps) {
+  for (BbaCodingMode mode : {BbaCodingMode::kPredictive, BbaCodingMode::kDct}) {
+    BbaHeader h = SmallHeader();
+    h.mode = mode;
+    h.bone_step_shift = {0, 4, 9};
+    std::vector<BbaSourceFrame> frames(40);
+    for (size_t f = 0; f < frames.size(); ++f) {
+      frames[f].frame_number = static_cast<uint32_t>(f);
+      frames[f].bones.resize(3);
+      for (size_t b = 0; b < 3; ++b) {
+        frames[f].bones[b][kTx] = 0.3 * std::sin(0.1 * static_cast<double>(f) + static_cast<double>(b));
+        frames[f].bones[b][kRa] = 1.1 * std::cos(0.07 * static_cast<double>(f) * static_cast<double>(b + 1));
+        frames[f].mask.bones.push_back({static_cast<uint16_t>(b), BoneMask{(1u << kTx) | (1u << kRa)}});
+      }
+    }
+    BbaEncoder enc;
+    auto units = enc.Encode(&h, frames);
+    ASSERT_TRUE(units.ok()) << units.error().ToString();
+    const auto bytes = SerializeBbaHeader(h);
+    auto parsed = ParseBbaHeader(bytes.data(), bytes.size());
+    ASSERT_TRUE(parsed.ok());
+    BbaDecoder d;
+    ASSERT_TRUE(d.Init(*parsed).ok());
+    std::vector<BbaDecodedFrame> out;
+    for (const auto& u : *units) ASSERT_TRUE(DecodeUnitInto(d, u, &out).ok());
+    ASSERT_EQ(out.size(), frames.size());
+    double worst_coarse = 0;
+    for (size_t f = 0; f < out.size(); ++f) {
+      for (size_t b = 0; b < 3; ++b) {
+        const double rstep = 1e-3 * std::ldexp(1.0, h.bone_step_shift[b]);
+        const double tol = mode == BbaCodingMode::kPredictive ? rstep / 2 + 1e-12 : 2 * rstep;
+        EXPECT_LE(std::fabs(out[f].bones[b][kRa] - frames[f].bones[b][kRa]), tol) << f << " " << b;
+        EXPECT_LE(std::fabs(out[f].bones[b][kTx] - frames[f].bones[b][kTx]), mode == BbaCodingMode::kPredictive ? 5e-4 + 1e-12 : 2e-3);
+        if (mode == BbaCodingMode::kPredictive) {
+          // on the bone's own grid
+          const double level = out[f].bones[b][kRa] / rstep;
+          EXPECT_NEAR(level, std::round(level), 1e-6);
+        }
+        if (b == 2) worst_coarse = std::max(worst_coarse, std::fabs(out[f].bones[b][kRa] - frames[f].bones[b][kRa]));
+      }
+    }
+    // the coarse bone really is coarse: its error is far above the unshifted step
+    EXPECT_GT(worst_coarse, 1e-2);
+  }
+}
+
+TEST(LeverAllocation, HandMeasuredChain) {
+  // root at the origin, a child 1 up, a grandchild 2 further up, and a leaf (End Site) 0.5
+  // to the side of the grandchild; height 3 (y extent), floor lever 3/64.
+  scene::Skeleton s;
+  auto add = [&](int id, int parent, glm::dvec3 offset, bool end_site) {
+    scene::Bone b;
+    b.id = id;
+    b.parent = parent;
+    b.rest.translation = offset;
+    b.end_site = end_site;
+    if (!end_site) b.animated = BoneMask{(1u << kRa) | (1u << kRb) | (1u << kRc)};
+    s.bones.push_back(b);
+  };
+  add(0, -1, {0, 0, 0}, false);
+  add(1, 0, {0, 1, 0}, false);
+  add(2, 1, {0, 2, 0}, false);
+  add(3, 2, {0.5, 0, 0}, true);
+  const auto lever = scene::BoneLevers(s);
+  EXPECT_NEAR(lever[0], std::sqrt(9.25), 1e-12);  // to the leaf at (0.5, 3, 0)
+  EXPECT_NEAR(lever[1], std::sqrt(4.25), 1e-12);
+  EXPECT_NEAR(lever[2], 0.5, 1e-12);
+  EXPECT_EQ(lever[3], 0.0);
+  // shifts: round(log2(3.041 / L)): 0, round(log2(1.475) = 0.56) = 1, round(log2(6.08) = 2.6) = 3;
+  // the End Site is not animated
+  EXPECT_EQ(scene::LeverStepShifts(s), (std::vector<uint8_t>{0, 1, 3, 0}));
+}
+
+TEST(RateSearch, FindsTheBoundaryOfAKnownFunction) {
+  // error = 0.01 * scale, rate = 100 / (1 + log2(1 + scale)): the largest scale with error
+  // <= 0.05 is 5, and the cheapest feasible point is there.
+  scene::BbaRateSearchJob job;
+  job.target.max_error = 0.05;
+  job.target.search_key_frames = false;
+  job.target.search_prediction_order = false;
+  job.iterations = 20;
+  job.evaluate = [](const scene::BbaEncodeSettings& s) -> Result<scene::BbaRatePoint> {
+    return scene::BbaRatePoint{100.0 / (1.0 + std::log2(1.0 + s.step_scale)), 0.01 * s.step_scale};
+  };
+  auto r = job.Run();
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  EXPECT_TRUE(r->met);
+  EXPECT_NEAR(r->settings.step_scale, 5.0, 5.0 * 1e-4);
+  EXPECT_LE(r->point.max_error, 0.05);
+  EXPECT_EQ(r->evaluations, 21u);
+  // the converse: the most exact point within 30 kbit/s: 1 + log2(1 + s) = 100/30
+  job.target = {};
+  job.target.kbps = 30.0;
+  job.target.search_key_frames = false;
+  job.target.search_prediction_order = false;
+  r = job.Run();
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->met);
+  const double expect = std::exp2(100.0 / 30.0 - 1.0) - 1.0;
+  EXPECT_NEAR(r->settings.step_scale, expect, expect * 1e-4);
+  EXPECT_LE(r->point.kbps, 30.0);
+  // unreachable: not met, and says what it reached
+  job.target = {};
+  job.target.max_error = 1e-9;
+  job.target.search_prediction_order = false;
+  job.target.search_key_frames = false;
+  r = job.Run();
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->met);
+  EXPECT_GT(r->point.max_error, 1e-9);
+  // both targets or none: invalid
+  job.target.kbps = 3;
+  EXPECT_FALSE(job.Validate().ok());
+}
+
+TEST(RateSearch, LeverAllocationIsCheaperAtTheSameErrorOnCmu) {
+  auto clip = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().ToString();
+  const double target = 0.0005 * clip->skeleton.Height();  // 0.05 % of the height
+  double kbps[2] = {0, 0};
+  for (int lever = 0; lever < 2; ++lever) {
+    tools::BbaEncodeSettings base;
+    base.allocation = lever ? scene::BbaAllocation::kLever : scene::BbaAllocation::kUniform;
+    tools::RateSearchRequest req;
+    req.max_error = std::to_string(target);
+    req.search_key_frames = false;
+    req.search_prediction_order = false;
+    auto r = tools::SearchEncodeSettings(*clip, base, req);
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    ASSERT_TRUE(r->result.met);
+    EXPECT_LE(r->result.point.max_error, target);
+    // the reported point is what an encode with the chosen settings gives
+    auto again = tools::EncodeClipToBba(*clip, r->result.settings);
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(again->error.max_err, r->result.point.max_error);
+    EXPECT_EQ(again->file.header.WrittenVersion(), lever ? 2u : 1u);
+    kbps[lever] = r->result.point.kbps;
+  }
+  // measured 2026-12-16: see bench/RESULTS.md; the lever allocation must save at least 10 %
+  EXPECT_LT(kbps[1], 0.9 * kbps[0]) << "uniform " << kbps[0] << " lever " << kbps[1];
+}
+
+TEST(RateSearch, ParseMaxError) {
+  EXPECT_EQ(*tools::ParseMaxError("0.25", 10), 0.25);
+  EXPECT_EQ(*tools::ParseMaxError("5%", 10), 0.5);
+  for (const char* bad : {"", "%", "abc", "-1", "0", "1e999", "2%%"}) EXPECT_FALSE(tools::ParseMaxError(bad, 10).ok()) << bad;
+}
