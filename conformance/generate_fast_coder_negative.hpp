@@ -28,13 +28,10 @@ inline void AddFastCoderNegativeCases(std::vector<NegCase>& n) {
                  file.units[1].bytes.pop_back();
                  return SerializeBbaFile(file);
                }});
-  n.push_back({"rans_unknown_header_extension.bba", "unsupported", "unknown header extension 7",
-               "header extension of type 7 after the entropy_coder field", [] {
-                 BbaFile file = FastCoderValidFile();
-                 auto head = SerializeBbaHeader(file.header);
-                 head.insert(head.end(), {7, 0});
-                 std::vector<RawUnit> units;
-                 for (auto& u : file.units) units.push_back({u.frame_number, u.intra, u.bytes});
-                 return Container(head, units);
+  n.push_back({"rans_entropy_coder_2.bba", "unsupported", "entropy_coder 2 (0 FBA, 1 rANS)",
+               "header version 2, extension 4 (entropy_coder) with the value 2", [] {
+                 RawHeader h;
+                 h.version = 2;
+                 h.extensions = {{4, 3, {2}}};
+                 return Container(h.Bytes(), ValidUnits());
                }});
-}

@@ -66,32 +66,23 @@ TEST(BbaRansProfile, HeaderFieldRoundTripsAndIsAbsentForTheFbaCoder) {
   auto h = MakeBbaHeader(Clip(), {});
   ASSERT_TRUE(h.ok());
   const auto plain = codec::SerializeBbaHeader(*h);
+  EXPECT_EQ(plain[0], 1);  // the FBA coder: a version-1 header
   h->entropy_coder = codec::BbaEntropyCoder::kRans;
   const auto fast = codec::SerializeBbaHeader(*h);
-  // the field is three bytes after the padded base header: type 1, length 1, value 1
-  ASSERT_EQ(fast.size(), plain.size() + 3);
-  EXPECT_TRUE(std::equal(plain.begin(), plain.end(), fast.begin()));
-  EXPECT_EQ(fast[plain.size()], 1);
-  EXPECT_EQ(fast[plain.size() + 1], 1);
-  EXPECT_EQ(fast[plain.size() + 2], 1);
+  // version 2 (SPEC.md §4.1): after the muscle set, ue(1) extensions, ue(4) type, ue(3) bits,
+  // ue(1) = "010": 1 + 5 + 3 + 3 = 12 bits more before the padding
+  EXPECT_EQ(fast[0], 2);
+  EXPECT_TRUE(std::equal(plain.begin() + 1, plain.end() - 2, fast.begin() + 1));
+  EXPECT_GE(fast.size(), plain.size() + 1);
+  EXPECT_LE(fast.size(), plain.size() + 2);
   auto p = codec::ParseBbaHeader(fast.data(), fast.size());
   ASSERT_TRUE(p.ok()) << p.error().ToString();
   EXPECT_EQ(p->entropy_coder, codec::BbaEntropyCoder::kRans);
   auto q = codec::ParseBbaHeader(plain.data(), plain.size());
   ASSERT_TRUE(q.ok());
   EXPECT_EQ(q->entropy_coder, codec::BbaEntropyCoder::kFba);
-  // every shorter header fails; unknown coder values and extension types are refused
-  for (size_t n = plain.size() + 1; n < fast.size(); ++n) EXPECT_FALSE(codec::ParseBbaHeader(fast.data(), n).ok()) << n;
-  auto bad = fast;
-  bad.back() = 2;
-  auto r = codec::ParseBbaHeader(bad.data(), bad.size());
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kUnsupported);
-  bad = fast;
-  bad[plain.size()] = 7;
-  r = codec::ParseBbaHeader(bad.data(), bad.size());
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kUnsupported);
+  // every shorter header fails
+  for (size_t n = 0; n < fast.size(); ++n) EXPECT_FALSE(codec::ParseBbaHeader(fast.data(), n).ok()) << n;
   // DCT mode has no rANS profile
   h->mode = codec::BbaCodingMode::kDct;
   EXPECT_FALSE(h->Validate().ok());

@@ -23,10 +23,34 @@ double BbaHeader::LevelStep(int cls) const {
   return mode == BbaCodingMode::kDct ? step[static_cast<size_t>(cls)] : QStep(cls);
 }
 
+namespace {
+// The classes whose error grows with the lever of the bone (SPEC.md §4.1).
+bool IsLeverClass(int cls) {
+  return cls == kClassRotation || cls == kClassScale || cls == kClassScaleOrientationAngle;
+}
+}  // namespace
+
+double BbaHeader::BoneLevelStep(size_t bone, int component) const {
+  const int cls = ClassOfBoneComponent(component);
+  const double s = LevelStep(cls);
+  if (bone >= bone_step_shift.size() || !IsLeverClass(cls)) return s;
+  return std::ldexp(s, bone_step_shift[bone]);
+}
+
+bool BbaHeader::HasBoneStepShifts() const {
+  for (uint8_t shift : bone_step_shift)
+    if (shift != 0) return true;
+  return false;
+}
+
+uint32_t BbaHeader::WrittenVersion() const {
+  return HasBoneStepShifts() || entropy_coder != BbaEntropyCoder::kFba ? kBbaStreamVersionExtended : kBbaStreamVersion;
+}
+
 Status BbaHeader::Validate() const {
-  if (version != kBbaStreamVersion) {
-    return MakeError(ErrorCode::kUnsupported, "BBA stream version " + std::to_string(version) + " (this decoder reads version " +
-                                                  std::to_string(kBbaStreamVersion) + ")");
+  if (version != kBbaStreamVersion && version != kBbaStreamVersionExtended) {
+    return MakeError(ErrorCode::kUnsupported, "BBA stream version " + std::to_string(version) + " (this decoder reads versions " +
+                                                  std::to_string(kBbaStreamVersion) + " and " + std::to_string(kBbaStreamVersionExtended) + ")");
   }
   if (!(frame_rate > 0.0) || !std::isfinite(frame_rate) || frame_rate > 100000.0) {
     return MakeError(ErrorCode::kCorrupt, "frame rate must be in (0, 100000] frames/s");
@@ -71,6 +95,16 @@ Status BbaHeader::Validate() const {
     if (m.id > kMaxMuscleId) return MakeError(ErrorCode::kOutOfRange, "muscleID " + std::to_string(m.id) + " out of 0..1023");
     if (!seen.insert(m.id).second) return MakeError(ErrorCode::kCorrupt, "muscleID " + std::to_string(m.id) + " appears twice in the ID set");
   }
+  if (!bone_step_shift.empty() && bone_step_shift.size() != bones.size()) {
+    return MakeError(ErrorCode::kCorrupt, "bone step shifts: " + std::to_string(bone_step_shift.size()) + " for " +
+                                              std::to_string(bones.size()) + " bones");
+  }
+  for (size_t b = 0; b < bone_step_shift.size(); ++b) {
+    if (bone_step_shift[b] > kMaxBoneStepShift) {
+      return MakeError(ErrorCode::kOutOfRange, "step shift " + std::to_string(bone_step_shift[b]) + " of bone " + std::to_string(bones[b].id) +
+                                                   " over " + std::to_string(kMaxBoneStepShift));
+    }
+  }
   return Status::Ok();
 }
 
@@ -106,37 +140,72 @@ Result<LevelRange> ReadRange(BitReader& r) {
   return out;
 }
 
-// ---- header extensions (SPEC.md §10.1) ----
-// After the padded base header: zero or more fields ext_type u8, ext_length u8, ext_length
-// bytes. A header that ends after the padding has every field at its default.
-constexpr uint32_t kExtEntropyCoder = 1;  // 1 byte: BbaEntropyCoder
+// Header extensions (version 2, SPEC.md §4.1): type, payload length in bits, payload.
+// Even types change how the stream decodes (an unknown one is unsupported); odd types are
+// informative (an unknown one is skipped).
+constexpr uint32_t kExtensionBoneStepShift = 2;
+constexpr uint32_t kExtensionEntropyCoder = 4;
 
-void WriteHeaderExtensions(BitWriter& w, const BbaHeader& h) {
-  if (h.entropy_coder != BbaEntropyCoder::kFba) {
-    w.WriteBits(kExtEntropyCoder, 8);
-    w.WriteBits(1, 8);
-    w.WriteBits(static_cast<uint32_t>(h.entropy_coder), 8);
-  }
+void WriteExtension(BitWriter& w, uint32_t type, const std::vector<uint32_t>& ue_values) {
+  BitWriter payload;
+  for (uint32_t v : ue_values) payload.WriteUe(v);
+  const uint64_t bits = payload.bit_count();
+  w.WriteUe(type);
+  w.WriteUe(static_cast<uint32_t>(bits));
+  const std::vector<uint8_t> bytes = payload.TakeBytes();
+  for (uint64_t i = 0; i < bits; ++i) w.WriteBits((bytes[i / 8] >> (7 - i % 8)) & 1u, 1);
 }
 
-Status ReadHeaderExtensions(BitReader& r, BbaHeader* h) {
-  const uint64_t pad = r.bits_left() % 8;
-  BS_ASSIGN_OR_RETURN(uint32_t zeros, r.ReadBits(static_cast<int>(pad)));
-  if (zeros != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding after the muscle ID set");
-  bool seen_coder = false;
-  while (r.bits_left() > 0) {
-    BS_ASSIGN_OR_RETURN(uint32_t type, r.ReadBits(8));
-    BS_ASSIGN_OR_RETURN(uint32_t length, r.ReadBits(8));
-    if (static_cast<uint64_t>(length) * 8 > r.bits_left()) {
-      return MakeError(ErrorCode::kTruncated, r.Where() + "header extension " + std::to_string(type) + " longer than the header");
+void WriteExtensions(BitWriter& w, const BbaHeader& h) {
+  const bool shifts = h.HasBoneStepShifts();
+  const bool coder = h.entropy_coder != BbaEntropyCoder::kFba;
+  w.WriteUe((shifts ? 1u : 0u) + (coder ? 1u : 0u));  // extension_count
+  if (shifts) WriteExtension(w, kExtensionBoneStepShift, std::vector<uint32_t>(h.bone_step_shift.begin(), h.bone_step_shift.end()));
+  if (coder) WriteExtension(w, kExtensionEntropyCoder, {static_cast<uint32_t>(h.entropy_coder)});
+}
+
+Status ReadExtensions(BitReader& r, BbaHeader* h) {
+  BS_ASSIGN_OR_RETURN(uint32_t count, r.ReadUe());
+  if (count > 64) return MakeError(ErrorCode::kLimit, r.Where() + "header extension count " + std::to_string(count) + " over 64");
+  bool seen_shift = false, seen_coder = false;
+  for (uint32_t e = 0; e < count; ++e) {
+    BS_ASSIGN_OR_RETURN(uint32_t type, r.ReadUe());
+    BS_ASSIGN_OR_RETURN(uint32_t bits, r.ReadUe());
+    if (bits > r.bits_left()) {
+      return MakeError(ErrorCode::kTruncated, r.Where() + "header extension " + std::to_string(type) + " of " + std::to_string(bits) +
+                                                  " bits is longer than the header");
     }
-    if (type != kExtEntropyCoder) {
-      return MakeError(ErrorCode::kUnsupported, r.Where() + "unknown header extension " + std::to_string(type));
+    const uint64_t end = r.bits_left() - bits;
+    std::string what;
+    if (type == kExtensionBoneStepShift) {
+      if (seen_shift) return MakeError(ErrorCode::kCorrupt, r.Where() + "header extension 2 (bone step shifts) twice");
+      seen_shift = true;
+      what = "bone step shifts";
+      h->bone_step_shift.resize(h->bones.size());
+      for (auto& shift : h->bone_step_shift) {
+        BS_ASSIGN_OR_RETURN(uint32_t v, r.ReadUe());
+        if (v > static_cast<uint32_t>(kMaxBoneStepShift)) {
+          return MakeError(ErrorCode::kOutOfRange, r.Where() + "bone step shift " + std::to_string(v) + " over " + std::to_string(kMaxBoneStepShift));
+        }
+        shift = static_cast<uint8_t>(v);
+      }
+    } else if (type == kExtensionEntropyCoder) {
+      if (seen_coder) return MakeError(ErrorCode::kCorrupt, r.Where() + "header extension 4 (entropy_coder) twice");
+      seen_coder = true;
+      what = "entropy_coder";
+      BS_ASSIGN_OR_RETURN(uint32_t coder, r.ReadUe());
+      if (coder > static_cast<uint32_t>(BbaEntropyCoder::kRans)) {
+        return MakeError(ErrorCode::kUnsupported, r.Where() + "entropy_coder " + std::to_string(coder) + " (0 FBA, 1 rANS)");
+      }
+      h->entropy_coder = static_cast<BbaEntropyCoder>(coder);
+    } else if (type % 2 == 0) {
+      return MakeError(ErrorCode::kUnsupported, r.Where() + "header extension type " + std::to_string(type) + " (this decoder knows types 2 and 4)");
+    } else {
+      for (uint32_t i = 0; i < bits; ++i) BS_RETURN_IF_ERROR(r.ReadBit().status());
+      continue;
     }
-    if (length != 1 || seen_coder) return MakeError(ErrorCode::kCorrupt, r.Where() + "entropy_coder extension: one byte, once");
-    seen_coder = true;
-    BS_ASSIGN_OR_RETURN(uint32_t coder, r.ReadBits(8));
-    h->entropy_coder = static_cast<BbaEntropyCoder>(coder);
+    if (r.bits_left() < end) return MakeError(ErrorCode::kCorrupt, r.Where() + what + " longer than their extension length");
+    if (r.bits_left() != end) return MakeError(ErrorCode::kCorrupt, r.Where() + what + " shorter than their extension length");
   }
   return Status::Ok();
 }
@@ -145,7 +214,8 @@ Status ReadHeaderExtensions(BitReader& r, BbaHeader* h) {
 
 std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
   BitWriter w;
-  w.WriteBits(h.version, 8);
+  const uint32_t version = h.WrittenVersion();
+  w.WriteBits(version, 8);
   WriteF64(w, h.frame_rate);
   w.WriteBits(static_cast<uint32_t>(h.mode), 2);
   w.WriteBits(static_cast<uint32_t>(h.quant), 5);
@@ -163,8 +233,8 @@ std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& h) {
   }
   w.WriteBits(static_cast<uint32_t>(h.muscles.size()), 11);
   for (const auto& m : h.muscles) w.WriteBits(m.id, 10);
+  if (version == kBbaStreamVersionExtended) WriteExtensions(w, h);
   w.AlignZero();
-  WriteHeaderExtensions(w, h);
   return w.TakeBytes();
 }
 
@@ -174,7 +244,7 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
   auto fail = [&](const Error& e) { return MakeError(e.code, "BBA header: " + e.message); };
   auto parse = [&]() -> Status {
     BS_ASSIGN_OR_RETURN(h.version, r.ReadBits(8));
-    if (h.version != kBbaStreamVersion) return h.Validate();
+    if (h.version != kBbaStreamVersion && h.version != kBbaStreamVersionExtended) return h.Validate();
     BS_ASSIGN_OR_RETURN(h.frame_rate, ReadF64(r));
     BS_ASSIGN_OR_RETURN(uint32_t mode, r.ReadBits(2));
     h.mode = static_cast<BbaCodingMode>(mode);
@@ -208,6 +278,7 @@ Result<BbaHeader> ParseBbaHeader(const uint8_t* data, size_t size) {
       BS_ASSIGN_OR_RETURN(uint32_t id, r.ReadBits(10));
       m.id = static_cast<uint16_t>(id);
     }
+    if (h.version == kBbaStreamVersionExtended) BS_RETURN_IF_ERROR(ReadExtensions(r, &h));
     BS_RETURN_IF_ERROR(h.Validate());
     // the record holds the header and its padding, nothing else (SPEC.md §9)
     if (r.bits_left() >= 8) {
