@@ -2,6 +2,7 @@
 #include "bonestream/codec/bba_container.hpp"
 
 #include <cstring>
+#include <utility>
 #include <optional>
 
 #include "bba_records.hpp"
@@ -150,6 +151,32 @@ uint32_t BbaFile::SeekUnit(uint32_t frame_number) const {
   return best;
 }
 
+namespace {
+// The payload of a control record of `type` that fills data[0..size) exactly.
+Result<std::pair<const uint8_t*, size_t>> ControlPayload(const uint8_t* data, size_t size, BbaControlType type, const char* what) {
+  auto bad = [&](const std::string& why) { return MakeError(ErrorCode::kCorrupt, std::string(what) + " record: " + why); };
+  if (size < 5 || data[0] != kBbaSyncByte || data[1] != records::ControlKindByte(type)) return bad("not found where expected");
+  uint64_t length = 0;
+  const int used = records::GetVarint(data + 2, size - 2, 4, &length);
+  if (used <= 0 || 2 + static_cast<uint64_t>(used) + length + 2 != size) return bad("its length does not match");
+  const size_t pos = 2 + static_cast<size_t>(used);
+  const uint16_t crc = static_cast<uint16_t>((data[pos + length] << 8) | data[pos + length + 1]);
+  if (Crc16(data, pos + length) != crc) return bad("fails its CRC-16 check");
+  return std::make_pair(data + pos, static_cast<size_t>(length));
+}
+}  // namespace
+
+Result<uint64_t> ParseBbaEndRecord(const uint8_t* data, size_t size) {
+  BS_ASSIGN_OR_RETURN(const auto payload, ControlPayload(data, size, BbaControlType::kEnd, "END"));
+  if (payload.second != 9) return MakeError(ErrorCode::kCorrupt, "END record: " + std::to_string(payload.second) + " bytes (9 expected)");
+  return records::GetU64(payload.first);
+}
+
+Result<BbaIndex> ParseBbaIndexRecord(const uint8_t* data, size_t size) {
+  BS_ASSIGN_OR_RETURN(const auto payload, ControlPayload(data, size, BbaControlType::kIndex, "INDEX"));
+  return BbaIndex::Parse(payload.first, payload.second);
+}
+
 std::vector<uint8_t> SerializeBbaFile(const BbaFile& file, const BbaMuxerOptions& options) {
   std::vector<uint8_t> out;
   BbaMuxer mux(options);
@@ -167,7 +194,11 @@ Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string
   if (size < kBbaPreambleSize || std::memcmp(data, kBbaMagic, 8) != 0) {
     return MakeError(ErrorCode::kCorrupt, name + ": not a .bba file (bad magic)");
   }
-  if (data[8] == kBbaFileVersionLegacy) return records::ParseBbaFileV1(data, size, name);
+  if (data[8] == kBbaFileVersionLegacy) {
+    BS_ASSIGN_OR_RETURN(BbaFile legacy, records::ParseBbaFileV1(data, size, name));
+    legacy.container_version = kBbaFileVersionLegacy;
+    return legacy;
+  }
   BbaDemuxer demux;
   demux.Push(data, size);
   demux.PushEnd();

@@ -303,6 +303,8 @@ class DctDecoder final : public BbaModeDecoder {
     out.mask_repeat = info.mask_repeat;
     out.has_mask = info.has_mask;
     out.mask = info.mask;
+    out.frames = static_cast<uint32_t>(info.frames);
+    out.segment = true;
     return out;
   }
 

@@ -21,6 +21,28 @@ Status BbaEncoder::Start(const BbaHeader& header) {
   return mode_->Start(header, options_);
 }
 
+Status BbaEncoder::BeginScan(const BbaHeader& header) {
+  mode_ = MakeBbaModeEncoder(header.mode);
+  if (!mode_) return MakeError(ErrorCode::kUnsupported, "coding mode " + std::to_string(static_cast<int>(header.mode)));
+  return mode_->StartScan(header, options_);
+}
+
+Status BbaEncoder::ScanFrame(const BbaSourceFrame& frame) {
+  if (!mode_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::ScanFrame before BeginScan");
+  return mode_->ScanFrame(frame);
+}
+
+Result<BbaHeader> BbaEncoder::FinishScan() {
+  if (!mode_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::FinishScan before BeginScan");
+  return mode_->FinishScan();
+}
+
+Status BbaEncoder::StartWithRanges(const BbaHeader& scanned) {
+  if (!mode_ || mode_->mode() != scanned.mode) mode_ = MakeBbaModeEncoder(scanned.mode);
+  if (!mode_) return MakeError(ErrorCode::kUnsupported, "coding mode " + std::to_string(static_cast<int>(scanned.mode)));
+  return mode_->StartWithRanges(scanned, options_);
+}
+
 Status BbaEncoder::PushFrame(const BbaSourceFrame& frame, std::vector<BbaAccessUnit>* out) {
   if (!mode_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::PushFrame before Start");
   return mode_->PushFrame(frame, out);

@@ -1,6 +1,7 @@
 // The predictive coding mode's encoder/decoder pair: SPEC.md §5 (syntax), §6 (decoding),
 // §7 (encoder choices). The encoder takes frames one at a time (BbaModeEncoder).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -56,11 +57,9 @@ BbaFrameMask UnionMask(const std::vector<BbaSourceFrame>& frames, size_t begin, 
 
 // The range [lo, hi] holding all but `tail` of the sorted values at each end, widened to
 // contain 0 and capped to `max_span` levels.
-LevelRange CoverRange(std::vector<int64_t> v, double tail, uint64_t max_span) {
-  if (v.empty()) return {0, 0};
-  std::sort(v.begin(), v.end());
-  const size_t cut = static_cast<size_t>(std::floor(tail * static_cast<double>(v.size())));
-  LevelRange r{v[cut], v[v.size() - 1 - cut]};
+// [lo, hi] widened to hold 0, then narrowed towards 0 to at most max_span levels.
+LevelRange CoverSpan(int64_t lo, int64_t hi, uint64_t max_span) {
+  LevelRange r{lo, hi};
   r.min = std::min<int64_t>(r.min, 0);
   r.max = std::max<int64_t>(r.max, 0);
   while (r.span() > max_span) {
@@ -68,6 +67,30 @@ LevelRange CoverRange(std::vector<int64_t> v, double tail, uint64_t max_span) {
     if (-r.min > r.max) ++r.min; else --r.max;
   }
   return r;
+}
+
+LevelRange CoverRange(std::vector<int64_t> v, double tail, uint64_t max_span) {
+  if (v.empty()) return {0, 0};
+  std::sort(v.begin(), v.end());
+  const size_t cut = static_cast<size_t>(std::floor(tail * static_cast<double>(v.size())));
+  return CoverSpan(v[cut], v[v.size() - 1 - cut], max_span);
+}
+
+// The same range from a histogram (level -> count) of the values: the order statistics the
+// sorted vector would give.
+LevelRange CoverRange(const std::map<int64_t, uint64_t>& histogram, double tail, uint64_t max_span) {
+  uint64_t total = 0;
+  for (const auto& [level, count] : histogram) total += count;
+  if (total == 0) return {0, 0};
+  const auto cut = static_cast<uint64_t>(std::floor(tail * static_cast<double>(total)));
+  auto at = [&](uint64_t rank) {  // the value at position `rank` of the sorted values
+    for (const auto& [level, count] : histogram) {
+      if (rank < count) return level;
+      rank -= count;
+    }
+    return histogram.rbegin()->first;
+  };
+  return CoverSpan(at(cut), at(total - 1 - cut), max_span);
 }
 
 // Restricts a mask to the keys in `keep` (bone components and whole muscle entries).
@@ -321,12 +344,61 @@ class PredictiveEncoder final : public BbaModeEncoder {
   const BbaEncodeStats& stats() const override { return stats_; }
 
   Status Start(const BbaHeader& header, const BbaEncoderOptions& options) override {
+    return StartCoding(header, options, false);
+  }
+
+  Status StartWithRanges(const BbaHeader& header, const BbaEncoderOptions& options) override {
+    BbaEncoderOptions o = options;
+    o.latency = BbaLatency::kNormal;  // the scanned ranges are those of the whole-clip coder
+    return StartCoding(header, o, true);
+  }
+
+  // Pass 1 of a whole clip, frame by frame: the periods planned as the coder will plan them,
+  // the intra levels and predicted residuals of every class counted (SPEC.md §7).
+  Status StartScan(const BbaHeader& header, const BbaEncoderOptions& options) override {
+    scan_ = {};
+    scan_.h = header;
+    for (auto& r : scan_.h.ranges) r = {};
+    BS_RETURN_IF_ERROR(scan_.h.Validate());
+    scan_options_ = options;
+    scanning_ = true;
+    return Status::Ok();
+  }
+
+  Status ScanFrame(const BbaSourceFrame& frame) override {
+    if (!scanning_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::ScanFrame before BeginScan");
+    PlannedFrame pf;
+    BS_RETURN_IF_ERROR(scan_.tracker.Next(scan_.h, frame, false, &pf));
+    if (pf.intra && !scan_.period.empty()) BS_RETURN_IF_ERROR(ScanPeriod());
+    scan_.period.push_back(frame);
+    scan_.planned.push_back(std::move(pf));
+    return Status::Ok();
+  }
+
+  // 2. header ranges: intra ranges cover every level of the class; predicted ranges cover
+  //    99% of the residuals (the rest escape)
+  Result<BbaHeader> FinishScan() override {
+    if (!scanning_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::FinishScan before BeginScan");
+    if (!scan_.period.empty()) BS_RETURN_IF_ERROR(ScanPeriod());
+    scanning_ = false;
+    BbaHeader h = scan_.h;
+    for (int c = 0; c < kBbaClasses; ++c) {
+      h.ranges[static_cast<size_t>(c)].intra = scan_.intra_range[static_cast<size_t>(c)];
+      h.ranges[static_cast<size_t>(c)].predicted = CoverRange(scan_.residuals[static_cast<size_t>(c)], 0.005, 4095);
+    }
+    scan_ = {};
+    return h;
+  }
+
+ private:
+  Status StartCoding(const BbaHeader& header, const BbaEncoderOptions& options, bool header_ranges) {
     h_ = header;
     options_ = options;
     stats_ = {};
     // A live stream's header goes out before any frame is seen: every intra level is
     // codable, and the predicted class ranges are a fixed set (SPEC.md §7.1).
     for (auto& r : h_.ranges) {
+      if (header_ranges) break;
       r.intra = {-kMaxLevel, kMaxLevel};
       r.predicted = {-kLivePredictedRange, kLivePredictedRange};
     }
@@ -340,6 +412,7 @@ class PredictiveEncoder final : public BbaModeEncoder {
     return Status::Ok();
   }
 
+ public:
   Status PushFrame(const BbaSourceFrame& frame, std::vector<BbaAccessUnit>* out) override {
     if (!started_) return MakeError(ErrorCode::kInvalidArgument, "BbaEncoder::PushFrame before Start");
     PlannedFrame pf;
@@ -372,64 +445,18 @@ class PredictiveEncoder final : public BbaModeEncoder {
     return Status::Ok();
   }
 
+  // The two passes of a whole clip: the ranges from every frame, then the periods coded.
   Result<std::vector<BbaAccessUnit>> EncodeClip(BbaHeader* header, const std::vector<BbaSourceFrame>& frames,
                                                 const BbaEncoderOptions& options) override {
-    stats_ = {};
-    BbaHeader& h = *header;
-    for (auto& r : h.ranges) r = {};
-    BS_RETURN_IF_ERROR(h.Validate());
-    // 1. check the frames, plan periods and levels
-    std::vector<PlannedFrame> planned(frames.size());
-    std::vector<size_t> period_start;
-    PeriodTracker tracker;
-    for (size_t f = 0; f < frames.size(); ++f) {
-      BS_RETURN_IF_ERROR(tracker.Next(h, frames[f], false, &planned[f]));
-      if (planned[f].intra) period_start.push_back(f);
-    }
-    period_start.push_back(frames.size());
-    std::map<uint32_t, double> unwrap;
-    for (size_t p = 0; p + 1 < period_start.size(); ++p) {
-      BS_RETURN_IF_ERROR(PlanPeriod(h, frames, period_start[p], period_start[p + 1], unwrap, options, &planned));
-    }
-    // 2. header ranges: intra ranges cover every level of the class; predicted ranges cover
-    //    99% of the residuals (the rest escape)
-    std::array<std::vector<int64_t>, kBbaClasses> residuals;
-    std::array<LevelRange, kBbaClasses> intra_range;
-    std::array<bool, kBbaClasses> seen{};
-    for (size_t p = 0; p + 1 < period_start.size(); ++p) {
-      std::unordered_map<uint32_t, bba::PredictedSlot> sim;
-      for (size_t f = period_start[p]; f < period_start[p + 1]; ++f) {
-        const PlannedFrame& pf = planned[f];
-        for (size_t i = 0; i < pf.keys.size(); ++i) {
-          const auto cls = static_cast<size_t>(bba::ClassOfKey(pf.keys[i]));
-          if (!seen[cls]) intra_range[cls] = {pf.levels[i], pf.levels[i]};
-          seen[cls] = true;
-          intra_range[cls].min = std::min(intra_range[cls].min, pf.levels[i]);
-          intra_range[cls].max = std::max(intra_range[cls].max, pf.levels[i]);
-          bba::PredictedSlot& s = sim[pf.keys[i]];
-          if (pf.intra) {
-            s.last = s.before = pf.levels[i];
-            s.history = 1;
-          } else {
-            residuals[cls].push_back(pf.levels[i] - s.Predict(h.prediction_order));
-            s.Push(pf.levels[i]);
-          }
-        }
-      }
-    }
-    for (int c = 0; c < kBbaClasses; ++c) {
-      h.ranges[static_cast<size_t>(c)].intra = intra_range[static_cast<size_t>(c)];
-      h.ranges[static_cast<size_t>(c)].predicted = CoverRange(residuals[static_cast<size_t>(c)], 0.005, 4095);
-    }
-    // 3. entropy coding, period by period
+    BS_RETURN_IF_ERROR(StartScan(*header, options));
+    for (const auto& f : frames) BS_RETURN_IF_ERROR(ScanFrame(f));
+    BS_ASSIGN_OR_RETURN(const BbaHeader scanned, FinishScan());
+    BS_RETURN_IF_ERROR(StartWithRanges(scanned, options));
     std::vector<BbaAccessUnit> units;
     units.reserve(frames.size());
-    for (size_t p = 0; p + 1 < period_start.size(); ++p) {
-      const std::vector<PlannedFrame> period(planned.begin() + static_cast<std::ptrdiff_t>(period_start[p]),
-                                             planned.begin() + static_cast<std::ptrdiff_t>(period_start[p + 1]));
-      Emit(CodePeriodBest(h, period, options), period.size(), &units);
-    }
-    h_ = h;
+    for (const auto& f : frames) BS_RETURN_IF_ERROR(PushFrame(f, &units));
+    BS_RETURN_IF_ERROR(Finish(&units));
+    *header = h_;
     return units;
   }
 
@@ -452,6 +479,47 @@ class PredictiveEncoder final : public BbaModeEncoder {
     planned_.clear();
     return Status::Ok();
   }
+
+  // One planned period of the scan: its class level ranges and residuals counted.
+  Status ScanPeriod() {
+    BS_RETURN_IF_ERROR(PlanPeriod(scan_.h, scan_.period, 0, scan_.period.size(), scan_.unwrap, scan_options_, &scan_.planned));
+    std::unordered_map<uint32_t, bba::PredictedSlot> sim;
+    for (const PlannedFrame& pf : scan_.planned) {
+      for (size_t i = 0; i < pf.keys.size(); ++i) {
+        const auto cls = static_cast<size_t>(bba::ClassOfKey(pf.keys[i]));
+        LevelRange& range = scan_.intra_range[cls];
+        if (!scan_.seen[cls]) range = {pf.levels[i], pf.levels[i]};
+        scan_.seen[cls] = true;
+        range.min = std::min(range.min, pf.levels[i]);
+        range.max = std::max(range.max, pf.levels[i]);
+        bba::PredictedSlot& slot = sim[pf.keys[i]];
+        if (pf.intra) {
+          slot.last = slot.before = pf.levels[i];
+          slot.history = 1;
+        } else {
+          ++scan_.residuals[cls][pf.levels[i] - slot.Predict(scan_.h.prediction_order)];
+          slot.Push(pf.levels[i]);
+        }
+      }
+    }
+    scan_.period.clear();
+    scan_.planned.clear();
+    return Status::Ok();
+  }
+
+  struct Scan {
+    BbaHeader h;
+    PeriodTracker tracker;
+    std::map<uint32_t, double> unwrap;
+    std::vector<BbaSourceFrame> period;
+    std::vector<PlannedFrame> planned;
+    std::array<std::map<int64_t, uint64_t>, kBbaClasses> residuals;  // level -> count
+    std::array<LevelRange, kBbaClasses> intra_range{};
+    std::array<bool, kBbaClasses> seen{};
+  };
+  Scan scan_;
+  BbaEncoderOptions scan_options_;
+  bool scanning_ = false;
 
   BbaHeader h_;
   BbaEncoderOptions options_;
@@ -493,6 +561,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
     BitReader r(unit.data, unit.size);
     BS_ASSIGN_OR_RETURN(out.intra, r.ReadBit());
     BS_ASSIGN_OR_RETURN(out.key_frame_index, r.ReadUe());
+    out.frames = 1 + out.key_frame_index;
     if (!out.intra) {
       BS_ASSIGN_OR_RETURN(out.mask_repeat, r.ReadBit());
     }

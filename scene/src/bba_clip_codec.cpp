@@ -92,35 +92,42 @@ std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& moti
   return keys;
 }
 
-MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded) {
-  MotionError e;
-  e.height = skeleton.Height();
-  const size_t n = std::min(reference.frames.size(), decoded.frames.size());
-  double sum = 0, sq = 0;
-  size_t count = 0, params = 0;
-  for (size_t f = 0; f < n; ++f) {
-    const auto a = JointPositions(skeleton, reference.frames[f]);
-    const auto b = JointPositions(skeleton, decoded.frames[f]);
-    for (size_t j = 0; j < a.size(); ++j) {
-      const double d = glm::distance(a[j], b[j]);
-      e.max_err = std::max(e.max_err, d);
-      sum += d;
-      ++count;
-    }
-    for (size_t j = 0; j < skeleton.bones.size(); ++j) {
-      for (int c = 0; c < codec::kBoneComponents; ++c) {
-        if (!(skeleton.bones[j].animated & (1u << c))) continue;
-        const double x = reference.frames[f][j][c], y = decoded.frames[f][j][c];
-        const double d = IsAngle(c) ? AngleDifference(x, y) : x - y;
-        sq += d * d;
-        ++params;
-      }
+void MotionErrorMeter::Add(const Pose& reference, const Pose& decoded) {
+  const Skeleton& skeleton = *skeleton_;
+  const auto a = JointPositions(skeleton, reference);
+  const auto b = JointPositions(skeleton, decoded);
+  for (size_t j = 0; j < a.size(); ++j) {
+    const double d = glm::distance(a[j], b[j]);
+    max_err_ = std::max(max_err_, d);
+    sum_ += d;
+    ++count_;
+  }
+  for (size_t j = 0; j < skeleton.bones.size(); ++j) {
+    for (int c = 0; c < codec::kBoneComponents; ++c) {
+      if (!(skeleton.bones[j].animated & (1u << c))) continue;
+      const double x = reference[j][c], y = decoded[j][c];
+      const double d = IsAngle(c) ? AngleDifference(x, y) : x - y;
+      sq_ += d * d;
+      ++params_;
     }
   }
-  e.mean_err = count ? sum / static_cast<double>(count) : 0.0;
-  e.mse = params ? sq / static_cast<double>(params) : 0.0;
+}
+
+MotionError MotionErrorMeter::Result() const {
+  MotionError e;
+  e.height = skeleton_->Height();
+  e.max_err = max_err_;
+  e.mean_err = count_ ? sum_ / static_cast<double>(count_) : 0.0;
+  e.mse = params_ ? sq_ / static_cast<double>(params_) : 0.0;
   e.err_pct_height = e.height > 0 ? 100.0 * e.max_err / e.height : 0.0;
   return e;
+}
+
+MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded) {
+  MotionErrorMeter meter(skeleton);
+  const size_t n = std::min(reference.frames.size(), decoded.frames.size());
+  for (size_t f = 0; f < n; ++f) meter.Add(reference.frames[f], decoded.frames[f]);
+  return meter.Result();
 }
 
 Result<Skeleton> SkeletonOfBbaModel(codec::BbaModelType type, const uint8_t* data, size_t size) {

@@ -114,6 +114,7 @@ class BbaMuxer {
 
 // A whole stream in memory (what tools and tests hold; a player uses the demuxer).
 struct BbaFile {
+  uint8_t container_version = kBbaFileVersion;  // what ParseBbaFile read (1 or 2); written: 2
   BbaHeader header;
   BbaModelChunk model;
   std::vector<BbaAccessUnit> units;
@@ -128,6 +129,12 @@ struct BbaFile {
   // it (0 when there is none).
   uint32_t SeekUnit(uint32_t frame_number) const;
 };
+
+// Random access in a complete version-2 file (SPEC.md §2.5), for readers that can seek: the
+// END record is the file's last kBbaEndRecordSize bytes and says where the INDEX record
+// starts (0: none); the INDEX record is read from there. Errors name what is wrong.
+Result<uint64_t> ParseBbaEndRecord(const uint8_t* data, size_t size);
+Result<BbaIndex> ParseBbaIndexRecord(const uint8_t* data, size_t size);
 
 // Serializes as version 2 (INDEX when options.write_index).
 std::vector<uint8_t> SerializeBbaFile(const BbaFile& file, const BbaMuxerOptions& options = {});

@@ -72,11 +72,34 @@ class BbaModeEncoder {
   virtual Status PushFrame(const BbaSourceFrame& frame, std::vector<BbaAccessUnit>* out) = 0;
   // Appends the remaining units.
   virtual Status Finish(std::vector<BbaAccessUnit>* out) = 0;
+  // Whole clip in two passes without holding it: StartScan, ScanFrame per frame, FinishScan
+  // gives the header (with the ranges) EncodeClip would choose; StartWithRanges(that header)
+  // and PushFrame the same frames again then give EncodeClip's units. Modes whose whole-clip
+  // coding needs no scan keep these defaults (the header unchanged, coded as a live stream of
+  // normal latency).
+  virtual Status StartScan(const BbaHeader& header, const BbaEncoderOptions& options) {
+    (void)options;
+    scan_header_ = header;
+    return Status::Ok();
+  }
+  virtual Status ScanFrame(const BbaSourceFrame& frame) {
+    (void)frame;
+    return Status::Ok();
+  }
+  virtual Result<BbaHeader> FinishScan() { return scan_header_; }
+  virtual Status StartWithRanges(const BbaHeader& header, const BbaEncoderOptions& options) {
+    BbaEncoderOptions o = options;
+    o.latency = BbaLatency::kNormal;
+    return Start(header, o);
+  }
   // Whole clip: ranges chosen from every frame (the best compression), then coded.
   virtual Result<std::vector<BbaAccessUnit>> EncodeClip(BbaHeader* header, const std::vector<BbaSourceFrame>& frames,
                                                         const BbaEncoderOptions& options) = 0;
   virtual const BbaHeader& header() const = 0;
   virtual const BbaEncodeStats& stats() const = 0;
+
+ private:
+  BbaHeader scan_header_;
 };
 
 std::unique_ptr<BbaModeDecoder> MakeBbaModeDecoder(BbaCodingMode mode);

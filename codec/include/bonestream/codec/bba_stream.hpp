@@ -197,6 +197,15 @@ class BbaEncoder {
 
   Status Start(const BbaHeader& header);
   Status PushFrame(const BbaSourceFrame& frame, std::vector<BbaAccessUnit>* out);
+  // The whole-clip coding (Encode) in two passes over the frames, holding one intra period at
+  // a time instead of the clip (bap_encode on a long BVH file): BeginScan(header), ScanFrame
+  // per frame (pass 1: the ranges), FinishScan() -> the header Encode would write; then
+  // StartWithRanges(that header), PushFrame the same frames again (pass 2), Finish: the units
+  // are byte for byte those of Encode.
+  Status BeginScan(const BbaHeader& header);
+  Status ScanFrame(const BbaSourceFrame& frame);
+  Result<BbaHeader> FinishScan();
+  Status StartWithRanges(const BbaHeader& scanned);
   Status Finish(std::vector<BbaAccessUnit>* out);
   const BbaHeader& header() const;
 
@@ -217,6 +226,9 @@ struct BbaUnitSummary {
   bool has_mask = false;      // a mask was sent (intra, or P without repeat)
   BbaFrameMask mask;          // when has_mask
   uint32_t value_coding = 0;  // intra: 0 class ranges, 1 per-value ranges, 2 magnitude classes
+  uint32_t frames = 1;        // output frames the unit gives: 1 + key_frame_index (predictive),
+                              // the segment's frames (DCT)
+  bool segment = false;       // a DCT segment of `frames` frames from the unit's frame_number
   uint64_t bits = 0;          // the unit's size in bits (byte aligned)
 };
 Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaUnitView& unit);

@@ -56,6 +56,21 @@ std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& moti
 
 MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded);
 
+// The same measure accumulated frame by frame (a streaming encode compares each frame as the
+// decoder gives it back): Add the frames in order, then Result(); equal, bit for bit, to
+// CompareMotions over the same frames.
+class MotionErrorMeter {
+ public:
+  explicit MotionErrorMeter(const Skeleton& skeleton) : skeleton_(&skeleton) {}
+  void Add(const Pose& reference, const Pose& decoded);
+  MotionError Result() const;
+
+ private:
+  const Skeleton* skeleton_;
+  double max_err_ = 0.0, sum_ = 0.0, sq_ = 0.0;
+  size_t count_ = 0, params_ = 0;
+};
+
 // The skeleton a model record carries (a skeleton record, or an .sbm model's skeleton).
 Result<Skeleton> SkeletonOfBbaModel(codec::BbaModelType type, const uint8_t* data, size_t size);
 // Stream bone index -> skeleton bone index; error when the skeleton lacks a boneID.
