@@ -8,7 +8,7 @@ PREFIX ?= /usr/local
 # build directory cheap; the build does not need it.
 LAUNCHER := $(if $(shell command -v ccache 2>/dev/null),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install
+.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench bench-memory fuzz fuzz-smoke conformance clean decoder install
 
 deps:
 	@bash scripts/install-deps.sh
@@ -47,6 +47,10 @@ demo: tools
 
 bench: build deps-extra
 	@bash bench/run.sh $(BUILD)/bin
+
+# Peak RSS of bap_encode / bba_decode on a 10-minute 120 fps clip (made at run time).
+bench-memory: tools
+	@bash bench/stream_memory.sh $(BUILD)/bin
 
 fuzz: deps-extra
 	@bash scripts/fuzz.sh

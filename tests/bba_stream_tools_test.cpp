@@ -16,12 +16,6 @@ using namespace tool_test;
 namespace {
 
 const std::string kBvh = BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh";
-std::string Bin(const std::string& tool) { return std::string(BONESTREAM_BIN_DIR) + "/" + tool; }
-
-int Shell(const std::string& cmd) {
-  const int rc = std::system((cmd + " 2>/dev/null").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 class StreamTools : public tool_test::ScratchTest {};
 

@@ -61,6 +61,24 @@ inline ToolRun RunShellCaptured(const std::string& command) {
 // Runs "<bin>/<args>" and captures what it prints.
 inline ToolRun RunToolCaptured(const std::string& args) { return RunShellCaptured(std::string(BONESTREAM_BIN_DIR) + "/" + args); }
 
+// The path of a built program, for pipelines run through Shell().
+inline std::string Bin(const std::string& tool) { return std::string(BONESTREAM_BIN_DIR) + "/" + tool; }
+
+// Runs a shell command (a pipeline), standard error discarded; the exit code, -1 on a signal.
+inline int Shell(const std::string& cmd) {
+  const int rc = std::system((cmd + " 2>/dev/null").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// A whole file as text ("<unreadable PATH>" when it cannot be read: compares unequal).
+inline std::string FileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "<unreadable " + path + ">";
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 // The vertices ("v x y z" lines) of an .obj file.
 inline std::vector<glm::dvec3> ObjVertices(const std::string& path) {
   std::ifstream in(path);

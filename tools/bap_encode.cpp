@@ -7,6 +7,7 @@
 
 #include "bba_jobs.hpp"
 #include "bba_stream_io.hpp"
+#include "bvh_stream_encode.hpp"
 #include "command_line.hpp"
 #include "option_rules.hpp"
 #include "output_plan.hpp"
@@ -41,6 +42,19 @@ nlohmann::json ReportJson(const BbaEncodeReport& r) {
           {"predicted_frames", r.stats.predicted_frames},
           {"escapes", r.stats.escapes}};
 }
+// The --stats file, the commit and the summary line of a .bba encode.
+int FinishEncode(OutputPlan& plan, const std::string& output, const std::string& stats_path, const BbaEncodeReport& r) {
+  if (!stats_path.empty()) {
+    const Status st = WriteJson(stats_path, ReportJson(r), &plan);
+    if (!st.ok()) return ReportError(kTool, st.error());
+  }
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %zu frames (%zu sent) -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max error %.4g (%.4f %% of height), mean %.4g\n",
+                 kTool, r.frames, r.key_frames, output.c_str(), r.bytes, r.kbps, r.fps,
+                 r.error.max_err, r.error.err_pct_height, r.error.mean_err);
+  return kExitOk;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,7 +71,11 @@ int main(int argc, char** argv) {
                    "  bap_encode dance.bap -o dance.fba --q 2 --recon dance_recon.bap\n"
                    "  cat walk.bvh | bap_encode - -o - --latency low | bba_decode - -o out.bvh");
   app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap; - = BVH on standard input")->required();
-  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap or .fap input); - = .bba on standard output (no index)")->required();
+  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap or .fap input); - = standard output "
+                                        "(.fba for .bap / .fap input, else .bba without its index; --format chooses)")->required();
+  std::string format;
+  auto* format_opt = app.add_option("--format", format, "the stream written to standard output (-o -): bba or fba")
+                         ->check(CLI::IsMember({"bba", "fba"}));
   bool repeat_model = false;
   std::string latency;
   auto* repeat_opt = app.add_flag("--repeat-model", repeat_model, ".bba: repeat the header and model before every intra unit (receivers can join mid-stream)");
@@ -97,7 +115,8 @@ int main(int argc, char** argv) {
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
   const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
-  const std::string out_ext = IsStdio(output) ? "bba" : Extension(output);
+  const bool bap_input = in_ext == "bap" || in_ext == "fap";
+  const std::string out_ext = !IsStdio(output) ? Extension(output) : !format.empty() ? format : bap_input ? "fba" : "bba";
   // Every option must do something on this path, or be refused (option_checks.hpp).
   OptionRules rules(kTool);
   rules.OnlyWith(fps_opt, in_ext == "gltf" || in_ext == "glb", "it samples glTF animations; the input is ." + in_ext);
@@ -109,6 +128,7 @@ int main(int argc, char** argv) {
   for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
   rules.OnlyWith(clamp_opt, in_ext != "bap" && in_ext != "fap", "it clamps skeleton joints: .bvh / glTF input");
   for (auto* o : {repeat_opt, latency_opt}) rules.OnlyWith(o, out_ext == "bba", "it is an option of the .bba container / encoder");
+  rules.OnlyWith(format_opt, IsStdio(output), "it names the stream written to standard output; -o " + output + " names its own");
   (void)intra_opt;
   if (!rules.ok()) return rules.exit_code();
 
@@ -143,6 +163,37 @@ int main(int argc, char** argv) {
   if (out_ext != "bba") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba file for ." + in_ext + " input"));
   }
+  codec::BbaMuxerOptions mux;
+  mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
+  mux.repeat_model = repeat_model;
+  if (BvhStreamEncodable(input, settings) && (clamp_joints.empty() || !IsStdio(input))) {
+    // BVH read frame by frame, units written as they come (bvh_stream_encode.hpp)
+    BvhStreamEncodeJob job{.input = input, .output = output, .settings = settings, .mux = mux};
+    job.outputs = &plan;
+    long total = 0;
+    scene::JointModels models;
+    size_t clamped = 0;
+    if (!IsStdio(input)) {
+      auto head = ReadBvhHierarchy(input);
+      if (!head.ok()) return ReportError(kTool, head.error());
+      total = static_cast<long>(3 * head->declared_frames);
+      if (!clamp_joints.empty()) {
+        auto read = scene::ReadJointModels(clamp_joints, head->skeleton);
+        if (!read.ok()) return ReportError(kTool, read.error());
+        models = std::move(*read);
+        job.clamp = &models;
+        job.clamped = &clamped;
+      }
+    }
+    Progress progress(kTool, "encode", total);
+    if (total > 0) job.progress = &progress;
+    auto report = EncodeBvhStream(job);
+    progress.Done();
+    if (!report.ok()) return ReportError(kTool, InFile(input, report.error()));
+    for (const auto& w : report->warnings) Warn(kTool, w);
+    if (job.clamp && !Quiet()) std::fprintf(stderr, "%s: --clamp-joints %s: %zu bone-frame(s) clamped\n", kTool, clamp_joints.c_str(), clamped);
+    return FinishEncode(plan, output, stats_path, *report);
+  }
   auto clip = LoadSkeletalClipOrStdin(input, gltf_fps);
   if (!clip.ok()) return ReportError(kTool, clip.error());
   for (const auto& w : clip->warnings) Warn(kTool, w);
@@ -157,9 +208,6 @@ int main(int argc, char** argv) {
   auto report = EncodeClipToBba(*clip, settings, &progress);
   progress.Done();
   if (!report.ok()) return ReportError(kTool, InFile(input, report.error()));
-  codec::BbaMuxerOptions mux;
-  mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
-  mux.repeat_model = repeat_model;
   const std::vector<uint8_t> bytes = codec::SerializeBbaFile(report->file, mux);
   // the size and rate reported are those of the file written (an index only in files, the
   // header and model again at each intra unit with --repeat-model), not of the job's default layout
@@ -167,14 +215,5 @@ int main(int argc, char** argv) {
   report->kbps = static_cast<double>(report->bytes) * 8.0 / report->duration_s / 1000.0;
   Status st = plan.Write(output, bytes);
   if (!st.ok()) return ReportError(kTool, st.error());
-  if (!stats_path.empty()) {
-    st = WriteJson(stats_path, ReportJson(*report), &plan);
-    if (!st.ok()) return ReportError(kTool, st.error());
-  }
-  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
-  if (!Quiet())
-    std::fprintf(stderr, "%s: %zu frames (%zu sent) -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max error %.4g (%.4f %% of height), mean %.4g\n",
-                 kTool, report->frames, report->key_frames, output.c_str(), report->bytes, report->kbps, report->fps,
-                 report->error.max_err, report->error.err_pct_height, report->error.mean_err);
-  return kExitOk;
+  return FinishEncode(plan, output, stats_path, *report);
 }

@@ -8,6 +8,7 @@
 
 #include "bba_jobs.hpp"
 #include "bba_stream_io.hpp"
+#include "motion_sink.hpp"
 #include "bvh_precision.hpp"
 #include "command_line.hpp"
 #include "option_rules.hpp"
@@ -24,17 +25,13 @@ using namespace bonestream::tools;
 namespace {
 constexpr const char* kTool = "bba_decode";
 
-nlohmann::json MotionJson(const DecodedClip& clip) {
-  nlohmann::json bones = nlohmann::json::array();
-  for (const auto& b : clip.skeleton.bones) bones.push_back({{"id", b.id}, {"name", b.name}, {"parent", b.parent}});
-  nlohmann::json frames = nlohmann::json::array();
-  for (const auto& pose : clip.motion.frames) {
-    nlohmann::json f = nlohmann::json::array();
-    for (const auto& v : pose) f.push_back(v);
-    frames.push_back(std::move(f));
-  }
-  return {{"fps", clip.motion.fps()}, {"bones", bones}, {"components", "tx ty tz ra rb rc sx sy sz sox soy soz soa cx cy cz"}, {"frames", frames}};
+// The first byte of standard input, left unread (EOF: -1).
+int PeekStdinByte() {
+  const int c = std::getc(stdin);
+  if (c != EOF) std::ungetc(c, stdin);
+  return c;
 }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,12 +46,12 @@ int main(int argc, char** argv) {
                    "  bba_decode dance.fba -o dance.bap --stats dance.json\n"
                    "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
-  app.add_option("input", input, "stream: .bba or .fba; - = standard input (.bba)")->required();
+  app.add_option("input", input, "stream: .bba or .fba; - = standard input (.bba or .fba, told apart by the first byte)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
-  app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
-      ->check(CLI::IsMember({"bvh", "json"}));
+  app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json (.fba input: also bap, fap)")
+      ->check(CLI::IsMember({"bvh", "json", "bap", "fap"}));
   auto* strict_opt = app.add_flag("--strict", strict, ".bba: stop at the first damaged unit (default: decode every intact unit, conceal the rest, exit 4)");
-  auto* from_opt = app.add_option("--from-frame", from_frame, "start decoding at the last intra frame at or before this frame (seek; .bba)");
+  app.add_option("--from-frame", from_frame, "start at the last intra frame at or before this frame (.bba files: a seek through the index)");
   auto* precision_opt = app.add_option("--precision,--decimals", decimals,
                                        "decimals of BVH values (-1: from the quantization step, exact to half a step)")
                             ->check(CLI::Range(-1, 12));
@@ -62,10 +59,10 @@ int main(int argc, char** argv) {
   // FBA-HOOK: options of the .fba path
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
 
-  const std::string in_ext = IsStdio(input) ? "bba" : Extension(input);
+  // standard input: a .bba starts with its magic (0x89 'B' 'B' 'A'), an .fba with a start code (0x00 0x00 0x01)
+  const std::string in_ext = IsStdio(input) ? (PeekStdinByte() == codec::kBbaMagic[0] ? "bba" : "fba") : Extension(input);
   const std::string out_ext = !format.empty() && (IsStdio(output) || Extension(output).empty()) ? format : Extension(output);
   OptionRules rules(kTool);
-  rules.OnlyWith(from_opt, in_ext != "fba", ".fba streams are decoded from their first frame (no seek yet)");
   rules.OnlyWith(strict_opt, in_ext != "fba", "an .fba stream has no units to conceal: any damage already stops it");
   rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
   if (!rules.ok()) return rules.exit_code();
@@ -77,32 +74,34 @@ int main(int argc, char** argv) {
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   // FBA-HOOK: .fba input dispatch
   if (in_ext == "fba") {
-    const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .stats = stats_path,
-                                 .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .outputs = &plan});
+    const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .format = out_ext, .stats = stats_path,
+                                 .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .from_frame = from_frame, .outputs = &plan});
     return rc == kExitOk ? plan.Commit(kTool) : rc;
   }
-  if (out_ext != "bvh" && out_ext != "json") {
+  if (out_ext != "bvh" && out_ext != "json") {  // (.bap and .fap are FBA outputs)
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be .bvh or .json"));
   }
   std::FILE* in = IsStdio(input) ? stdin : std::fopen(input.c_str(), "rb");
   if (!in) return ReportError(kTool, MakeError(ErrorCode::kIo, input + ": cannot open: " + std::strerror(errno)));
-  auto decoded = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input, {.strict = strict, .from_frame = from_frame});
+  // frames written as they are decoded (motion_sink.hpp)
+  const std::unique_ptr<MotionSink> sink = MakeMotionSink(out_ext, &plan, output);
+  auto decoded = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input,
+                                 {.strict = strict, .from_frame = from_frame, .sink = sink.get(), .bvh_decimals = decimals});
   if (in != stdin) std::fclose(in);
   if (!decoded.ok()) return ReportError(kTool, decoded.error());
   if (from_frame > decoded->last_frame)
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, "--from-frame " + std::to_string(from_frame) + ": " + input +
                                                                          " has frames 0.." + std::to_string(decoded->last_frame)));
-  if (decimals < 0) decimals = BvhDecimalsForHeader(decoded->header);
-  const DecodedClip* clip = &decoded->clip;
   for (const auto& m : decoded->messages) Warn(kTool, input + ": " + m);
-  Status st = out_ext == "bvh" ? plan.Write(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
-                               : plan.Write(output, MotionJson(*clip).dump() + "\n");
+  Status st = sink->End();
   if (!st.ok()) return ReportError(kTool, st.error());
-  const double duration = static_cast<double>(clip->motion.frames.size()) * clip->motion.frame_time;
+  const size_t frames = sink->frames();
+  const double fps = sink->frame_time() > 0 ? 1.0 / sink->frame_time() : 0.0;
+  const double duration = static_cast<double>(frames) * sink->frame_time();
   const auto bytes = decoded->bytes;
   if (!stats_path.empty()) {
-    st = WriteJson(stats_path, {{"frames", clip->motion.frames.size()},
-                                {"fps", clip->motion.fps()},
+    st = WriteJson(stats_path, {{"frames", frames},
+                                {"fps", fps},
                                 {"duration_s", duration},
                                 {"bytes", bytes},
                                 {"concealed_frames", decoded->concealed_frames},
@@ -114,7 +113,7 @@ int main(int argc, char** argv) {
   if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
   if (!Quiet())
     std::fprintf(stderr, "%s: %s -> %s: %zu frames at %.4g fps\n", kTool, input.c_str(), output.c_str(),
-                 clip->motion.frames.size(), clip->motion.fps());
+                 frames, fps);
   if (decoded->recovered) {
     std::fprintf(stderr, "%s: %s: recovered from damaged input (%llu frames concealed; exit code %d)\n", kTool, input.c_str(),
                  static_cast<unsigned long long>(decoded->concealed_frames), kExitRecovered);

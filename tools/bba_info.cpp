@@ -1,5 +1,6 @@
 // bba_info: what a .bba (or .fba) file holds: header, model, masks, bits per frame.
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -10,7 +11,6 @@
 #include "command_line.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
-#include "bonestream/codec/bba_dct.hpp"
 #include "bonestream/scene/rotation.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
 #include "tool_common.hpp"
@@ -126,7 +126,9 @@ int main(int argc, char** argv) {
   const codec::BbaHeader& h = file->header;
   nlohmann::json doc;
   doc["file"] = input;
-  doc["bytes"] = codec::SerializeBbaFile(*file).size();
+  std::error_code size_error;
+  doc["bytes"] = std::filesystem::file_size(input, size_error);  // the file as it is (version 1 or 2)
+  doc["container_version"] = file->container_version;
   doc["header"] = {{"version", h.version},
                    {"fps", h.frame_rate},
                    {"mode", h.mode == codec::BbaCodingMode::kDct ? "dct" : "predictive"},
@@ -170,15 +172,9 @@ int main(int argc, char** argv) {
     auto s = codec::InspectBbaUnit(h, u);
     if (!s.ok()) return ReportError(kTool, MakeError(s.error().code, input + ": frame " + std::to_string(u.frame_number) + ": " + s.error().message));
     bits += s->bits;
-    size_t unit_frames = 1 + s->key_frame_index;
-    nlohmann::json segment;
-    if (h.mode == codec::BbaCodingMode::kDct) {  // DCT-HOOK: segment structure
-      auto seg = codec::InspectBbaDctUnit(h, u);
-      if (!seg.ok()) return ReportError(kTool, MakeError(seg.error().code, input + ": " + seg.error().message));
-      unit_frames = static_cast<size_t>(seg->frames);
-      segment = {{"first_frame", seg->first_frame}, {"frames", seg->frames}};
-    }
-    frames_total += unit_frames;
+    nlohmann::json segment;  // the mode's own structure (bba_mode_codec.hpp: Inspect)
+    if (s->segment) segment = {{"first_frame", u.frame_number}, {"frames", s->frames}};
+    frames_total += s->frames;
     if (s->intra) {
       ++intra;
       intra_bits += s->bits;
@@ -208,7 +204,8 @@ int main(int argc, char** argv) {
     std::printf("%s\n", doc.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("%s: %zu bytes, BBA stream version %u\n", input.c_str(), doc["bytes"].get<size_t>(), h.version);
+  std::printf("%s: %zu bytes, .bba container version %u, stream syntax version %u\n", input.c_str(), doc["bytes"].get<size_t>(),
+              static_cast<unsigned>(file->container_version), h.version);
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());

@@ -53,6 +53,7 @@ struct BbaEncodeReport {
   double stream_kbps = 0.0;
   MotionError error;
   codec::BbaEncodeStats stats;
+  std::vector<std::string> warnings;  // of the source (a streaming encode learns them at its end)
 };
 
 // The ID set, steps and frames of a clip as the BBA encoder takes them (scene::MakeBbaHeader

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include <cerrno>
+#include <optional>
+#include <sys/stat.h>
 #include <cstring>
 
 #include "bonestream/codec/bba_container.hpp"
@@ -10,6 +12,7 @@
 #include "bonestream/codec/bba_demuxer.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/bvh.hpp"
+#include "bvh_precision.hpp"
 
 namespace bonestream::tools {
 namespace {
@@ -28,6 +31,38 @@ Status WriteStdout(const void* data, size_t size) {
     return MakeError(ErrorCode::kIo, "standard output: write error: " + std::string(std::strerror(errno)));
   }
   return Status::Ok();
+}
+
+Status BeginSink(const StreamDecodeOptions& options, const StreamDecodeReport& report) {
+  const int decimals = options.bvh_decimals >= 0 ? options.bvh_decimals : BvhDecimalsForHeader(report.header);
+  return options.sink->Begin(report.clip.skeleton, 1.0 / report.header.frame_rate, decimals);
+}
+
+// The INDEX entry to start reading at to reach `frame` in a regular file (after a read of
+// its first chunk; the position is restored), or none: no index, not a file, or the first
+// intra unit already holds the frame.
+std::optional<codec::BbaIndexEntry> SeekTarget(std::FILE* in, uint32_t frame) {
+  struct stat st {};
+  if (::fstat(fileno(in), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  const off_t here = ftello(in);
+  const auto size = static_cast<uint64_t>(st.st_size);
+  std::optional<codec::BbaIndexEntry> target;
+  auto read_at = [&](uint64_t at, size_t count, std::vector<uint8_t>* out) {
+    out->resize(count);
+    return fseeko(in, static_cast<off_t>(at), SEEK_SET) == 0 && std::fread(out->data(), 1, count, in) == count;
+  };
+  std::vector<uint8_t> end, record;
+  if (size >= codec::kBbaPreambleSize + codec::kBbaEndRecordSize && read_at(size - codec::kBbaEndRecordSize, codec::kBbaEndRecordSize, &end)) {
+    auto index_offset = codec::ParseBbaEndRecord(end.data(), end.size());
+    if (index_offset.ok() && *index_offset > 0 && *index_offset < size - codec::kBbaEndRecordSize &&
+        read_at(*index_offset, static_cast<size_t>(size - codec::kBbaEndRecordSize - *index_offset), &record)) {
+      auto index = codec::ParseBbaIndexRecord(record.data(), record.size());
+      const codec::BbaIndexEntry* e = index.ok() ? index->Lookup(frame) : nullptr;
+      if (e && e != &index->entries.front()) target = *e;
+    }
+  }
+  fseeko(in, here, SEEK_SET);
+  return target;
 }
 
 }  // namespace
@@ -71,6 +106,7 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
   uint32_t start_frame = 0;  // the last intra unit at or before from_frame
   std::vector<uint8_t> head;  // the first bytes, kept to read a version-1 file whole
   auto fail = [&](ErrorCode code, const std::string& message) { return MakeError(code, name + ": " + message); };
+  std::optional<codec::BbaIndexEntry> seek;  // where --from-frame starts reading, once the model is known
   bool in_range = false;
   uint32_t range_first = 0, range_last = 0;
   auto close_range = [&]() {
@@ -78,7 +114,31 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
     report.messages.push_back("frames " + std::to_string(range_first) + "-" + std::to_string(range_last) + " lost: concealed (last pose held)");
     in_range = false;
   };
-  auto take_frames = [&]() {
+  scene::Pose pose;
+  // --from-frame without a seek: frames from the last intra unit at or before it are held
+  // until a later frame shows that no later intra unit can start there (one intra period)
+  std::vector<scene::Pose> held;
+  auto emit = [&](const scene::Pose& p) -> Status {
+    if (!options.sink) {
+      report.clip.motion.frames.push_back(p);
+      return Status::Ok();
+    }
+    return options.sink->Frame(p);
+  };
+  auto release = [&]() -> Status {
+    for (const auto& p : held) BS_RETURN_IF_ERROR(emit(p));
+    held.clear();
+    return Status::Ok();
+  };
+  auto output = [&]() -> Status {
+    if (frame.frame_number <= options.from_frame && options.from_frame > 0) {
+      held.push_back(pose);
+      return Status::Ok();
+    }
+    BS_RETURN_IF_ERROR(release());
+    return emit(pose);
+  };
+  auto take_frames = [&]() -> Status {
     while (decoder.ReceiveFrame(&frame) == codec::BbaReceiveStatus::kFrame) {
       if (frame.concealed) {
         if (!in_range) range_first = frame.frame_number;
@@ -89,10 +149,11 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
       }
       report.last_frame = std::max(report.last_frame, frame.frame_number);
       if (frame.frame_number < start_frame) continue;
-      scene::Pose pose = scene::RestPose(report.clip.skeleton);
+      pose = scene::RestPose(report.clip.skeleton);
       for (size_t i = 0; i < frame.bones.size(); ++i) pose[static_cast<size_t>(target[i])] = frame.bones[i];
-      report.clip.motion.frames.push_back(std::move(pose));
+      BS_RETURN_IF_ERROR(output());
     }
+    return Status::Ok();
   };
   uint32_t last_frame = 0;
   bool any_frame = false;
@@ -114,11 +175,16 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
           if (!mapped.ok()) return fail(mapped.error().code, mapped.error().message);
           target = std::move(*mapped);
           have_skeleton = true;
+          if (options.sink) BS_RETURN_IF_ERROR(BeginSink(options, report));
+          if (seek) return Status::Ok();  // the rest is read from the seek target
           break;
         }
         case codec::BbaDemuxEventType::kUnit: {
           if (!have_skeleton) return fail(ErrorCode::kUnsupported, "the stream carries no model before its first unit");
-          if (ev.unit.intra && ev.unit.frame_number <= options.from_frame) start_frame = ev.unit.frame_number;
+          if (ev.unit.intra && ev.unit.frame_number <= options.from_frame) {
+            start_frame = ev.unit.frame_number;
+            held.clear();  // a later start
+          }
           const Status st = decoder.SendUnit(ev.unit);
           if (!st.ok()) {
             if (options.strict) return fail(st.error().code, "byte " + std::to_string(ev.offset) + ": " + st.error().message);
@@ -144,14 +210,16 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
         default:
           break;
       }
-      take_frames();
+      BS_RETURN_IF_ERROR(take_frames());
     }
     return Status::Ok();
   };
   uint8_t buf[65536];
   size_t n;
   bool legacy = false;
-  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) {
+  if (options.from_frame > 0) seek = SeekTarget(in, options.from_frame);
+  // before a seek, small reads: only the HEADER and MODEL records are wanted from the start
+  while ((n = std::fread(buf, 1, seek ? 4096 : sizeof buf, in)) > 0) {
     report.bytes += n;
     if (report.bytes == n && n >= 9 && buf[8] == codec::kBbaFileVersionLegacy) legacy = true;
     if (legacy) {
@@ -160,6 +228,12 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
     }
     demux.Push(buf, n);
     BS_RETURN_IF_ERROR(drain());
+    if (seek && have_skeleton) {
+      // --from-frame through the INDEX: on to the last intra unit at or before it (SPEC.md §2.5)
+      if (fseeko(in, static_cast<off_t>(seek->byte_offset), SEEK_SET) != 0) return fail(ErrorCode::kIo, std::string("seek failed: ") + std::strerror(errno));
+      demux.Reset(seek->byte_offset);
+      seek.reset();
+    }
   }
   if (std::ferror(in)) return fail(ErrorCode::kIo, std::string("read error: ") + std::strerror(errno));
   if (legacy) {
@@ -167,13 +241,19 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
     BS_ASSIGN_OR_RETURN(report.clip, DecodeBbaToClip(file, file.SeekUnit(options.from_frame)));
     report.header = file.header;
     if (!file.units.empty()) report.last_frame = file.units.back().frame_number;
+    if (options.sink) {
+      BS_RETURN_IF_ERROR(BeginSink(options, report));
+      for (const auto& p : report.clip.motion.frames) BS_RETURN_IF_ERROR(options.sink->Frame(p));
+      report.clip.motion.frames.clear();
+    }
     return report;
   }
   demux.PushEnd();
   BS_RETURN_IF_ERROR(drain());
   if (!demux.have_header()) return fail(ErrorCode::kCorrupt, "no HEADER record");
   decoder.Flush();
-  take_frames();
+  BS_RETURN_IF_ERROR(take_frames());
+  BS_RETURN_IF_ERROR(release());
   close_range();
   if (demux.truncated()) {
     if (options.strict) return fail(ErrorCode::kTruncated, "the stream ends before its END record");

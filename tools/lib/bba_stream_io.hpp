@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bba_jobs.hpp"
+#include "motion_sink.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -32,6 +33,10 @@ Result<SkeletalClip> LoadSkeletalClipOrStdin(const std::string& path, double glt
 struct StreamDecodeOptions {
   bool strict = false;         // the first damaged unit is an error
   uint32_t from_frame = 0;     // start at the last intra unit at or before this frame
+  // With a sink, every output frame goes to it as it is decoded (Begin when the model is
+  // read; the caller calls End) and report.clip.motion stays empty.
+  MotionSink* sink = nullptr;
+  int bvh_decimals = -1;       // for the sink; -1: from the header's steps (bvh_precision.hpp)
 };
 
 struct StreamDecodeReport {

@@ -1,5 +1,7 @@
 #include "fba_jobs.hpp"
 
+#include "bba_stream_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,8 @@ double Duration(const std::vector<codec::BapFrame>& frames, double fps) {
   return static_cast<double>(frames.back().number + 1) / fps;
 }
 
-std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+// The name a .bap / .fap header carries: the output file's stem ("stdout" for -).
+std::string Stem(const std::string& path) { return IsStdio(path) ? "stdout" : std::filesystem::path(path).stem().string(); }
 
 codec::BapText ToText(const std::vector<codec::BapFrame>& frames, double fps, const std::string& name) {
   codec::BapText t;
@@ -301,13 +304,26 @@ nlohmann::json FbaFramesJson(const codec::FbaDecoded& d) {
 
 int RunFbaDecode(const FbaDecodeOptions& o) {
   const char* tool = o.tool.c_str();
-  auto bytes = ReadFileBytes(o.input);
+  auto bytes = ReadInputBytes(o.input);  // "-": standard input
   if (!bytes.ok()) return ReportError(tool, bytes.error());
   codec::FbaDecodeOptions dopt;
   dopt.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
   auto d = codec::FbaDecoder(dopt).Decode(*bytes);
   if (!d.ok()) return ReportError(tool, MakeError(d.error().code, o.input + ": " + d.error().message));
-  const std::string ext = Extension(o.output);
+  if (o.from_frame > 0) {
+    const int last = d->frames.empty() ? 0 : d->frames.back().number;
+    if (static_cast<int64_t>(o.from_frame) > last) {
+      return ReportError(tool, MakeError(ErrorCode::kInvalidArgument, "--from-frame " + std::to_string(o.from_frame) + ": " + o.input +
+                                                                          " has frames 0.." + std::to_string(last)));
+    }
+    int start = 0;  // the last intra frame at or before from_frame
+    for (const auto& p : d->plane_info) {
+      if (p.intra && p.number <= static_cast<int>(o.from_frame)) start = p.number;
+    }
+    std::erase_if(d->frames, [&](const codec::BapFrame& f) { return f.number < start; });
+    std::erase_if(d->face_frames, [&](const codec::FapFrame& f) { return f.number < start; });
+  }
+  const std::string ext = o.format.empty() ? Extension(o.output) : o.format;
   Status st;
   const bool has_faps = (d->object_mask & 1) != 0, has_baps = (d->object_mask & 2) != 0;
   if (ext == "fap" && !has_faps) {

@@ -80,8 +80,12 @@ struct FbaDecodeOptions {
   std::string tool = "bba_decode";
   std::string input;   // .fba
   std::string output;  // .bap, .bvh, .json, or .fap (streams with FAPs)
+  std::string format;  // the output format when `output` names none ("-"): bap, bvh, json, fap
   std::string stats;
   int decimals = 6;    // BVH
+  // Output from the last intra frame at or before this one (the stream is decoded from its
+  // start: an .fba is one buffer; the frames are those a seek would give).
+  uint32_t from_frame = 0;
   bool standard_bqp = false;
   OutputPlan* outputs = nullptr;  // stages output and stats (nullptr: write directly)
 };

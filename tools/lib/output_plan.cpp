@@ -177,21 +177,49 @@ Status OutputPlan::Write(const std::string& path, const void* data, size_t size)
   return st;
 }
 
+Status OutputPlan::Append(const std::string& path, const void* data, size_t size) {
+  const Output* o = Find(path);
+  const std::string& file = o ? o->staging : path;
+  std::FILE* f = std::fopen(file.c_str(), "ab");
+  if (!f) return MakeError(ErrorCode::kIo, path + ": cannot write (staged as " + file + "): " + std::strerror(errno));
+  const bool ok = std::fwrite(data, 1, size, f) == size;
+  if (std::fclose(f) != 0 || !ok) return MakeError(ErrorCode::kIo, path + ": write failed (staged as " + file + "): " + std::strerror(errno));
+  return Status::Ok();
+}
+
 Status OutputPlan::CommitStatus() {
   std::error_code ec;
   // Special files first: writing into a FIFO or a device is what can still fail late.
   for (const Output& o : outputs_) {
     if (!o.write_through || !fs::exists(o.staging, ec)) continue;
-    auto bytes = ReadFileBytes(o.staging);
-    if (!bytes.ok()) return bytes.error();
+    // copied in 1 MiB pieces: a long decoded clip is never held whole
+    std::FILE* staged = std::fopen(o.staging.c_str(), "rb");
+    if (!staged) return MakeError(ErrorCode::kIo, o.staging + ": cannot open: " + std::strerror(errno));
     const int own = OwnStream(o.path);
     const int fd = own >= 0 ? own : ::open(o.target.c_str(), O_WRONLY | O_CLOEXEC);
-    if (fd < 0) return MakeError(ErrorCode::kIo, o.path + ": cannot open for writing: " + std::strerror(errno));
-    Status st = WriteAll(fd, o.path, *bytes);
+    if (fd < 0) {
+      std::fclose(staged);
+      return MakeError(ErrorCode::kIo, o.path + ": cannot open for writing: " + std::strerror(errno));
+    }
+    Status st = Status::Ok();
+    size_t total = 0;
+    std::vector<uint8_t> piece(1 << 20);
+    while (st.ok()) {
+      const size_t n = std::fread(piece.data(), 1, piece.size(), staged);
+      if (n == 0) {
+        if (std::ferror(staged)) st = MakeError(ErrorCode::kIo, o.staging + ": read failed");
+        break;
+      }
+      piece.resize(n);
+      st = WriteAll(fd, o.path, piece);
+      piece.resize(1 << 20);
+      total += n;
+    }
+    std::fclose(staged);
     if (own < 0 && ::close(fd) != 0 && st.ok()) st = MakeError(ErrorCode::kIo, o.path + ": close failed: " + std::strerror(errno));
     fs::remove(o.staging, ec);
     if (!st.ok()) return st;
-    if (Verbose()) std::fprintf(stderr, "%s: wrote %zu bytes into %s\n", tool_.c_str(), bytes->size(), o.path.c_str());
+    if (Verbose()) std::fprintf(stderr, "%s: wrote %zu bytes into %s\n", tool_.c_str(), total, o.path.c_str());
   }
   for (const Output& o : outputs_) {
     if (o.write_through || !fs::exists(o.staging, ec)) continue;

@@ -56,6 +56,9 @@ class OutputPlan {
   Status Write(const std::string& path, const void* data, size_t size);
   Status Write(const std::string& path, const std::string& text) { return Write(path, text.data(), text.size()); }
   Status Write(const std::string& path, const std::vector<uint8_t>& bytes) { return Write(path, bytes.data(), bytes.size()); }
+  // Appends to the staged content of output `path` (after a Write, or from empty): outputs
+  // written piece by piece as they are produced (bba_decode's frames), never held whole.
+  Status Append(const std::string& path, const void* data, size_t size);
 
   // Moves every staged output into place (special files first, then the renames). Outputs
   // that were registered but never written are left alone. Returns kExitOk or, after printing

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Peak RSS of bap_encode and bba_decode on a 10-minute 120 fps clip (issue 9: <= 150 MB each).
+# The clip is data/cmu_01_01.bvh (600 frames at 120 fps) with its rows repeated to 72 000
+# frames, made at run time in the output folder (never committed).
+#   bash bench/stream_memory.sh [build/bin]      (make bench-memory)
+set -euo pipefail
+BIN=${1:-build/bin}
+here=$(cd "$(dirname "$0")" && pwd)
+out=${BENCH_OUT:-$here/../build/bench-output}/memory
+mkdir -p "$out"
+src="$here/../data/cmu_01_01.bvh"
+frames=72000
+long="$out/long_10min.bvh"
+awk -v total="$frames" '
+  /^Frames:/ { print "Frames: " total; next }
+  header && /^Frame Time:/ { print; in_motion = 1; next }
+  /^MOTION/ { header = 1 }
+  in_motion { rows[n++] = $0; next }
+  { print }
+  END { for (i = 0; i < total; ++i) print rows[i % n] }' "$src" > "$long"
+measure() {  # label, command...
+  local label=$1
+  shift
+  /usr/bin/time -f "%M %e" -o "$out/time.txt" "$@" > /dev/null 2> "$out/stderr.txt" || { cat "$out/stderr.txt" >&2; return 1; }
+  read -r kb secs < "$out/time.txt"
+  printf '| %s | %d MB | %s s |\n' "$label" $((kb / 1024)) "$secs"
+}
+echo "| run (72 000 frames, $(du -m "$long" | cut -f1) MB of BVH) | peak RSS | wall |"
+echo "|---|---|---|"
+measure "bap_encode long.bvh -o long.bba" "$BIN/bap_encode" "$long" -o "$out/long.bba" -y -q
+measure "bap_encode long.bvh -o long.bba --latency low" "$BIN/bap_encode" "$long" -o "$out/low.bba" --latency low -y -q
+measure "bap_encode long.bvh -o long.bba --latency normal" "$BIN/bap_encode" "$long" -o "$out/normal.bba" --latency normal -y -q
+measure "bap_encode long.bvh -o long.bba --mode dct --q 16" "$BIN/bap_encode" "$long" -o "$out/dct.bba" --mode dct --q 16 -y -q
+measure "cat long.bvh \| bap_encode - -o - (whole clip)" sh -c "cat '$long' | '$BIN/bap_encode' - -o - -q > '$out/pipe.bba'"
+measure "bba_decode long.bba -o long.bvh" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.bvh" -y -q
+measure "bba_decode long.bba -o long.json" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.json" -y -q
+measure "bba_decode - -o - (pipe)" sh -c "cat '$out/long.bba' | '$BIN/bba_decode' - -o - --format bvh -q > '$out/pipe_out.bvh'"
