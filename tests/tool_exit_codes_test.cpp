@@ -118,10 +118,11 @@ TEST_F(ExitCodes, OptionsThatWouldDoNothingAreRefused) {
   Expect("bap_encode " BONESTREAM_SHARED_DATA "/fap/joy.fap -o " + fba + " --clamp-joints limits.json", 2, "--clamp-joints");
   Expect("bap_encode " BONESTREAM_SHARED_DATA "/fap/joy.fap -o " + fba + " --repeat-model", 2, "--repeat-model");
   EXPECT_FALSE(fs::exists(fba));
-  // bba_decode: --from-frame on .fba, beyond the stream; --precision for a .json output
+  // bba_decode: --from-frame beyond the stream (.fba and .bba); --precision for a .json output
   ASSERT_EQ(RunToolCaptured("bap_encode " + kBap + " -o " + fba).code, 0);
   ASSERT_EQ(RunToolCaptured("bap_encode " + kBvh + " -o " + bba).code, 0);
-  Expect("bba_decode " + fba + " -o " + Path("d.bap") + " --from-frame 10", 2, "--from-frame");
+  Expect("bba_decode " + fba + " -o " + Path("d.bap") + " --from-frame 99999", 2, "has frames 0..");
+  EXPECT_FALSE(fs::exists(Path("d.bap")));
   Expect("bba_decode " + bba + " -o " + Path("d.bvh") + " --from-frame 99999", 2, "frames 0..599");
   Expect("bba_decode " + bba + " -o " + Path("d.json") + " --precision 3", 2, "--precision");
   EXPECT_FALSE(fs::exists(Path("d.bvh")));
