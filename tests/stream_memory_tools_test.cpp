@@ -72,6 +72,12 @@ TEST_F(StreamMemory, ABadRowNamesItsLineAndLeavesNoOutput) {
         << opts << r.out;
     EXPECT_FALSE(ReadFileBytes(Path("bad.bba")).ok()) << opts;
   }
+  // a live encode to standard output sends each unit as it is made: the frames before the
+  // bad row reached the pipe (a file output gets nothing, above)
+  ASSERT_EQ(Shell(Bin("bap_encode") + " " + Path("bad.bvh") + " -o - --latency low > " + Path("live.bba")), 1);
+  const std::string live = FileText(Path("live.bba"));
+  ASSERT_GT(live.size(), 300u * 10);  // 300 units of at least 10 bytes
+  EXPECT_EQ(live.substr(1, 3), "BBA");
 }
 
 TEST_F(StreamMemory, DecodedFramesAreWrittenAsTheWholeMotionWriters) {

@@ -136,7 +136,15 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
   codec::BbaDecodedFrame decoded;
   size_t decoded_frames = 0;
   bool wrote = false;
+  const bool live_stdout = IsStdio(job.output) && settings.live;
   auto flush = [&](bool last) -> Status {
+    if (live_stdout) {  // every unit reaches the pipe as it is made (README "Memory")
+      if (!out.empty() && (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0)) {
+        return MakeError(ErrorCode::kIo, std::string("standard output: write error: ") + std::strerror(errno));
+      }
+      out.clear();
+      return Status::Ok();
+    }
     if (!last && out.size() < kFlushBytes) return Status::Ok();
     const Status st = wrote ? job.outputs->Append(job.output, out.data(), out.size()) : job.outputs->Write(job.output, out);
     wrote = true;

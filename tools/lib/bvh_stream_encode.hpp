@@ -7,6 +7,9 @@
 // * whole-clip ranges (the default): two passes over the file (BbaEncoder::BeginScan ...
 //   FinishScan, then StartWithRanges / PushFrame): the same bytes as the in-memory encode.
 // Q = 0 needs the source precision before the header: one more pass (decimals).
+// A live encode to standard output ("-" with --latency) writes every unit to the pipe as it
+// comes out of the encoder (a failed run may leave part of a stream in the pipe; files are
+// still staged and appear only after a successful run).
 // Standard input cannot be read twice: BvhStreamEncodable says which inputs this path takes
 // (the others use the whole-clip path, EncodeClipToBba).
 #pragma once
