@@ -8,7 +8,7 @@ PREFIX ?= /usr/local
 # build directory cheap; the build does not need it.
 LAUNCHER := $(if $(shell command -v ccache 2>/dev/null),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install
+.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install soak
 
 deps:
 	@bash scripts/install-deps.sh
@@ -47,6 +47,14 @@ demo: tools
 
 bench: build deps-extra
 	@bash bench/run.sh $(BUILD)/bin
+
+# The full live soak (transport/tests/live_soak.cpp; `make test` runs a 10 s version): 60 s of
+# the CMU clip through a mosquitto the program starts on loopback, 50 receivers joining at random
+# times, half of them behind a 5 % lossy relay; once per --latency mode. Figures: bench/RESULTS.md.
+soak: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS) --target live_soak
+	$(BUILD)/bin/live_soak --seconds 60 --receivers 50 --latency low --json $(BUILD)/soak_low.json
+	$(BUILD)/bin/live_soak --seconds 60 --receivers 50 --latency normal --json $(BUILD)/soak_normal.json
 
 fuzz: deps-extra
 	@bash scripts/fuzz.sh

@@ -12,9 +12,17 @@ file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # `cmake --build build --target tools` (make tools / make demo): the libraries and the
 # programs only, no tests or benchmarks.
 add_custom_target(tools)
+# The live tools need the transport module (libmosquitto); without it they are left out.
+set(TRANSPORT_TOOLS bba_live bba_recv)
 foreach(src ${TOOL_MAINS})
   get_filename_component(name ${src} NAME_WE)
+  if(name IN_LIST TRANSPORT_TOOLS AND NOT TARGET bonestream_transport)
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE bonestream_tools)
+  if(name IN_LIST TRANSPORT_TOOLS)
+    target_link_libraries(${name} PRIVATE bonestream_transport)
+  endif()
   add_dependencies(tools ${name})
 endforeach()

@@ -10,6 +10,7 @@
 #include "bba_stream_io.hpp"
 #include "bvh_precision.hpp"
 #include "command_line.hpp"
+#include "motion_json.hpp"
 #include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "fba_jobs.hpp"
@@ -24,17 +25,6 @@ using namespace bonestream::tools;
 namespace {
 constexpr const char* kTool = "bba_decode";
 
-nlohmann::json MotionJson(const DecodedClip& clip) {
-  nlohmann::json bones = nlohmann::json::array();
-  for (const auto& b : clip.skeleton.bones) bones.push_back({{"id", b.id}, {"name", b.name}, {"parent", b.parent}});
-  nlohmann::json frames = nlohmann::json::array();
-  for (const auto& pose : clip.motion.frames) {
-    nlohmann::json f = nlohmann::json::array();
-    for (const auto& v : pose) f.push_back(v);
-    frames.push_back(std::move(f));
-  }
-  return {{"fps", clip.motion.fps()}, {"bones", bones}, {"components", "tx ty tz ra rb rc sx sy sz sox soy soz soa cx cy cz"}, {"frames", frames}};
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,7 +86,7 @@ int main(int argc, char** argv) {
   const DecodedClip* clip = &decoded->clip;
   for (const auto& m : decoded->messages) Warn(kTool, input + ": " + m);
   Status st = out_ext == "bvh" ? plan.Write(output, scene::FormatBvh(clip->skeleton, clip->motion, decimals))
-                               : plan.Write(output, MotionJson(*clip).dump() + "\n");
+                               : plan.Write(output, MotionJson(clip->skeleton, clip->motion).dump() + "\n");
   if (!st.ok()) return ReportError(kTool, st.error());
   const double duration = static_cast<double>(clip->motion.frames.size()) * clip->motion.frame_time;
   const auto bytes = decoded->bytes;

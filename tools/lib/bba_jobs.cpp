@@ -11,6 +11,19 @@ Result<codec::BbaHeader> MakeBbaHeader(const SkeletalClip& clip, const BbaEncode
   return h;
 }
 
+Result<codec::BbaModelChunk> ModelChunkOf(const SkeletalClip& clip, const BbaEncodeSettings& settings) {
+  codec::BbaModelChunk model;
+  if (settings.embed_model) {
+    if (!clip.model) return MakeError(ErrorCode::kInvalidArgument, clip.source + ": --embed-model needs a source with a skinned model (glTF)");
+    BS_ASSIGN_OR_RETURN(model.bytes, scene::EncodeSbm(*clip.model));
+    model.type = codec::BbaModelType::kSbm;
+  } else {
+    model.type = codec::BbaModelType::kSkeleton;
+    model.bytes = scene::SerializeSkeleton(clip.skeleton);
+  }
+  return model;
+}
+
 Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncodeSettings& settings, Progress* progress) {
   auto done = [&](size_t work) {
     if (progress) progress->Update(static_cast<long>(work));
@@ -53,14 +66,7 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
     BS_ASSIGN_OR_RETURN(report.file.units, encoder.Encode(&header, frames));
   }
   report.file.header = header;
-  if (settings.embed_model) {
-    if (!clip.model) return MakeError(ErrorCode::kInvalidArgument, clip.source + ": --embed-model needs a source with a skinned model (glTF)");
-    BS_ASSIGN_OR_RETURN(report.file.model.bytes, scene::EncodeSbm(*clip.model));
-    report.file.model.type = codec::BbaModelType::kSbm;
-  } else {
-    report.file.model.type = codec::BbaModelType::kSkeleton;
-    report.file.model.bytes = scene::SerializeSkeleton(clip.skeleton);
-  }
+  BS_ASSIGN_OR_RETURN(report.file.model, ModelChunkOf(clip, settings));
   report.stats = encoder.stats();
   done(2 * n);
 

@@ -58,6 +58,9 @@ struct BbaEncodeReport {
 // The ID set, steps and frames of a clip as the BBA encoder takes them (scene::MakeBbaHeader
 // with the clip's frame time and precision; errors name the source).
 Result<codec::BbaHeader> MakeBbaHeader(const SkeletalClip& clip, const BbaEncodeSettings& settings);
+// The model record of a clip's stream: its .sbm model (settings.embed_model; glTF sources)
+// or its skeleton record.
+Result<codec::BbaModelChunk> ModelChunkOf(const SkeletalClip& clip, const BbaEncodeSettings& settings);
 // Encodes, decodes the result again with the real decoder, and measures the error.
 // `progress` (optional) is told the work done out of 3 x frames: the source frames built,
 // encoded (frame by frame in a live encode, at once otherwise) and decoded back to measure

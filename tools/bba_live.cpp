@@ -1,0 +1,194 @@
+// bba_live: play a clip (BVH, glTF) or BVH frames from standard input in real time through the
+// live BBA encoder and publish every access unit on an MQTT topic (conformance/SPEC.md §10).
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "bba_jobs.hpp"
+#include "bba_stream_io.hpp"
+#include "bvh_frame_reader.hpp"
+#include "command_line.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
+#include "bonestream/codec/bba_container.hpp"
+#include "bonestream/scene/bba_clip_codec.hpp"
+#include "bonestream/transport/mqtt_live.hpp"
+#include "tool_common.hpp"
+
+using namespace bonestream;
+using namespace bonestream::tools;
+
+namespace {
+constexpr const char* kTool = "bba_live";
+
+struct LiveRun {
+  transport::LivePublisher* publisher;
+  const codec::BbaFrameMask* mask;
+  uint64_t frames = 0;
+};
+
+Status Push(LiveRun& run, const scene::Pose& pose) {
+  const auto frame = scene::BbaSourceFrameOf(*run.mask, pose, static_cast<uint32_t>(run.frames));
+  ++run.frames;
+  return run.publisher->PushFrame(frame, transport::WallClockMicros());
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Play motion in real time through the live BBA encoder and publish it on an MQTT broker: one message per "
+               "access unit, the newest intra unit retained for receivers that join late (bba_recv)."};
+  std::string input, url_text, latency = "low", mode = "predictive", record, stats_path, client_id;
+  double rate = 1.0, seconds = 0.0, gltf_fps = 30.0;
+  uint64_t max_frames = 0;
+  bool loop = false;
+  BbaEncodeSettings settings;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  bba_live walk.bvh --mqtt mqtt://127.0.0.1:1883/avatar/walk\n"
+                   "  bba_live walk.bvh --mqtt mqtt://127.0.0.1:1883/avatar/walk --loop --seconds 60 --latency normal\n"
+                   "  capture_to_bvh | bba_live - --mqtt mqtt://127.0.0.1:1883/avatar/live");
+  app.add_option("input", input, "motion: .bvh, .gltf/.glb (first animation); - = BVH frames on standard input, sent as they arrive")->required();
+  app.add_option("--mqtt", url_text, "where to publish: mqtt://HOST[:PORT]/TOPIC (join messages go to TOPIC/join, retained)")->required();
+  auto* rate_opt = app.add_option("--rate", rate, "playback speed factor (2 = twice real time)")->check(CLI::Range(1e-3, 1e3));
+  auto* loop_opt = app.add_flag("--loop", loop, "play the clip again and again (frame numbers go on); stop with --seconds / --frames");
+  app.add_option("--seconds", seconds, "stop after this many seconds of stream time (0: the clip's end)")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", max_frames, "stop after this many frames (0: no limit)");
+  app.add_option("--latency", latency, "encoder latency: low (every unit out with its frame) or normal (one intra period late; DCT: 16 frames)")
+      ->check(CLI::IsMember({"low", "normal"}));
+  app.add_option("--mode", mode, "coding mode: predictive or dct (dct needs --latency normal)")->check(CLI::IsMember({"predictive", "dct"}));
+  app.add_option("--q", settings.quant, "global quantizer Q, 0..31")->check(CLI::Range(0, 31));
+  app.add_option("--intra-period", settings.intra_period, "frames between intra units (-1: one second): how long a late joiner may wait at most")
+      ->check(CLI::Range(-1, 1 << 30));
+  auto* fps_opt = app.add_option("--gltf-fps", gltf_fps, "frame rate at which a glTF animation is sampled (glTF input)")->check(CLI::Range(1e-3, 1e4));
+  auto* embed_opt = app.add_flag("--embed-model", settings.embed_model, "send the whole Skin&Bones model (.sbm) in the join message (glTF input)");
+  app.add_option("--record", record, "also write the stream sent as a .bba file");
+  app.add_option("--stats", stats_path, "write statistics as JSON (units, bytes, rates)");
+  app.add_option("--client-id", client_id, "MQTT client identifier (default: chosen by the library)");
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
+
+  const bool from_stdin = IsStdio(input);
+  const std::string in_ext = from_stdin ? "bvh" : Extension(input);
+  OptionRules rules(kTool);
+  rules.OnlyWith(rate_opt, !from_stdin, "standard input is sent as it arrives (the source sets the pace)");
+  rules.OnlyWith(loop_opt, !from_stdin, "standard input cannot be played again");
+  rules.OnlyWith(fps_opt, in_ext == "gltf" || in_ext == "glb", "it samples glTF animations; the input is ." + in_ext);
+  rules.OnlyWith(embed_opt, in_ext == "gltf" || in_ext == "glb", "only a glTF input carries a skinned model");
+  rules.Refuse(mode == "dct" && latency == "low", "--mode dct", "DCT segments are coded when 16 frames are known: use --latency normal",
+               ErrorCode::kInvalidArgument);
+  if (!rules.ok()) return rules.exit_code();
+  auto url = transport::ParseMqttUrl(url_text);
+  if (!url.ok()) return ReportError(kTool, url.error());
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddInput(input);
+  plan.AddOutput(record, "--record");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
+
+  // the source: a whole clip, or the header of a BVH on standard input and its first frame
+  SkeletalClip clip;
+  BvhFrameReader reader(stdin, "standard input");
+  scene::Pose pending;
+  bool have_pending = false;
+  if (from_stdin) {
+    auto head = reader.ReadHeader();
+    if (!head.ok()) return ReportError(kTool, head.error());
+    clip.source = "standard input";
+    clip.skeleton = std::move(head->skeleton);
+    clip.motion.frame_time = head->motion.frame_time;
+    auto first = reader.NextFrame(&pending, &clip.decimals);
+    if (!first.ok()) return ReportError(kTool, first.error());
+    if (!*first) return ReportError(kTool, MakeError(ErrorCode::kParse, "standard input: the motion has no frames"));
+    have_pending = true;
+  } else {
+    auto loaded = LoadSkeletalClip(input, gltf_fps);
+    if (!loaded.ok()) return ReportError(kTool, loaded.error());
+    clip = std::move(*loaded);
+    if (clip.motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kParse, input + ": the motion has no frames"));
+  }
+  for (const auto& w : clip.warnings) Warn(kTool, w);
+  auto header = MakeBbaHeader(clip, settings);
+  if (!header.ok()) return ReportError(kTool, header.error());
+  auto model = ModelChunkOf(clip, settings);
+  if (!model.ok()) return ReportError(kTool, model.error());
+
+  auto client = transport::MqttClient::Connect(url->host, url->port, client_id);
+  if (!client.ok()) return ReportError(kTool, client.error());
+  transport::MqttLiveSink sink(client->get(), url->topic);
+  codec::BbaEncoderOptions encoder_options;
+  encoder_options.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
+  transport::LivePublisher publisher(encoder_options);
+  if (Status st = publisher.Start(*header, *model, &sink); !st.ok()) return ReportError(kTool, InFile(clip.source, st.error()));
+  codec::BbaMuxer muxer;
+  std::vector<uint8_t> recorded;
+  Status record_status = Status::Ok();
+  if (!record.empty()) {
+    if (Status st = muxer.Start(publisher.header(), *model, &recorded); !st.ok()) return ReportError(kTool, st.error());
+    publisher.set_unit_observer([&](const codec::BbaAccessUnit& u, uint32_t) {
+      if (record_status.ok()) record_status = muxer.WriteUnit(u, &recorded);
+    });
+  }
+  const codec::BbaFrameMask mask = scene::AnimatedMask(clip.skeleton);
+  LiveRun run{&publisher, &mask};
+  const double fps = header->frame_rate;
+  const uint64_t limit_by_time = seconds > 0 ? static_cast<uint64_t>(seconds * fps + 0.5) : 0;
+  auto done = [&]() {
+    return (max_frames > 0 && run.frames >= max_frames) || (limit_by_time > 0 && run.frames >= limit_by_time);
+  };
+  if (!Quiet()) std::fprintf(stderr, "%s: publishing %s on %s at %.4g fps\n", kTool, clip.source.c_str(), url->ToString().c_str(), fps);
+  const auto t0 = std::chrono::steady_clock::now();
+  Status st = Status::Ok();
+  if (from_stdin) {
+    while (st.ok() && have_pending && !done()) {
+      st = Push(run, pending);
+      if (!st.ok()) break;
+      auto next = reader.NextFrame(&pending);
+      if (!next.ok()) st = next.status();
+      else have_pending = *next;
+    }
+  } else {
+    const size_t n = clip.motion.frames.size();
+    while (st.ok() && !done() && (loop || run.frames < n)) {
+      std::this_thread::sleep_until(t0 + std::chrono::duration<double>(static_cast<double>(run.frames) / (fps * rate)));
+      st = Push(run, clip.motion.frames[run.frames % n]);
+    }
+  }
+  if (st.ok()) st = publisher.Finish(transport::WallClockMicros());
+  (*client)->Disconnect();
+  if (!st.ok()) return ReportError(kTool, InFile(clip.source, st.error()));
+  const double duration = static_cast<double>(run.frames) / fps;
+  const auto& s = publisher.stats();
+  if (!record.empty()) {
+    if (record_status.ok()) record_status = muxer.Finish(&recorded);
+    if (record_status.ok()) record_status = plan.Write(record, recorded);
+    if (!record_status.ok()) return ReportError(kTool, record_status.error());
+  }
+  if (!stats_path.empty()) {
+    const double d = duration > 0 ? duration : 1.0;
+    st = WriteJson(stats_path,
+                   {{"frames", run.frames},
+                    {"fps", fps},
+                    {"duration_s", duration},
+                    {"units", s.units},
+                    {"intra_units", s.intra_units},
+                    {"unit_bytes", s.unit_bytes},
+                    {"unit_message_bytes", s.unit_messages_bytes},
+                    {"join_message_bytes", s.join_messages_bytes},
+                    {"wire_bytes", (*client)->sent_wire_bytes()},
+                    {"stream_kbps", static_cast<double>(s.unit_bytes) * 8.0 / d / 1000.0},
+                    {"wire_kbps", static_cast<double>((*client)->sent_wire_bytes()) * 8.0 / d / 1000.0}},
+                   &plan);
+    if (!st.ok()) return ReportError(kTool, st.error());
+  }
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %llu frames, %llu units (%llu intra), %llu unit bytes (%.2f kbit/s) on %s\n", kTool,
+                 static_cast<unsigned long long>(run.frames), static_cast<unsigned long long>(s.units),
+                 static_cast<unsigned long long>(s.intra_units), static_cast<unsigned long long>(s.unit_bytes),
+                 duration > 0 ? static_cast<double>(s.unit_bytes) * 8.0 / duration / 1000.0 : 0.0, url->ToString().c_str());
+  return kExitOk;
+}

@@ -1,0 +1,183 @@
+// bba_recv: subscribe to a live BBA stream on an MQTT broker (bba_live), decode it and write
+// the motion (BVH or JSON, as bba_decode). Lost messages are concealed up to the next intra unit.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "bba_stream_io.hpp"
+#include "bvh_precision.hpp"
+#include "command_line.hpp"
+#include "motion_json.hpp"
+#include "option_rules.hpp"
+#include "output_plan.hpp"
+#include "bonestream/scene/bba_clip_codec.hpp"
+#include "bonestream/scene/bvh.hpp"
+#include "bonestream/transport/mqtt_live.hpp"
+#include "tool_common.hpp"
+
+using namespace bonestream;
+using namespace bonestream::tools;
+
+namespace {
+constexpr const char* kTool = "bba_recv";
+using Clock = std::chrono::steady_clock;
+
+double Millis(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+nlohmann::json LatencyJson(std::vector<double> ms) {
+  if (ms.empty()) return {{"count", 0}};
+  std::sort(ms.begin(), ms.end());
+  double sum = 0;
+  for (double v : ms) sum += v;
+  auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<size_t>(q * static_cast<double>(ms.size())))]; };
+  return {{"count", ms.size()}, {"mean_ms", sum / static_cast<double>(ms.size())}, {"p50_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", ms.back()}};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Receive a live bone-based animation stream from an MQTT broker (bba_live) and decode it into motion."};
+  std::string url_text, output, format, stats_path, client_id;
+  uint64_t max_frames = 0;
+  double seconds = 0.0, timeout = 10.0;
+  int decimals = -1;
+  CommonOptions common;
+  SetUpCommandLine(kTool, app, &common, true,
+                   "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o walk.bvh --seconds 30\n"
+                   "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o - --format json --frames 600 --stats recv.json");
+  app.add_option("url", url_text, "the stream: mqtt://HOST[:PORT]/TOPIC")->required();
+  app.add_option("-o,--output", output, "output: .bvh or .json; - = standard output")->required();
+  app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
+      ->check(CLI::IsMember({"bvh", "json"}));
+  app.add_option("--frames", max_frames, "stop after this many frames (0: at the end of the stream)");
+  app.add_option("--seconds", seconds, "stop after this many seconds (0: at the end of the stream)")->check(CLI::NonNegativeNumber);
+  app.add_option("--timeout", timeout, "give up when no message comes for this many seconds")->check(CLI::PositiveNumber);
+  auto* precision_opt = app.add_option("--precision,--decimals", decimals, "decimals of BVH values (-1: from the quantization step)")
+                            ->check(CLI::Range(-1, 12));
+  app.add_option("--stats", stats_path, "write statistics as JSON (frames, losses, latency, bytes, time to first frame)");
+  app.add_option("--client-id", client_id, "MQTT client identifier (default: chosen by the library)");
+  if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
+  const std::string out_ext = !format.empty() && (IsStdio(output) || Extension(output).empty()) ? format : Extension(output);
+  OptionRules rules(kTool);
+  rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
+  rules.Refuse(out_ext != "bvh" && out_ext != "json", output, "the output must be .bvh or .json (or --format for -)", ErrorCode::kInvalidArgument);
+  if (!rules.ok()) return rules.exit_code();
+  auto url = transport::ParseMqttUrl(url_text);
+  if (!url.ok()) return ReportError(kTool, url.error());
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+
+  const auto t_start = Clock::now();
+  auto opened = transport::MqttLiveReceiver::Open(*url, client_id);
+  if (!opened.ok()) return ReportError(kTool, opened.error());
+  transport::MqttLiveReceiver& live = **opened;
+  if (!Quiet()) std::fprintf(stderr, "%s: subscribed to %s\n", kTool, url->ToString().c_str());
+  scene::Skeleton skeleton;
+  scene::Motion motion;
+  std::vector<int> target;
+  std::vector<uint32_t> frame_numbers, concealed;
+  std::vector<double> latency_ms;
+  double first_frame_ms = -1;
+  codec::BbaDecodedFrame frame;
+  transport::LiveFrameInfo info;
+  bool have_skeleton = false;
+  auto idle_since = Clock::now();
+  bool stopped_idle = false;
+  auto limit_reached = [&]() {
+    return (max_frames > 0 && motion.frames.size() >= max_frames) ||
+           (seconds > 0 && Millis(Clock::now() - t_start) >= seconds * 1000.0);
+  };
+  while (!limit_reached()) {
+    auto polled = live.Poll(100);
+    if (!polled.ok()) {
+      Warn(kTool, polled.error().message + " (message ignored)");
+    } else if (*polled) {
+      idle_since = Clock::now();
+    } else if (Millis(Clock::now() - idle_since) >= timeout * 1000.0) {
+      if (!live.receiver().joined())
+        return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": no stream within " + Num(timeout) + " s"));
+      stopped_idle = true;
+      break;
+    }
+    auto& rx = live.receiver();
+    if (rx.joined() && !have_skeleton) {
+      auto sk = scene::SkeletonOfBbaModel(rx.model().type, rx.model().bytes.data(), rx.model().bytes.size());
+      if (!sk.ok()) return ReportError(kTool, InFile(url->ToString(), sk.error()));
+      skeleton = std::move(*sk);
+      auto mapped = scene::MapBbaBones(rx.header(), skeleton);
+      if (!mapped.ok()) return ReportError(kTool, InFile(url->ToString(), mapped.error()));
+      target = std::move(*mapped);
+      motion.frame_time = 1.0 / rx.header().frame_rate;
+      have_skeleton = true;
+    }
+    while (!limit_reached() && rx.ReceiveFrame(&frame, &info)) {
+      const uint64_t now_us = transport::WallClockMicros();
+      if (first_frame_ms < 0) first_frame_ms = Millis(Clock::now() - t_start);
+      if (info.capture_us > 0 && now_us >= info.capture_us) latency_ms.push_back(static_cast<double>(now_us - info.capture_us) / 1000.0);
+      scene::Pose pose = scene::RestPose(skeleton);
+      for (size_t i = 0; i < frame.bones.size(); ++i) pose[static_cast<size_t>(target[i])] = frame.bones[i];
+      motion.frames.push_back(std::move(pose));
+      frame_numbers.push_back(frame.frame_number);
+      if (frame.concealed) concealed.push_back(frame.frame_number);
+    }
+    if (rx.ended() && !rx.ReceiveFrame(&frame, &info)) break;
+  }
+  const auto& rx = live.receiver();
+  const auto rx_stats = rx.stats();
+  const uint64_t wire_bytes = live.client().received_wire_bytes();
+  live.client().Disconnect();
+  if (!have_skeleton) return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": the stream ended before a join message came"));
+  if (motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": no frame decoded"));
+  if (stopped_idle) Warn(kTool, url->ToString() + ": no message for " + Num(timeout) + " s: stopped");
+  // concealed frame ranges, as bba_decode names them
+  for (size_t i = 0; i < concealed.size();) {
+    size_t j = i;
+    while (j + 1 < concealed.size() && concealed[j + 1] == concealed[j] + 1) ++j;
+    Warn(kTool, "frames " + std::to_string(concealed[i]) + "-" + std::to_string(concealed[j]) + " lost: concealed (last pose held)");
+    i = j + 1;
+  }
+  Status st;
+  if (out_ext == "bvh") {
+    if (decimals < 0) decimals = BvhDecimalsForHeader(rx.header());
+    st = plan.Write(output, scene::FormatBvh(skeleton, motion, decimals));
+  } else {
+    nlohmann::json doc = MotionJson(skeleton, motion);
+    doc["frame_numbers"] = frame_numbers;
+    doc["concealed"] = concealed;
+    st = plan.Write(output, doc.dump() + "\n");
+  }
+  if (!st.ok()) return ReportError(kTool, st.error());
+  const double elapsed = Millis(Clock::now() - t_start) / 1000.0;
+  const double stream_s = static_cast<double>(motion.frames.size()) * motion.frame_time;
+  if (!stats_path.empty()) {
+    st = WriteJson(stats_path,
+                   {{"frames", motion.frames.size()},
+                    {"first_frame", frame_numbers.front()},
+                    {"join_frame", rx_stats.join_frame},
+                    {"concealed_frames", concealed.size()},
+                    {"units", rx_stats.units},
+                    {"units_lost", rx_stats.units_lost},
+                    {"units_failed", rx_stats.units_failed},
+                    {"unit_bytes", rx_stats.unit_bytes},
+                    {"wire_bytes", wire_bytes},
+                    {"stream_kbps", stream_s > 0 ? static_cast<double>(rx_stats.unit_bytes) * 8.0 / stream_s / 1000.0 : 0.0},
+                    {"wire_kbps", stream_s > 0 ? static_cast<double>(wire_bytes) * 8.0 / stream_s / 1000.0 : 0.0},
+                    {"time_to_first_frame_ms", first_frame_ms},
+                    {"elapsed_s", elapsed},
+                    {"latency", LatencyJson(latency_ms)}},
+                   &plan);
+    if (!st.ok()) return ReportError(kTool, st.error());
+  }
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet())
+    std::fprintf(stderr, "%s: %s -> %s: %zu frames from frame %u (%zu concealed, %llu units lost)\n", kTool, url->ToString().c_str(),
+                 output.c_str(), motion.frames.size(), frame_numbers.front(), concealed.size(),
+                 static_cast<unsigned long long>(rx_stats.units_lost));
+  return concealed.empty() && rx_stats.units_lost == 0 ? kExitOk : kExitRecovered;
+}
