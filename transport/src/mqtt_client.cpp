@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 
 namespace bonestream::transport {
 namespace {
@@ -30,7 +31,10 @@ MqttClient::~MqttClient() {
 }
 
 Result<std::unique_ptr<MqttClient>> MqttClient::Connect(const std::string& host, int port, const std::string& client_id, int timeout_ms) {
-  std::call_once(g_lib_once, [] { mosquitto_lib_init(); });
+  std::call_once(g_lib_once, [] {
+    mosquitto_lib_init();
+    std::atexit([] { mosquitto_lib_cleanup(); });  // the library's global state (sanitizer leak checks)
+  });
   std::unique_ptr<MqttClient> c(new MqttClient());
   c->mosq_ = mosquitto_new(client_id.empty() ? nullptr : client_id.c_str(), true, c.get());
   if (!c->mosq_) return MakeError(ErrorCode::kIo, "mosquitto_new failed (out of memory or a bad client id)");

@@ -215,16 +215,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "live_soak: --seconds 0..600 and --receivers 2..200\n");
     return 2;
   }
-  if (FindMosquitto().empty()) {
-    std::printf("SKIP: mosquitto is not installed (Debian package mosquitto, scripts/install-deps.sh): the live soak needs a broker\n");
-    return kSkipReturnCode;
-  }
-  MosquittoBroker broker;
-  std::string why;
-  if (!broker.Start(&why)) {
-    std::fprintf(stderr, "live_soak: cannot start the test broker: %s\n", why.c_str());
-    return 1;
-  }
-  g_broker = &broker;
-  return RUN_ALL_TESTS();
+  return RunWithBroker("live_soak", [](MosquittoBroker& broker) {
+    g_broker = &broker;
+    return RUN_ALL_TESTS();
+  });
 }

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -24,8 +25,10 @@ namespace transport_test {
 // ctest SKIP_RETURN_CODE of the broker tests.
 inline constexpr int kSkipReturnCode = 77;
 
-// The mosquitto program (Debian installs it in /usr/sbin), or "" when absent.
+// The mosquitto program (Debian installs it in /usr/sbin; $BONESTREAM_MOSQUITTO overrides), or
+// "" when absent.
 inline std::string FindMosquitto() {
+  if (const char* env = std::getenv("BONESTREAM_MOSQUITTO")) return access(env, X_OK) == 0 ? env : "";
   for (const char* p : {"/usr/sbin/mosquitto", "/usr/bin/mosquitto", "/usr/local/sbin/mosquitto"})
     if (access(p, X_OK) == 0) return p;
   return "";
@@ -119,5 +122,21 @@ class MosquittoBroker {
   int port_ = 0, ws_port_ = 0;
   ChildProcess process_;
 };
+
+// The main() of a broker test: exit 77 with a message when mosquitto is not installed, 1 when
+// it does not start; otherwise `run` with the broker (stopped when it returns).
+inline int RunWithBroker(const char* program, const std::function<int(MosquittoBroker&)>& run) {
+  if (FindMosquitto().empty()) {
+    std::printf("SKIP: mosquitto is not installed (Debian package mosquitto, scripts/install-deps.sh): %s needs a broker\n", program);
+    return kSkipReturnCode;
+  }
+  MosquittoBroker broker;
+  std::string why;
+  if (!broker.Start(&why)) {
+    std::fprintf(stderr, "%s: cannot start the test broker: %s\n", program, why.c_str());
+    return 1;
+  }
+  return run(broker);
+}
 
 }  // namespace transport_test

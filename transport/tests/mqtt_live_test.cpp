@@ -213,16 +213,8 @@ TEST_F(MqttLive, HelpVersionAndUsageLikeTheOtherTools) {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
-  if (FindMosquitto().empty()) {
-    std::printf("SKIP: mosquitto is not installed (Debian package mosquitto, scripts/install-deps.sh): the MQTT live tests need a broker\n");
-    return kSkipReturnCode;
-  }
-  MosquittoBroker broker;
-  std::string why;
-  if (!broker.Start(&why)) {
-    std::fprintf(stderr, "mqtt_live_test: cannot start the test broker: %s\n", why.c_str());
-    return 1;
-  }
-  g_broker = &broker;
-  return RUN_ALL_TESTS();
+  return RunWithBroker("mqtt_live_test", [](MosquittoBroker& broker) {
+    g_broker = &broker;
+    return RUN_ALL_TESTS();
+  });
 }
