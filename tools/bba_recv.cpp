@@ -16,6 +16,7 @@
 #include "output_plan.hpp"
 #include "bonestream/scene/bba_clip_codec.hpp"
 #include "bonestream/scene/bvh.hpp"
+#include "bonestream/transport/http_source.hpp"
 #include "bonestream/transport/mqtt_live.hpp"
 #include "tool_common.hpp"
 
@@ -36,6 +37,44 @@ nlohmann::json LatencyJson(std::vector<double> ms) {
   auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<size_t>(q * static_cast<double>(ms.size())))]; };
   return {{"count", ms.size()}, {"mean_ms", sum / static_cast<double>(ms.size())}, {"p50_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", ms.back()}};
 }
+// A .bba file from a web server (nginx): fetched with libcurl, decoded by the same streaming
+// path as bba_decode (damaged input: concealed, exit 4).
+int ReceiveHttp(const std::string& url, const std::string& output, const std::string& out_ext, const std::string& stats_path,
+                int decimals, const CommonOptions& common) {
+#if BONESTREAM_HTTP
+  OutputPlan plan(kTool);
+  plan.set_no_overwrite(common.no_overwrite);
+  plan.AddOutput(output, "-o");
+  plan.AddOutput(stats_path, "--stats");
+  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  std::vector<uint8_t> body;
+  Status st = transport::HttpGet(url, [&](const uint8_t* d, size_t n) {
+    body.insert(body.end(), d, d + n);
+    return Status::Ok();
+  });
+  if (!st.ok()) return ReportError(kTool, st.error());
+  std::FILE* in = fmemopen(body.data(), body.size(), "rb");
+  if (!in) return ReportError(kTool, MakeError(ErrorCode::kIo, url + ": cannot read the body"));
+  auto decoded = DecodeBbaStream(in, url, {});
+  std::fclose(in);
+  if (!decoded.ok()) return ReportError(kTool, decoded.error());
+  for (const auto& m : decoded->messages) Warn(kTool, url + ": " + m);
+  const auto& clip = decoded->clip;
+  st = out_ext == "bvh" ? plan.Write(output, scene::FormatBvh(clip.skeleton, clip.motion, decimals >= 0 ? decimals : BvhDecimalsForHeader(decoded->header)))
+                        : plan.Write(output, MotionJson(clip.skeleton, clip.motion).dump() + "\n");
+  if (!st.ok()) return ReportError(kTool, st.error());
+  if (!stats_path.empty()) {
+    st = WriteJson(stats_path, {{"frames", clip.motion.frames.size()}, {"bytes", body.size()}, {"concealed_frames", decoded->concealed_frames}}, &plan);
+    if (!st.ok()) return ReportError(kTool, st.error());
+  }
+  if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
+  if (!Quiet()) std::fprintf(stderr, "%s: %s -> %s: %zu frames (%zu bytes)\n", kTool, url.c_str(), output.c_str(), clip.motion.frames.size(), body.size());
+  return decoded->recovered ? kExitRecovered : kExitOk;
+#else
+  (void)output, (void)out_ext, (void)stats_path, (void)decimals, (void)common;
+  return ReportError(kTool, MakeError(ErrorCode::kUnsupported, url + ": built without libcurl: no HTTP input"));
+#endif
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -48,12 +87,12 @@ int main(int argc, char** argv) {
   SetUpCommandLine(kTool, app, &common, true,
                    "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o walk.bvh --seconds 30\n"
                    "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o - --format json --frames 600 --stats recv.json");
-  app.add_option("url", url_text, "the stream: mqtt://HOST[:PORT]/TOPIC")->required();
+  app.add_option("url", url_text, "the stream: mqtt://HOST[:PORT]/TOPIC (live), or http://HOST[:PORT]/PATH.bba (a .bba on a web server)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json; - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
       ->check(CLI::IsMember({"bvh", "json"}));
-  app.add_option("--frames", max_frames, "stop after this many frames (0: at the end of the stream)");
-  app.add_option("--seconds", seconds, "stop after this many seconds (0: at the end of the stream)")->check(CLI::NonNegativeNumber);
+  auto* frames_opt = app.add_option("--frames", max_frames, "stop after this many frames (0: at the end of the stream)");
+  auto* seconds_opt = app.add_option("--seconds", seconds, "stop after this many seconds (0: at the end of the stream)")->check(CLI::NonNegativeNumber);
   app.add_option("--timeout", timeout, "give up when no message comes for this many seconds")->check(CLI::PositiveNumber);
   auto* precision_opt = app.add_option("--precision,--decimals", decimals, "decimals of BVH values (-1: from the quantization step)")
                             ->check(CLI::Range(-1, 12));
@@ -64,7 +103,10 @@ int main(int argc, char** argv) {
   OptionRules rules(kTool);
   rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
   rules.Refuse(out_ext != "bvh" && out_ext != "json", output, "the output must be .bvh or .json (or --format for -)", ErrorCode::kInvalidArgument);
+  const bool http = transport::IsHttpUrl(url_text);
+  for (auto* o : {frames_opt, seconds_opt}) rules.OnlyWith(o, !http, "an http:// .bba is decoded whole");
   if (!rules.ok()) return rules.exit_code();
+  if (http) return ReceiveHttp(url_text, output, out_ext, stats_path, decimals, common);
   auto url = transport::ParseMqttUrl(url_text);
   if (!url.ok()) return ReportError(kTool, url.error());
   OutputPlan plan(kTool);
