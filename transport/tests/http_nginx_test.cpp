@@ -15,15 +15,6 @@ using namespace transport_test;
 namespace {
 NginxServer* g_nginx = nullptr;
 std::string Bin(const std::string& tool) { return std::string(BONESTREAM_BIN_DIR) + "/" + tool; }
-int RunCommand(const std::string& command) {
-  ChildProcess p;
-  if (!p.StartShell(command)) return -3;
-  return p.Wait(120000);
-}
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 }  // namespace
 
 TEST(HttpNginx, BbaServedByNginxDecodesLikeTheFile) {

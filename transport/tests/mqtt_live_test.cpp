@@ -28,17 +28,6 @@ MosquittoBroker* g_broker = nullptr;
 std::string Bin(const std::string& tool) { return std::string(BONESTREAM_BIN_DIR) + "/" + tool; }
 std::string Clip() { return std::string(BONESTREAM_SOURCE_DIR) + "/data/cmu_01_01.bvh"; }
 
-int RunCommand(const std::string& command) {
-  ChildProcess p;
-  if (!p.StartShell(command)) return -3;
-  return p.Wait(120000);
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 nlohmann::json ReadJson(const std::string& path) {
   const std::string text = ReadText(path);
   EXPECT_FALSE(text.empty()) << path;

@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -90,5 +92,18 @@ class ChildProcess {
   pid_t pid_ = -1;
   int code_ = -1;
 };
+
+// Runs a shell command line to its end (at most two minutes); its exit code.
+inline int RunCommand(const std::string& command) {
+  ChildProcess p;
+  if (!p.StartShell(command)) return -3;
+  return p.Wait(120000);
+}
+
+// A whole text file ("" when absent).
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 }  // namespace transport_test
