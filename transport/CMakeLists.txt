@@ -1,0 +1,27 @@
+# transport/: live fan-out of BBA streams through existing servers (MQTT brokers). Depends on
+# the codec and Debian's libmosquitto; codec/ itself stays standard-library only.
+# Optional: without libmosquitto the module, bba_live and bba_recv are left out (a message says
+# so) and the rest of the project builds as before.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MOSQUITTO IMPORTED_TARGET libmosquitto)
+endif()
+if(NOT MOSQUITTO_FOUND)
+  message(STATUS "transport: libmosquitto not found (Debian libmosquitto-dev): bba_live, bba_recv and their tests are not built")
+  return()
+endif()
+find_package(CURL QUIET)  # HTTP input (Debian libcurl4-openssl-dev)
+file(GLOB TRANSPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT CURL_FOUND)
+  message(STATUS "transport: libcurl not found (Debian libcurl4-openssl-dev): no HTTP input")
+  list(FILTER TRANSPORT_SOURCES EXCLUDE REGEX "/http_source\\.cpp$")
+endif()
+add_library(bonestream_transport STATIC ${TRANSPORT_SOURCES})
+target_include_directories(bonestream_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bonestream_transport PUBLIC bonestream::codec PRIVATE PkgConfig::MOSQUITTO)
+if(CURL_FOUND)
+  target_link_libraries(bonestream_transport PRIVATE CURL::libcurl)
+  target_compile_definitions(bonestream_transport PUBLIC BONESTREAM_HTTP=1)
+endif()
+set(BONESTREAM_HAVE_HTTP ${CURL_FOUND} CACHE INTERNAL "the transport library has the libcurl HTTP input")
+add_library(bonestream::transport ALIAS bonestream_transport)
