@@ -8,7 +8,7 @@ PREFIX ?= /usr/local
 # build directory cheap; the build does not need it.
 LAUNCHER := $(if $(shell command -v ccache 2>/dev/null),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install
+.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench fuzz fuzz-smoke conformance clean decoder install wasm player
 
 deps:
 	@bash scripts/install-deps.sh
@@ -67,5 +67,14 @@ decoder: $(DECODER_BUILD)/CMakeCache.txt
 install: decoder
 	cmake --install $(DECODER_BUILD) --prefix $(PREFIX)
 
+# The decoder in WebAssembly (emscripten): build-wasm/dist/bonestream.mjs + bonestream_core.wasm.
+wasm: deps
+	@bash wasm/build.sh build-wasm
+
+# The browser player (player/): bundles the page with the WASM decoder into build-player/ and
+# serves it on 127.0.0.1 (PORT=8080); prints the URL.
+player: wasm tools
+	@bash player/serve.sh build-wasm/dist build-player $(BUILD)/bin
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(DECODER_BUILD) build-fuzz
+	rm -rf $(BUILD) $(ASAN_BUILD) $(DECODER_BUILD) build-fuzz build-wasm build-player

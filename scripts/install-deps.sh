@@ -7,7 +7,7 @@ PACKAGES=(cmake make g++ libglm-dev libtinygltf-dev libdraco-dev zlib1g-dev nloh
           # transport (MP4/DASH/MQTT tools and their tests: real servers on loopback)
           libcurl4-openssl-dev libmosquitto-dev mosquitto nginx
           # browser player: the WASM build and the headless-browser tests
-          emscripten chromium)
+          emscripten chromium nodejs npm)
 if [ "${1:-}" = "--extra" ]; then
   # fuzzing and plotting: only `make fuzz` and `make bench` need these
   PACKAGES+=(clang libclang-rt-14-dev gnuplot-nox)
@@ -39,4 +39,12 @@ elif [ ! -d "$JS_DIR/node_modules/gltf-validator" ]; then
   echo "install-deps: npm ci in tests/js (gltf-validator)" >&2
   (cd "$JS_DIR" && npm ci --no-audit --no-fund --silent) ||
     echo "install-deps: npm ci failed (offline?): gltf_validator_test will fail until it succeeds" >&2
+fi
+# The browser player's packages (player/package-lock.json pins three, esbuild, playwright-core;
+# no browser is downloaded: the tests drive Debian's chromium).
+PLAYER_DIR="$(cd "$(dirname "$0")/.." && pwd)/player"
+if command -v npm >/dev/null && [ ! -d "$PLAYER_DIR/node_modules/three" ]; then
+  echo "install-deps: npm ci in player/ (three, esbuild, playwright-core)" >&2
+  (cd "$PLAYER_DIR" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --silent) ||
+    echo "install-deps: npm ci in player/ failed (offline?): the player tests will be skipped" >&2
 fi

@@ -49,10 +49,15 @@ bs_status bs_fba_decoder_flush(bs_fba_decoder* decoder) {
 }
 
 bs_status bs_fba_decoder_receive(bs_fba_decoder* decoder, bs_fba_frame* frame) {
+  return bs_fba_decoder_receive_face(decoder, frame, nullptr);
+}
+
+bs_status bs_fba_decoder_receive_face(bs_fba_decoder* decoder, bs_fba_frame* frame, bs_fap_frame* face) {
   return Call(decoder, [&](bs_fba_decoder& h) {
     if (frame == nullptr) return h.Fail(BS_ERR_INVALID_ARGUMENT, "bs_fba_decoder_receive: null frame");
     bonestream::codec::FbaPlaneInfo info;
-    auto r = h.dec.Receive(&h.frame, &info);
+    bonestream::codec::FapFrame fap;
+    auto r = h.dec.Receive(&h.frame, face != nullptr ? &fap : nullptr, &info);
     if (!r.ok()) return h.Fail(r.error());
     if (*r == bonestream::codec::FbaReceive::kAgain) return BS_AGAIN;
     if (*r == bonestream::codec::FbaReceive::kEndOfStream) return BS_END;
@@ -64,6 +69,13 @@ bs_status bs_fba_decoder_receive(bs_fba_decoder* decoder, bs_fba_frame* frame) {
     frame->bits = info.bits;
     std::copy(h.frame.mask.begin(), h.frame.mask.end(), frame->mask);
     std::copy(h.frame.value.begin(), h.frame.value.end(), frame->value);
+    if (face != nullptr) {
+      static_assert(BS_FBA_NUM_FAPS == bonestream::codec::kNumFaps);
+      std::copy(fap.mask.begin(), fap.mask.end(), face->mask);
+      std::copy(fap.value.begin(), fap.value.end(), face->value);
+      std::copy(fap.viseme.begin(), fap.viseme.end(), face->viseme);
+      std::copy(fap.expression.begin(), fap.expression.end(), face->expression);
+    }
     return BS_OK;
   });
 }

@@ -103,6 +103,19 @@ bs_status bs_fba_decoder_flush(bs_fba_decoder* decoder);
  * (or the input was flushed after it). Negative: the stream is damaged from here on; the
  * error is final (later calls return it again). */
 bs_status bs_fba_decoder_receive(bs_fba_decoder* decoder, bs_fba_frame* frame);
+/* The FAP part of a plane (face animation, SPEC-FBA.md §9). mask[f-1] != 0 when the plane
+ * sets FAP f; value[f-1] is then the value of FAP f for f = 3..68; FAP 1 (viseme: select1,
+ * select2, blend, def) and FAP 2 (expression: select1, intensity1, select2, intensity2,
+ * init_face, def) are in viseme / expression. All zero for a plane without FAPs. */
+#define BS_FBA_NUM_FAPS 68
+typedef struct bs_fap_frame {
+  uint8_t mask[BS_FBA_NUM_FAPS];
+  int32_t value[BS_FBA_NUM_FAPS];
+  int32_t viseme[4];
+  int32_t expression[6];
+} bs_fap_frame;
+/* bs_fba_decoder_receive that also fills *face (NULL: the same as bs_fba_decoder_receive). */
+bs_status bs_fba_decoder_receive_face(bs_fba_decoder* decoder, bs_fba_frame* frame, bs_fap_frame* face);
 /* Back to a new stream, same options. */
 bs_status bs_fba_decoder_reset(bs_fba_decoder* decoder);
 

@@ -1,0 +1,29 @@
+// Bundles the player: node build.mjs WASM_DIST_DIR OUT_DIR -> OUT_DIR/{index.html, main.js,
+// decoder_worker.js, bonestream_core.wasm}. The WASM wrapper (WASM_DIST_DIR/bonestream.mjs,
+// made by wasm/build.sh) is bundled into the worker; the .wasm sits beside it.
+import { build } from 'esbuild';
+import { copyFileSync, mkdirSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const [dist, out] = process.argv.slice(2).map((p) => resolve(p));
+if (!dist || !out) {
+  console.error('usage: node build.mjs WASM_DIST_DIR OUT_DIR');
+  process.exit(2);
+}
+mkdirSync(out, { recursive: true });
+await build({
+  entryPoints: [join(here, 'src/main.js'), join(here, 'src/decoder_worker.js')],
+  bundle: true,
+  format: 'esm',
+  target: 'es2020',
+  outdir: out,
+  alias: { 'bonestream-wasm': join(dist, 'bonestream.mjs') },
+  external: ['node:*'],  // the wrapper's node-only branch (never taken in a browser)
+  logLevel: 'warning',
+  minify: true,
+});
+copyFileSync(join(here, 'index.html'), join(out, 'index.html'));
+copyFileSync(join(dist, 'bonestream_core.wasm'), join(out, 'bonestream_core.wasm'));
+console.log(`player built into ${out}`);

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# make player: player/serve.sh WASM_DIST SITE_DIR BIN_DIR — bundles the page into SITE_DIR,
+# makes a sample (Testwuson.glb from ../shared/data with its own clip, encoded by bap_encode)
+# in SITE_DIR/data when the shared data is there, and serves SITE_DIR on 127.0.0.1:$PORT
+# (default 8080; 0 = a free port) until Ctrl-C. Prints the URL to open.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+dist="$1" site="$2" bin="$3"
+[ -d "$here/node_modules/three" ] || (cd "$here" && npm ci --no-audit --no-fund --silent)
+node "$here/build.mjs" "$dist" "$site"
+mkdir -p "$site/data"
+model="$here/../../shared/data/gltf/Testwuson.glb"
+query=""
+if [ -f "$model" ] && [ -x "$bin/bap_encode" ]; then
+  cp "$model" "$site/data/Testwuson.glb"
+  "$bin/bap_encode" -q "$model" -o "$site/data/Testwuson.bba"
+  query="?model=data/Testwuson.glb&stream=data/Testwuson.bba"
+fi
+port="${PORT:-8080}"
+echo "player: serving $site on 127.0.0.1:$port; open the URL below (or drop a .glb and a .bba on the page); Ctrl-C stops"
+node --input-type=module -e "
+import { serve } from '$here/serve.mjs';
+const s = await serve('$site', '$site/data', $port);
+console.log('  http://127.0.0.1:' + s.address().port + '/$query');
+"

@@ -1,0 +1,351 @@
+// bonestream.mjs: the JS API of the WebAssembly decoder (wasm/README.md). It wraps the C API of
+// codec/include/bonestream/bonestream.h (compiled into bonestream_core.wasm) in objects that
+// own their handles: no scene code, no I/O (the caller fetches or reads the bytes).
+//
+//   import { loadBonestream } from './bonestream.mjs';
+//   const bs = await loadBonestream();                 // or loadBonestream({ wasmBinary })
+//   const s = bs.openBba();                            // a .bba stream (bs.openFba(): .fba)
+//   for (const f of s.push(bytes)) draw(f);            // frames completed by these bytes
+//   for (const f of s.end()) draw(f);                  // the end of the input
+//   s.header  -> { bones: [{ id, rotationOrder }], muscles: [ids], frameRate, codingMode }
+//   s.seek(frame) -> the byte offset to push from (the intra unit at or before `frame`)
+//   s.sample(frameTime) -> a frame between the last two received (interpolated)
+//   s.close()
+import createBonestreamCore from './bonestream_core.mjs';
+
+export const Status = Object.freeze({ OK: 0, AGAIN: 1, END: 2 });
+export const FrameFlags = Object.freeze({ INTRA: 1, INTERPOLATED: 2, CONCEALED: 4, START_CODE: 8, DCT_SEGMENT: 16 });
+const EventType = ['header', 'model', 'unit', 'index', 'end', 'damage', 'lost'];
+const BONE_COMPONENTS = 16;
+const FBA_NUM_BAPS = 296;
+const FBA_NUM_FAPS = 68;
+
+export class BonestreamError extends Error {
+  constructor(status, statusName, message) {
+    super(`${statusName}: ${message}`);
+    this.status = status;
+    this.statusName = statusName;
+  }
+}
+
+// Loads the module. options.wasmBinary (ArrayBuffer / Uint8Array) skips the fetch / file
+// read of bonestream_core.wasm; options.locateFile as emscripten's.
+export async function loadBonestream(options = {}) {
+  const moduleOptions = {};
+  if (options.wasmBinary) moduleOptions.wasmBinary = options.wasmBinary;
+  else if (typeof process === 'object' && process.versions && process.versions.node && typeof window === 'undefined') {
+    // node: read the file beside this module (emscripten 3.1.6 would fetch() a path).
+    const { readFile } = await import('node:fs/promises');
+    moduleOptions.wasmBinary = await readFile(new URL('./bonestream_core.wasm', import.meta.url));
+  }
+  if (options.locateFile) moduleOptions.locateFile = options.locateFile;
+  const core = await createBonestreamCore(moduleOptions);
+  return new Bonestream(core);
+}
+
+export class Bonestream {
+  constructor(core) {
+    this.core = core;
+    this.version = core.UTF8ToString(core._bs_version());
+  }
+  statusName(status) { return this.core.UTF8ToString(this.core._bs_status_name(status)); }
+  // options: { joinMidStream, concealment: 'hold' | 'extrapolate', maxExtrapolation, sampling }
+  openBba(options = {}) { return new BbaStream(this, options); }
+  // options: { standardBqp }
+  openFba(options = {}) { return new FbaStream(this, options); }
+}
+
+// Scratch memory of the module: a few words for out-parameters.
+class Scratch {
+  constructor(core, bytes) { this.core = core; this.ptr = core._bsw_malloc(bytes); }
+  u32(i = 0) { return this.core.HEAPU32[(this.ptr >> 2) + i]; }
+  f64(i = 0) { return this.core.HEAPF64[(this.ptr >> 3) + i]; }
+  free() { this.core._bsw_free(this.ptr); this.ptr = 0; }
+}
+
+// Copies `bytes` into module memory, calls fn(ptr, size), frees.
+function withBytes(core, bytes, fn) {
+  const ptr = core._bsw_malloc(bytes.length);
+  try {
+    core.HEAPU8.set(bytes, ptr);
+    return fn(ptr, bytes.length);
+  } finally {
+    core._bsw_free(ptr);
+  }
+}
+
+export class BbaStream {
+  constructor(bs, options) {
+    this.bs = bs;
+    const c = (this.core = bs.core);
+    this.options = options;
+    this.scratch = new Scratch(c, 32);
+    this.check(c._bs_demuxer_create(options.joinMidStream ? 1 : 0, this.scratch.ptr), () => 'bs_demuxer_create');
+    this.demuxer = this.scratch.u32();
+    this.event = c._bsw_event_new();
+    this.check(c._bs_bba_frame_create(this.scratch.ptr), () => 'bs_bba_frame_create');
+    this.frame = this.scratch.u32();
+    this.decoder = 0;
+    this.header = null;
+    this.model = null;      // { type, bytes } of the stream's model record
+    this.damage = [];       // { offset, size, status, message }
+    this.unitErrors = [];   // { frame, message }: damaged units (concealed)
+    this.lostUnits = 0;     // BS_EVENT_UNITS_LOST events
+    this.units = 0;         // units sent to the decoder
+    this.unitBytes = 0;     // their payload bytes
+    this.lastUnitOffset = -1;
+    this.ended = false;
+    this.onEvent = options.onEvent || null;  // (event) => void for every demuxer event
+    this.boneBuffer = 0;
+    this.boneCapacity = 0;
+  }
+
+  check(status, what) {
+    if (status < 0) {
+      const c = this.core;
+      let message = '';
+      if (this.decoder) message = c.UTF8ToString(c._bs_bba_decoder_last_error(this.decoder));
+      if (!message && this.demuxer) message = c.UTF8ToString(c._bs_demuxer_last_error(this.demuxer));
+      throw new BonestreamError(status, this.bs.statusName(status), `${what()}: ${message}`);
+    }
+    return status;
+  }
+
+  // Hands over the next bytes of the stream (any size); returns the frames they complete.
+  push(bytes) {
+    const c = this.core;
+    withBytes(c, bytes, (ptr, n) => this.check(c._bs_demuxer_push(this.demuxer, ptr, n), () => 'bs_demuxer_push'));
+    return this.drain();
+  }
+
+  // The end of the input: the frames still held back (interpolation needs the next key).
+  end() {
+    const c = this.core;
+    this.check(c._bs_demuxer_push_end(this.demuxer), () => 'bs_demuxer_push_end');
+    const frames = this.drain();
+    if (this.decoder) {
+      this.check(c._bs_bba_decoder_flush(this.decoder), () => 'bs_bba_decoder_flush');
+      this.receiveAll(frames);
+    }
+    this.ended = true;
+    return frames;
+  }
+
+  drain() {
+    const c = this.core;
+    const frames = [];
+    for (;;) {
+      const s = this.check(c._bs_demuxer_next(this.demuxer, this.event), () => 'bs_demuxer_next');
+      if (s !== Status.OK) break;
+      const e = this.event;
+      const type = EventType[c._bsw_event_type(e)];
+      const ev = { type, offset: c._bsw_event_offset(e), size: c._bsw_event_size(e) };
+      if (type === 'header' && !this.decoder) this.createDecoder();
+      else if (type === 'model') {
+        const p = c._bsw_event_data(e), n = c._bsw_event_data_size(e);
+        this.model = { type: c._bsw_event_model_type(e), bytes: c.HEAPU8.slice(p, p + n) };
+      } else if (type === 'damage') {
+        ev.status = c._bsw_event_error(e);
+        ev.message = c.UTF8ToString(c._bsw_event_message(e));
+        this.damage.push(ev);
+      } else if (type === 'lost') {
+        ev.lastFrame = c._bsw_event_have_last_frame(e) ? c._bsw_event_last_frame(e) : null;
+        this.lostUnits++;
+        if (this.decoder) this.check(c._bs_bba_decoder_send_lost(this.decoder), () => 'bs_bba_decoder_send_lost');
+      } else if (type === 'unit' && this.decoder) {
+        ev.frame = c._bsw_event_frame_number(e);
+        ev.intra = c._bsw_event_intra(e) !== 0;
+        this.units++;
+        this.unitBytes += c._bsw_event_data_size(e);
+        this.lastUnitOffset = ev.offset;
+        if (c._bs_bba_decoder_send_unit(this.decoder, e) < 0)  // damaged: concealed by the decoder
+          this.unitErrors.push({ frame: ev.frame, message: c.UTF8ToString(c._bs_bba_decoder_last_error(this.decoder)) });
+      }
+      if (this.onEvent) this.onEvent(ev);
+      if (this.decoder) this.receiveAll(frames);
+    }
+    return frames;
+  }
+
+  createDecoder() {
+    const c = this.core, o = this.options;
+    const s = c._bsw_bba_decoder_create(this.demuxer, o.concealment === 'extrapolate' ? 1 : 0, o.maxExtrapolation || 0,
+                                        o.sampling === false ? 0 : 1, this.scratch.ptr);
+    this.check(s, () => 'bs_bba_decoder_create');
+    this.decoder = this.scratch.u32();
+    const d = this.decoder;
+    const bones = [];
+    for (let i = 0, n = c._bs_bba_decoder_bone_count(d); i < n; ++i)
+      bones.push({ id: c._bs_bba_decoder_bone_id(d, i), rotationOrder: c._bs_bba_decoder_rotation_order(d, i) });
+    const muscles = [];
+    for (let i = 0, n = c._bs_bba_decoder_muscle_count(d); i < n; ++i) muscles.push(c._bs_bba_decoder_muscle_id(d, i));
+    this.header = { bones, muscles, frameRate: c._bs_bba_decoder_frame_rate(d), codingMode: c._bs_bba_decoder_coding_mode(d) };
+    this.ensureBoneBuffer(bones.length);
+  }
+
+  ensureBoneBuffer(bones) {
+    const need = Math.max(1, bones) * BONE_COMPONENTS;
+    if (need <= this.boneCapacity) return;
+    if (this.boneBuffer) this.core._bsw_free(this.boneBuffer);
+    this.boneBuffer = this.core._bsw_malloc(need * 8);
+    this.boneCapacity = need;
+  }
+
+  receiveAll(frames) {
+    const c = this.core;
+    for (;;) {
+      const s = this.check(c._bs_bba_decoder_receive(this.decoder, this.frame), () => 'bs_bba_decoder_receive');
+      if (s !== Status.OK) return;
+      frames.push(this.readFrame());
+    }
+  }
+
+  // The caller-owned bs_bba_frame as a JS object (copied: it outlives the next call).
+  readFrame() {
+    const c = this.core, f = this.frame;
+    const flags = c._bs_bba_frame_flags(f);
+    this.ensureBoneBuffer(c._bs_bba_frame_bone_count(f));
+    const n = c._bsw_bba_frame_copy_bones(f, this.boneBuffer, this.boneCapacity);
+    const base = this.boneBuffer >> 3;
+    const bones = c.HEAPF64.slice(base, base + n * BONE_COMPONENTS);
+    const muscles = [];
+    for (let m = 0, count = c._bs_bba_frame_muscle_count(f); m < count; ++m) {
+      const part = (which) => {
+        const p = c._bs_bba_frame_muscle_values(f, m, which, this.scratch.ptr);
+        const k = this.scratch.u32();
+        return p ? c.HEAPF64.slice(p >> 3, (p >> 3) + k) : new Float64Array(0);
+      };
+      muscles.push({ controlPoints: part(0), weights: part(1), knots: part(2) });
+    }
+    return {
+      number: c._bs_bba_frame_number(f),
+      flags,
+      interpolated: (flags & FrameFlags.INTERPOLATED) !== 0,
+      concealed: (flags & FrameFlags.CONCEALED) !== 0,
+      bones,
+      muscles,
+    };
+  }
+
+  // Prepares a seek to `frame`: returns { offset, unitFrame }, the byte offset to push from
+  // (the intra unit at or before `frame`, from the index record; 0 when the stream has no
+  // index or it was not read yet). Frames before `frame` are not output after it.
+  seek(frame) {
+    const c = this.core;
+    let offset = 0, unitFrame = 0;
+    if (c._bsw_demuxer_seek_offset(this.demuxer, frame, this.scratch.ptr, this.scratch.ptr + 8) === Status.OK) {
+      offset = this.scratch.f64(0);
+      unitFrame = this.scratch.u32(2);
+    }
+    this.check(c._bsw_demuxer_reset(this.demuxer, offset), () => 'bs_demuxer_reset');
+    if (this.decoder) this.check(c._bs_bba_decoder_seek(this.decoder, frame), () => 'bs_bba_decoder_seek');
+    this.ended = false;
+    return { offset, unitFrame };
+  }
+
+  // The pose at `frameTime` (frames, fractional) between the last two frames received.
+  sample(frameTime) {
+    const c = this.core;
+    if (!this.decoder) return null;
+    const s = c._bs_bba_decoder_sample(this.decoder, frameTime, this.frame);
+    if (s < 0) return null;
+    return this.readFrame();
+  }
+
+  get concealedFrames() { return this.decoder ? this.core._bsw_bba_decoder_concealed_frames(this.decoder) : 0; }
+  get damagedBytes() { return this.core._bsw_demuxer_damaged_bytes(this.demuxer); }
+  get truncated() { return this.core._bs_demuxer_truncated(this.demuxer) !== 0; }
+
+  close() {
+    const c = this.core;
+    if (this.decoder) c._bs_bba_decoder_destroy(this.decoder);
+    c._bs_bba_frame_destroy(this.frame);
+    c._bs_demuxer_destroy(this.demuxer);
+    c._bsw_free(this.event);
+    if (this.boneBuffer) c._bsw_free(this.boneBuffer);
+    this.scratch.free();
+    this.decoder = this.frame = this.demuxer = this.event = this.boneBuffer = 0;
+  }
+}
+
+export class FbaStream {
+  constructor(bs, options) {
+    this.bs = bs;
+    const c = (this.core = bs.core);
+    this.scratch = new Scratch(c, 16);
+    this.check(c._bsw_fba_decoder_create(options.standardBqp ? 1 : 0, this.scratch.ptr), () => 'bs_fba_decoder_create');
+    this.decoder = this.scratch.u32();
+    this.frame = c._bsw_fba_frame_new();
+    this.face = c._bsw_fap_frame_new();
+  }
+
+  check(status, what) {
+    if (status < 0) {
+      const c = this.core;
+      throw new BonestreamError(status, this.bs.statusName(status),
+                                `${what()}: ${c.UTF8ToString(c._bs_fba_decoder_last_error(this.decoder))}`);
+    }
+    return status;
+  }
+
+  push(bytes) {
+    const c = this.core;
+    withBytes(c, bytes, (ptr, n) => this.check(c._bs_fba_decoder_send(this.decoder, ptr, n), () => 'bs_fba_decoder_send'));
+    return this.receiveAll();
+  }
+
+  end() {
+    this.check(this.core._bs_fba_decoder_flush(this.decoder), () => 'bs_fba_decoder_flush');
+    return this.receiveAll();
+  }
+
+  receiveAll() {
+    const c = this.core, f = this.frame, frames = [];
+    for (;;) {
+      const s = this.check(c._bs_fba_decoder_receive_face(this.decoder, f, this.face), () => 'bs_fba_decoder_receive');
+      if (s !== Status.OK) return frames;
+      const mask = c._bsw_fba_frame_mask(f), value = c._bsw_fba_frame_value(f) >> 2;
+      const baps = new Map();  // BAP number (1-based) -> value
+      for (let b = 0; b < FBA_NUM_BAPS; ++b) if (c.HEAPU8[mask + b]) baps.set(b + 1, c.HEAP32[value + b]);
+      frames.push({ number: c._bsw_fba_frame_number(f), flags: c._bsw_fba_frame_flags(f), skip: c._bsw_fba_frame_skip(f),
+                    bits: c._bsw_fba_frame_bits(f), baps, face: this.readFace() });
+    }
+  }
+
+  // The FAP part (SPEC-FBA.md §9): mask / value indexed by FAP number - 1, FAPs 1 and 2 in
+  // viseme / expression; null when the plane sets no FAP.
+  readFace() {
+    const c = this.core, p = this.face;
+    const m = c._bsw_fap_frame_mask(p);
+    const mask = c.HEAPU8.slice(m, m + FBA_NUM_FAPS);
+    if (!mask.some((x) => x)) return null;
+    const i32 = (ptr, n) => c.HEAP32.slice(ptr >> 2, (ptr >> 2) + n);
+    return { mask, value: i32(c._bsw_fap_frame_value(p), FBA_NUM_FAPS), viseme: i32(c._bsw_fap_frame_viseme(p), 4),
+             expression: i32(c._bsw_fap_frame_expression(p), 6) };
+  }
+
+  get frameRate() { return this.core._bs_fba_decoder_frame_rate(this.decoder); }
+
+  close() {
+    const c = this.core;
+    c._bs_fba_decoder_destroy(this.decoder);
+    c._bsw_free(this.frame);
+    c._bsw_free(this.face);
+    this.scratch.free();
+    this.decoder = this.frame = this.face = 0;
+  }
+}
+
+// "%.17g" of C printf (the conformance dumps' number format) for a JS number.
+export function formatG17(v) {
+  if (v === 0) return Object.is(v, -0) ? '-0' : '0';
+  if (!Number.isFinite(v)) return Number.isNaN(v) ? 'nan' : v > 0 ? 'inf' : '-inf';
+  const exp = Number(v.toExponential(16).split('e')[1]);
+  const strip = (s) => (s.includes('.') ? s.replace(/0+$/, '').replace(/\.$/, '') : s);
+  if (exp < -4 || exp >= 17) {
+    const [mant, e] = v.toExponential(16).split('e');
+    const n = Number(e);
+    return `${strip(mant)}e${n < 0 ? '-' : '+'}${String(Math.abs(n)).padStart(2, '0')}`;
+  }
+  return strip(v.toFixed(16 - exp));
+}

@@ -1,0 +1,128 @@
+// The WebAssembly decoder against the conformance suite: every stream of
+// conformance/streams/MANIFEST.txt decoded by bonestream.wasm (through the JS API, fed in
+// small chunks as a player would) must dump exactly its <stem>.expected.txt (the text format
+// of conformance/README.md, %.17g numbers). Also: decoding from every intra unit (bs seek)
+// gives the same frames as decoding from the start.
+//   node wasm/test/conformance_test.mjs DIST_DIR STREAMS_DIR
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const [distDir, streamsDir] = process.argv.slice(2);
+if (!distDir || !streamsDir) {
+  console.error('usage: conformance_test.mjs DIST_DIR STREAMS_DIR');
+  process.exit(2);
+}
+const { loadBonestream, formatG17 } = await import(pathToFileURL(join(distDir, 'bonestream.mjs')).href);
+const bs = await loadBonestream();
+
+const CHUNK = 61;  // bytes per push: records and units straddle chunks
+
+function bbaLine(f) {
+  let line = `${f.number} ${f.interpolated ? 'I' : 'K'}`;
+  for (let b = 0; b < f.bones.length / 16; ++b) {
+    line += ` b${b}`;
+    for (let k = 0; k < 16; ++k) line += ` ${formatG17(f.bones[b * 16 + k])}`;
+  }
+  f.muscles.forEach((m, i) => {
+    line += ` m${i} cp`;
+    for (const v of m.controlPoints) line += ` ${formatG17(v)}`;
+    line += ' w';
+    for (const v of m.weights) line += ` ${formatG17(v)}`;
+    line += ' k';
+    for (const v of m.knots) line += ` ${formatG17(v)}`;
+  });
+  return line;
+}
+
+function fbaLine(f) {
+  let line = `${f.number}`;
+  for (const [bap, v] of f.baps) line += ` ${bap}=${v}`;
+  if (f.face) {
+    const face = f.face;
+    if (face.mask[0]) line += ` F1=${face.viseme.join(',')}`;
+    if (face.mask[1]) line += ` F2=${face.expression.join(',')}`;
+    for (let k = 2; k < face.mask.length; ++k) if (face.mask[k]) line += ` F${k + 1}=${face.value[k]}`;
+  }
+  return line;
+}
+
+function decodeAll(stream, bytes, from = 0) {
+  const frames = [];
+  for (let o = from; o < bytes.length; o += CHUNK) frames.push(...stream.push(bytes.subarray(o, Math.min(o + CHUNK, bytes.length))));
+  frames.push(...stream.end());
+  return frames;
+}
+
+const INTERPOLATED_TOLERANCE = 1e-12;
+let maxInterpolatedDiff = 0, interpolatedLinesInexact = 0;
+let passed = 0, failed = 0;
+const fail = (name, why) => { ++failed; console.log(`FAIL ${name}: ${why}`); };
+
+const manifest = readFileSync(join(streamsDir, 'MANIFEST.txt'), 'utf8').split('\n').filter((l) => l && !l.startsWith('#'));
+for (const entry of manifest) {
+  const name = entry.split(' ')[0];
+  const bytes = new Uint8Array(readFileSync(join(streamsDir, name)));
+  const expected = readFileSync(join(streamsDir, name.replace(/\.(bba|fba)$/, '.expected.txt')), 'utf8');
+  const fba = name.endsWith('.fba');
+  let lines;
+  let stream;
+  try {
+    stream = fba ? bs.openFba() : bs.openBba();
+    const frames = decodeAll(stream, bytes);
+    lines = frames.map(fba ? fbaLine : bbaLine);
+  } catch (e) {
+    fail(name, `decode error: ${e.message}`);
+    continue;
+  }
+  // Key frames (K) and FBA planes byte for byte; interpolated frames (I) token by token with
+  // numbers within INTERPOLATED_TOLERANCE: their slerp calls sin/cos/acos, and emscripten's
+  // musl libm may round the last bit differently from glibc (measured: max |diff| printed).
+  const exp = expected.split('\n');
+  if (exp[exp.length - 1] === '') exp.pop();
+  let why = lines.length === exp.length ? '' : `${lines.length} frames, expected ${exp.length}`;
+  for (let i = 0; !why && i < lines.length; ++i) {
+    if (lines[i] === exp[i]) continue;
+    const a = lines[i].split(' '), b = exp[i].split(' ');
+    const interpolated = !fba && b[1] === 'I';
+    let ok = interpolated && a.length === b.length;
+    for (let k = 0; ok && k < a.length; ++k) {
+      if (a[k] === b[k]) continue;
+      const d = Math.abs(Number(a[k]) - Number(b[k]));
+      if (!(d <= INTERPOLATED_TOLERANCE)) ok = false;
+      else maxInterpolatedDiff = Math.max(maxInterpolatedDiff, d);
+    }
+    if (!ok) why = `dump differs at line ${i + 1}:\n  expected ${String(exp[i]).slice(0, 300)}\n  got      ${String(lines[i]).slice(0, 300)}`;
+    else ++interpolatedLinesInexact;
+  }
+  if (why) {
+    fail(name, why);
+    stream.close();
+    continue;
+  }
+  // Random access (BBA): from every intra unit, the tail of the same dump.
+  if (!fba) {
+    const intra = [];
+    const probe = bs.openBba({ onEvent: (ev) => { if (ev.type === 'unit' && ev.intra) intra.push(ev.frame); } });
+    decodeAll(probe, bytes);
+    probe.close();
+    let ok = true;
+    for (const f of intra) {
+      const { offset } = stream.seek(f);
+      const tail = decodeAll(stream, bytes, offset).map(bbaLine);
+      const first = lines.findIndex((l) => l.startsWith(`${f} `));
+      if (first < 0 || tail.join('\n') !== lines.slice(first).join('\n')) {
+        fail(name, `decoding from the intra unit of frame ${f} (byte ${offset}) differs from decoding from the start`);
+        ok = false;
+        break;
+      }
+    }
+    if (!ok) { stream.close(); continue; }
+  }
+  stream.close();
+  ++passed;
+  console.log(`ok   ${name} (${lines.length} frames)`);
+}
+console.log(`interpolated frames not byte-exact: ${interpolatedLinesInexact} lines, max |difference| ${maxInterpolatedDiff.toExponential(3)} (tolerance ${INTERPOLATED_TOLERANCE}); key frames and FBA byte-exact`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 && passed > 0 ? 0 : 1);
