@@ -1,5 +1,5 @@
 // Bundles the player: node build.mjs WASM_DIST_DIR OUT_DIR -> OUT_DIR/{index.html, main.js,
-// decoder_worker.js, bonestream_core.wasm}. The WASM wrapper (WASM_DIST_DIR/bonestream.mjs,
+// decoder_worker.js, bonestream_core.wasm} and OUT_DIR/embed/ (examples/embed.html + the WASM files). The WASM wrapper (WASM_DIST_DIR/bonestream.mjs,
 // made by wasm/build.sh) is bundled into the worker; the .wasm sits beside it.
 import { build } from 'esbuild';
 import { copyFileSync, mkdirSync } from 'node:fs';
@@ -26,4 +26,8 @@ await build({
 });
 copyFileSync(join(here, 'index.html'), join(out, 'index.html'));
 copyFileSync(join(dist, 'bonestream_core.wasm'), join(out, 'bonestream_core.wasm'));
+// /embed/: the README's example of embedding the decoder, with the three files of the WASM build
+mkdirSync(join(out, 'embed'), { recursive: true });
+copyFileSync(join(here, 'examples/embed.html'), join(out, 'embed/index.html'));
+for (const f of ['bonestream.mjs', 'bonestream_core.mjs', 'bonestream_core.wasm']) copyFileSync(join(dist, f), join(out, 'embed', f));
 console.log(`player built into ${out}`);

@@ -1,4 +1,5 @@
-// A tiny static file server on 127.0.0.1 (the tests' and `make player`'s): serves ROOT, and
+// A tiny static file server on 127.0.0.1 (the tests' and `make player`'s): serves ROOT (a
+// folder's index.html for a path ending in /), and
 // /data/... from DATA_DIR (models and streams). node serve.mjs ROOT DATA_DIR [PORT] (0: a free
 // port); prints "http://127.0.0.1:PORT/" when listening.
 import { createServer } from 'node:http';
@@ -14,7 +15,8 @@ export function serve(root, dataDir, port = 0) {
     const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
     const prefix = path.startsWith('/data/') ? '/data/' : '/';
     const base = roots[prefix];
-    const file = normalize(join(base, path.slice(prefix.length) || 'index.html'));
+    const rel = path.slice(prefix.length);
+    const file = normalize(join(base, !rel || rel.endsWith('/') ? rel + 'index.html' : rel));
     let st = null;
     try { if (file === base || file.startsWith(base + sep)) st = statSync(file); } catch { st = null; }
     if (!st || !st.isFile()) {

@@ -167,6 +167,39 @@ try {
     await page.close();
   }
 
+  // 3b. a flipped byte in a unit of a clip with an intra unit every 10 frames: a DAMAGE event,
+  // the frames up to the next intra unit concealed (held), the rest decoded
+  {
+    run('bap_encode', [modelPath, '--intra-period', '10', '-o', join(data, 'clip_ip10.bba')]);
+    const ip = new Uint8Array(readFileSync(join(data, 'clip_ip10.bba')));
+    const ipUnits = [];
+    const p2 = bs.openBba({ onEvent: (e) => { if (e.type === 'unit') ipUnits.push({ offset: e.offset, size: e.size, frame: e.frame, intra: e.intra }); } });
+    p2.push(ip); p2.end(); p2.close();
+    const k = ipUnits.findIndex((u) => !u.intra && u.frame > 10);
+    const bad = ip.slice();
+    bad[ipUnits[k].offset + Math.floor(ipUnits[k].size / 2)] ^= 0x5a;
+    writeFileSync(join(data, 'damaged.bba'), bad);
+    const f = ipUnits[k].frame;
+    const page = await open(`model=/data/model.glb&stream=/data/damaged.bba&paused=1&t=${f / fps}`);
+    const s = await state(page);
+    const line = s.overlay.split('\n').find((l) => /concealed frames/.test(l)) || '';
+    check(s.frame === f && s.frameConcealed && s.concealed > 0 && /concealed frames [1-9]/.test(line) && s.lastFrame === frameCount - 1,
+          `a flipped byte in the unit of frame ${f}: frame ${s.frame} is shown concealed, ${s.concealed} frames concealed, frames up to ${s.lastFrame} out; overlay "${line}"`);
+    await page.close();
+  }
+
+  // 3c. the README's embedding example (/embed/) decodes the clip
+  {
+    const page = await browser.newPage();
+    page.on('pageerror', (e) => pageErrors.push(String(e)));
+    await page.goto(`${base}embed/?stream=/data/clip.bba`);
+    await page.waitForFunction(() => { const o = document.getElementById('out'); return o && !o.textContent.startsWith('decoding'); }, null, { timeout: 20000 });
+    const text = await page.evaluate(() => document.getElementById('out').textContent);
+    check(text.startsWith(`${frameCount} frames at ${fps} fps`) && /truncated: false/.test(text),
+          `the embedding example decodes the clip: "${text.split('\n')[0]}"`);
+    await page.close();
+  }
+
   // 4. screenshot: the model covers a plausible part of the view
   {
     const page = await open(`model=/data/model.glb&stream=/data/clip.bba&t=${frames[1] / fps}&paused=1`);
