@@ -14,6 +14,7 @@ let bytes = new Uint8Array(0);
 let loaded = 0;
 let complete = false;
 let kind = 'bba';
+let generation = 0;  // of the page's last seek: frames decoded after it carry it
 const SEEK_CHUNK = 64 * 1024;
 
 function grow(chunk) {
@@ -52,19 +53,20 @@ async function open(source, name) {
       self.postMessage({ type: 'header', header: stream.header, total });
       headerSent = true;
     }
-    post(frames, 0);
+    post(frames, generation);
     self.postMessage(status());
   }
   const frames = stream.end();
   complete = true;
   if (!stream.header) throw new Error(`${name}: no stream header (not a .bba stream, or truncated before its header)`);
-  post(frames, 0);
+  post(frames, generation);
   for (const d of stream.damage) self.postMessage({ type: 'damage', offset: d.offset, size: d.size, message: d.message });
   self.postMessage({ ...status(), type: 'end', truncated: stream.truncated,
                      damage: stream.damage.map((d) => d.message), unitErrors: stream.unitErrors });
 }
 
-function seek(frame, generation) {
+function seek(frame, seekGeneration) {
+  generation = seekGeneration;
   const { offset, unitFrame } = stream.seek(frame);
   self.postMessage({ type: 'seeking', frame, offset, unitFrame, generation });
   for (let o = offset; o < loaded; o += SEEK_CHUNK) post(stream.push(bytes.subarray(o, Math.min(o + SEEK_CHUNK, loaded))), generation);
