@@ -2,7 +2,8 @@
 // conformance/streams/MANIFEST.txt decoded by bonestream.wasm (through the JS API, fed in
 // small chunks as a player would) must dump exactly its <stem>.expected.txt (the text format
 // of conformance/README.md, %.17g numbers). Also: decoding from every intra unit (bs seek)
-// gives the same frames as decoding from the start.
+// gives the same frames as decoding from the start, and sample() at the newest frame's time
+// gives it and holds it after.
 //   node wasm/test/conformance_test.mjs DIST_DIR STREAMS_DIR
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -67,10 +68,20 @@ for (const entry of manifest) {
   const fba = name.endsWith('.fba');
   let lines;
   let stream;
+  let sampleWhy = '';
   try {
     stream = fba ? bs.openFba() : bs.openBba();
     const frames = decodeAll(stream, bytes);
     lines = frames.map(fba ? fbaLine : bbaLine);
+    // sample(): at the newest frame's time it gives that frame exactly, after it holds it
+    if (!fba && frames.length >= 2) {
+      const b = frames[frames.length - 1];
+      const same = (x, y) => x && x.bones.length === y.bones.length && x.bones.every((v, i) => v === y.bones[i]);
+      // (at the older one's time it interpolates: Euler -> quaternion -> Euler, an equivalent
+      // triple, not compared here; the C API test checks sampling halfway)
+      if (!same(stream.sample(b.number), b)) sampleWhy = `sample(${b.number}) is not frame ${b.number}`;
+      if (!sampleWhy && !same(stream.sample(b.number + 2.5), b)) sampleWhy = `sample(${b.number + 2.5}) does not hold frame ${b.number}`;
+    }
   } catch (e) {
     fail(name, `decode error: ${e.message}`);
     continue;
@@ -95,6 +106,7 @@ for (const entry of manifest) {
     if (!ok) why = `dump differs at line ${i + 1}:\n  expected ${String(exp[i]).slice(0, 300)}\n  got      ${String(lines[i]).slice(0, 300)}`;
     else ++interpolatedLinesInexact;
   }
+  if (!why && sampleWhy) why = sampleWhy;
   if (why) {
     fail(name, why);
     stream.close();
