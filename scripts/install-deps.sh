@@ -7,7 +7,7 @@ PACKAGES=(cmake make g++ libglm-dev libtinygltf-dev libdraco-dev zlib1g-dev nloh
           # transport (MP4/DASH/MQTT tools and their tests: real servers on loopback)
           libcurl4-openssl-dev libmosquitto-dev mosquitto nginx
           # browser player: the WASM build and the headless-browser tests
-          emscripten chromium nodejs npm)
+          emscripten chromium)
 if [ "${1:-}" = "--extra" ]; then
   # fuzzing and plotting: only `make fuzz` and `make bench` need these
   PACKAGES+=(clang libclang-rt-14-dev gnuplot-nox)
