@@ -1,18 +1,46 @@
 // The C API of the .bba side: bs_demuxer over codec::BbaDemuxer, bs_bba_decoder over
 // codec::BbaDecoder, bs_bba_frame over codec::BbaDecodedFrame (caller-owned, reused).
 #include <memory>
+#include <vector>
 
 #include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_demuxer.hpp"
+#include "bonestream/codec/mp4_demuxer.hpp"
 #include "c_api_handle.hpp"
 
 using namespace bonestream::capi;
 namespace codec = bonestream::codec;
 
+// A .bba demuxer, or (first box ftyp/styp/moov/moof, or BS_DEMUX_MP4) an MP4 one whose
+// track and samples are given as the same HEADER / MODEL / UNIT events.
 struct bs_demuxer : HandleBase {
-  explicit bs_demuxer(codec::BbaDemuxerOptions o) : demux(o) {}
+  explicit bs_demuxer(codec::BbaDemuxerOptions o, int mode) : demux(o), detect(mode == 0), mp4(mode == BS_DEMUX_MP4) {}
   codec::BbaDemuxer demux;
   codec::BbaDemuxEvent event;  // the last event (its pointers and message live here)
+  bool detect = false;          // still deciding between .bba and MP4 (the first 8 bytes)
+  bool mp4 = false;
+  std::vector<uint8_t> head;    // bytes held while deciding
+  codec::Mp4Demuxer mp4demux;
+  bool mp4_header = false;      // the track was read: header is valid
+  bool mp4_model_pending = false;
+  codec::BbaHeader header;
+
+  bool have_header() const { return mp4 ? mp4_header : demux.have_header(); }
+  const codec::BbaHeader& stream_header() const { return mp4 ? header : demux.header(); }
+  void Feed(const uint8_t* data, size_t size) {
+    if (mp4) {
+      mp4demux.Push(data, size);
+    } else {
+      demux.Push(data, size);
+    }
+  }
+  void Decide(bool force) {  // with 8 bytes (or at the end of the input)
+    if (!detect || (head.size() < 8 && !force)) return;
+    detect = false;
+    mp4 = codec::LooksLikeMp4(head.data(), head.size());
+    Feed(head.data(), head.size());
+    head.clear();
+  }
 };
 
 struct bs_bba_decoder : HandleBase {
@@ -25,14 +53,58 @@ struct bs_bba_frame {
   codec::BbaDecodedFrame frame;
 };
 
+namespace {
+
+// The MP4 demuxer's events as .bba events: the track gives HEADER (and MODEL), each sample a
+// UNIT (offset = the sample's file offset). An MP4 error is final and returned as a status.
+bs_status NextMp4(bs_demuxer& h, bs_event* event) {
+  *event = bs_event{};
+  event->message = "";
+  event->error = BS_OK;
+  const codec::Mp4TrackInfo& t = h.mp4demux.track();
+  if (h.mp4_model_pending) {
+    h.mp4_model_pending = false;
+    event->type = BS_EVENT_MODEL;
+    event->model_type = static_cast<int>(t.model_type);
+    event->data = t.model.data();
+    event->data_size = t.model.size();
+    return BS_OK;
+  }
+  codec::Mp4DemuxEvent ev;
+  auto r = h.mp4demux.Next(&ev);
+  if (!r.ok()) return h.Fail(r.error());
+  if (*r == codec::Mp4DemuxStatus::kAgain) return BS_AGAIN;
+  if (*r == codec::Mp4DemuxStatus::kEnd) return BS_END;
+  if (ev.type == codec::Mp4DemuxEventType::kTrack) {
+    auto header = codec::ParseBbaHeader(t.decoder_specific_info.data() + 1, t.decoder_specific_info.size() - 1);
+    if (!header.ok()) return h.Fail(header.error());
+    h.header = std::move(*header);
+    h.mp4_header = true;
+    h.mp4_model_pending = t.model_type != codec::BbaModelType::kNone;
+    event->type = BS_EVENT_HEADER;
+    return BS_OK;
+  }
+  event->type = BS_EVENT_UNIT;
+  event->offset = ev.sample.offset;
+  event->size = ev.sample.size;
+  event->frame_number = ev.sample.frame_number;
+  event->intra = ev.sample.sync ? 1 : 0;
+  event->data = ev.sample.data;
+  event->data_size = ev.sample.size;
+  return BS_OK;
+}
+
+}  // namespace
+
 extern "C" {
 
 // ---- demuxer ----
 
 bs_status bs_demuxer_create(int join_mid_stream, bs_demuxer** out) {
+  if (join_mid_stream < 0 || join_mid_stream > BS_DEMUX_MP4) return BS_ERR_INVALID_ARGUMENT;
   codec::BbaDemuxerOptions o;
   o.expect_preamble = join_mid_stream == 0;
-  return Create(out, o);
+  return Create(out, o, join_mid_stream);
 }
 
 void bs_demuxer_destroy(bs_demuxer* demuxer) { delete demuxer; }
@@ -40,14 +112,24 @@ void bs_demuxer_destroy(bs_demuxer* demuxer) { delete demuxer; }
 bs_status bs_demuxer_push(bs_demuxer* demuxer, const uint8_t* data, size_t size) {
   return Call(demuxer, [&](bs_demuxer& h) {
     if (data == nullptr && size > 0) return h.Fail(BS_ERR_INVALID_ARGUMENT, "bs_demuxer_push: null data");
-    h.demux.Push(data, size);
+    if (h.detect) {
+      h.head.insert(h.head.end(), data, data + size);
+      h.Decide(false);
+    } else {
+      h.Feed(data, size);
+    }
     return BS_OK;
   });
 }
 
 bs_status bs_demuxer_push_end(bs_demuxer* demuxer) {
   return Call(demuxer, [&](bs_demuxer& h) {
-    h.demux.PushEnd();
+    h.Decide(true);
+    if (h.mp4) {
+      h.mp4demux.PushEnd();
+    } else {
+      h.demux.PushEnd();
+    }
     return BS_OK;
   });
 }
@@ -55,6 +137,8 @@ bs_status bs_demuxer_push_end(bs_demuxer* demuxer) {
 bs_status bs_demuxer_next(bs_demuxer* demuxer, bs_event* event) {
   return Call(demuxer, [&](bs_demuxer& h) {
     if (event == nullptr) return h.Fail(BS_ERR_INVALID_ARGUMENT, "bs_demuxer_next: null event");
+    if (h.detect) return BS_AGAIN;
+    if (h.mp4) return NextMp4(h, event);
     const codec::BbaDemuxStatus s = h.demux.Next(&h.event);
     if (s == codec::BbaDemuxStatus::kAgain) return BS_AGAIN;
     if (s == codec::BbaDemuxStatus::kEnd) return BS_END;
@@ -94,6 +178,7 @@ bs_status bs_demuxer_next(bs_demuxer* demuxer, bs_event* event) {
 
 bs_status bs_demuxer_reset(bs_demuxer* demuxer, uint64_t offset) {
   return Call(demuxer, [&](bs_demuxer& h) {
+    if (h.mp4 || h.detect) return h.Fail(BS_ERR_UNSUPPORTED, "bs_demuxer_reset: an MP4 input cannot be reset (push the init segment and the media segment to start at into a new demuxer)");
     h.demux.Reset(offset);
     return BS_OK;
   });
@@ -110,7 +195,7 @@ bs_status bs_demuxer_seek_offset(const bs_demuxer* demuxer, uint32_t frame, uint
 }
 
 int bs_demuxer_has_header(const bs_demuxer* demuxer) {
-  return Get(demuxer, [](const bs_demuxer& h) { return h.demux.have_header() ? 1 : 0; });
+  return Get(demuxer, [](const bs_demuxer& h) { return h.have_header() ? 1 : 0; });
 }
 
 int bs_demuxer_truncated(const bs_demuxer* demuxer) {
@@ -129,7 +214,7 @@ bs_status bs_bba_decoder_create(const bs_demuxer* demuxer, const bs_bba_decoder_
   if (demuxer == nullptr || out == nullptr) return BS_ERR_INVALID_ARGUMENT;
   *out = nullptr;
   std::lock_guard<std::mutex> lock(demuxer->mu);
-  if (!demuxer->demux.have_header()) return BS_ERR_INVALID_ARGUMENT;
+  if (!demuxer->have_header()) return BS_ERR_INVALID_ARGUMENT;
   codec::BbaDecoderOptions o;
   if (options != nullptr) {
     o.concealment = options->concealment == BS_CONCEAL_EXTRAPOLATE ? codec::BbaConcealment::kExtrapolate
@@ -141,7 +226,7 @@ bs_status bs_bba_decoder_create(const bs_demuxer* demuxer, const bs_bba_decoder_
   const bs_status s = Create(&d);
   if (s != BS_OK) return s;
   const bs_status init = Call(d, [&](bs_bba_decoder& h) {
-    auto st = h.dec.Init(demuxer->demux.header(), o);
+    auto st = h.dec.Init(demuxer->stream_header(), o);
     return st.ok() ? BS_OK : h.Fail(st.error());
   });
   if (init != BS_OK) {

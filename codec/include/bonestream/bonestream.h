@@ -141,8 +141,15 @@ typedef struct bs_event {
   uint32_t last_frame;
 } bs_event;
 
-/* join_mid_stream: 0 for a stream read from its start; 1 for a receiver joining a live
- * stream (bytes are skipped up to the first header record). */
+/* join_mid_stream: 0 for a stream read from its start: a .bba stream, or an MP4 file (moov
+ * first: the samples come out as their bytes arrive) or a DASH init segment followed by media
+ * segments from any segment on, told apart by the first box (ftyp, styp, moov, moof); 1 for
+ * a receiver joining a live .bba stream (bytes are skipped up to the first header record);
+ * BS_DEMUX_MP4 (2): MP4 / DASH segments only. From MP4 the demuxer gives HEADER, MODEL (when
+ * the track has a model item) and one UNIT per sample, then BS_END (no END record); an MP4
+ * error (byte offset and box named in bs_demuxer_last_error) is a negative status and final;
+ * bs_demuxer_reset and bs_demuxer_seek_offset are BS_ERR_UNSUPPORTED there. */
+#define BS_DEMUX_MP4 2
 bs_status bs_demuxer_create(int join_mid_stream, bs_demuxer** out);
 void bs_demuxer_destroy(bs_demuxer* demuxer);
 bs_status bs_demuxer_push(bs_demuxer* demuxer, const uint8_t* data, size_t size);
