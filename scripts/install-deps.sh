@@ -27,16 +27,16 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-# The Khronos glTF validator for the tests (tests/js/package-lock.json pins it).
+# The Khronos glTF validator and mp4box.js (GPAC's MP4 parser) for the tests (tests/js/package-lock.json pins them).
 JS_DIR="$(cd "$(dirname "$0")/.." && pwd)/tests/js"
 if ! command -v npm >/dev/null && [ "$(id -u)" -eq 0 ]; then
-  # optional: only the glTF validator test needs it; a failure here is not fatal
+  # optional: only the glTF validator and mp4box.js tests need it; a failure here is not fatal
   apt-get install -y -qq --no-install-recommends npm >/dev/null 2>&1 || true
 fi
 if ! command -v npm >/dev/null; then
-  echo "install-deps: npm is not available: the glTF validator test (gltf_validator_test) will be skipped" >&2
-elif [ ! -d "$JS_DIR/node_modules/gltf-validator" ]; then
-  echo "install-deps: npm ci in tests/js (gltf-validator)" >&2
+  echo "install-deps: npm is not available: the glTF validator and mp4box.js tests (gltf_validator_test, Mp4BoxJs*) will be skipped" >&2
+elif [ ! -d "$JS_DIR/node_modules/gltf-validator" ] || [ ! -d "$JS_DIR/node_modules/mp4box" ]; then
+  echo "install-deps: npm ci in tests/js (gltf-validator, mp4box)" >&2
   (cd "$JS_DIR" && npm ci --no-audit --no-fund --silent) ||
-    echo "install-deps: npm ci failed (offline?): gltf_validator_test will fail until it succeeds" >&2
+    echo "install-deps: npm ci failed (offline?): gltf_validator_test and the mp4box.js test will fail until it succeeds" >&2
 fi

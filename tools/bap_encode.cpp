@@ -1,4 +1,4 @@
-// bap_encode: motion (BVH, glTF, MPEG-4 .bap) -> a BBA (.bba) or FBA (.fba) stream.
+// bap_encode: motion (BVH, glTF, MPEG-4 .bap) -> a BBA (.bba, .mp4) or FBA (.fba) stream.
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -9,6 +9,7 @@
 #include "bba_stream_io.hpp"
 #include "command_line.hpp"
 #include "option_rules.hpp"
+#include "mp4_io.hpp"
 #include "output_plan.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
@@ -54,10 +55,17 @@ int main(int argc, char** argv) {
   SetUpCommandLine(kTool, app, &common, true,
                    "  bap_encode walk.bvh -o walk.bba --q 4 --stats walk.json\n"
                    "  bap_encode model.glb -o clip.bba --embed-model     # skin + weights travel in the file\n"
+                   "  bap_encode walk.bvh -o walk.mp4                  # MP4 file (moov first), one BBA track\n"
+                   "  bap_encode walk.bvh -o walk_frag.mp4 --fragment 2  # fragmented MP4, a fragment per >= 2 s\n"
                    "  bap_encode dance.bap -o dance.fba --q 2 --recon dance_recon.bap\n"
                    "  cat walk.bvh | bap_encode - -o - --latency low | bba_decode - -o out.bvh");
   app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap; - = BVH on standard input")->required();
-  app.add_option("-o,--output", output, "output stream: .bba (any input) or .fba (.bap or .fap input); - = .bba on standard output (no index)")->required();
+  app.add_option("-o,--output", output, "output stream: .bba or .mp4 (any input but .fap) or .fba (.bap or .fap input); - = .bba on standard output (no index)")->required();
+  double fragment_s = 0;
+  bool faststart = true;
+  auto* fragment_opt = app.add_option("--fragment", fragment_s, ".mp4: fragmented MP4 (moov + mvex, then moof/mdat fragments of at least S seconds, each from an intra unit)")
+                           ->check(CLI::PositiveNumber);
+  auto* faststart_opt = app.add_flag("--faststart,!--no-faststart", faststart, ".mp4: moov before mdat, so that a reader can stream the file (default on)");
   bool repeat_model = false;
   std::string latency;
   auto* repeat_opt = app.add_flag("--repeat-model", repeat_model, ".bba: repeat the header and model before every intra unit (receivers can join mid-stream)");
@@ -104,11 +112,14 @@ int main(int argc, char** argv) {
   rules.OnlyWith(recon_opt, in_ext == "bap" || in_ext == "fap", "the reconstruction is written as .bap / .fap, for .bap / .fap input only");
   rules.OnlyWith(strict_opt, in_ext == "bap", "it checks .bap mask lines; the input is ." + in_ext);
   rules.OnlyWith(union_opt, out_ext == "fba", "it is an option of the .fba encoder");
-  rules.OnlyWith(embed_opt, out_ext == "bba" && (in_ext == "gltf" || in_ext == "glb"),
-                 "only a glTF input carries a skinned model and only .bba has a model chunk");
+  rules.OnlyWith(embed_opt, (out_ext == "bba" || out_ext == "mp4") && (in_ext == "gltf" || in_ext == "glb"),
+                 "only a glTF input carries a skinned model and only .bba / .mp4 carry a model");
+  for (auto* o : {fragment_opt, faststart_opt}) rules.OnlyWith(o, out_ext == "mp4", "it is an option of the .mp4 writer");
+  rules.OnlyWith(faststart_opt, fragment_opt->count() == 0, "a fragmented file always has its moov first");
   for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
   rules.OnlyWith(clamp_opt, in_ext != "bap" && in_ext != "fap", "it clamps skeleton joints: .bvh / glTF input");
-  for (auto* o : {repeat_opt, latency_opt}) rules.OnlyWith(o, out_ext == "bba", "it is an option of the .bba container / encoder");
+  rules.OnlyWith(repeat_opt, out_ext == "bba", "it is an option of the .bba container");
+  rules.OnlyWith(latency_opt, out_ext == "bba" || out_ext == "mp4", "it is an option of the BBA encoder (.bba / .mp4)");
   (void)intra_opt;
   if (!rules.ok()) return rules.exit_code();
 
@@ -140,8 +151,12 @@ int main(int argc, char** argv) {
     const int rc = out_ext == "fba" ? RunBapToFba(fba) : out_ext == "bba" ? RunBapToBba(fba, settings) : -1;
     if (rc >= 0) return rc == kExitOk ? plan.Commit(kTool) : rc;
   }
-  if (out_ext != "bba") {
-    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba file for ." + in_ext + " input"));
+  if (in_ext == "bap" && out_ext == "mp4") {
+    return ReportError(kTool, MakeError(ErrorCode::kUnsupported, output + ": an FBA track in MP4 is not written yet: encode the .bap to .fba, "
+                                                                          "or to a BBA track (.bvh / glTF input)"));
+  }
+  if (out_ext != "bba" && out_ext != "mp4") {
+    return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba or .mp4 file for ." + in_ext + " input"));
   }
   auto clip = LoadSkeletalClipOrStdin(input, gltf_fps);
   if (!clip.ok()) return ReportError(kTool, clip.error());
@@ -160,7 +175,14 @@ int main(int argc, char** argv) {
   codec::BbaMuxerOptions mux;
   mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
   mux.repeat_model = repeat_model;
-  const std::vector<uint8_t> bytes = codec::SerializeBbaFile(report->file, mux);
+  std::vector<uint8_t> bytes;
+  if (out_ext == "mp4") {
+    auto mp4 = BbaToMp4(report->file, static_cast<uint32_t>(report->frames), {.faststart = faststart, .fragment_seconds = fragment_s});
+    if (!mp4.ok()) return ReportError(kTool, InFile(output, mp4.error()));
+    bytes = std::move(*mp4);
+  } else {
+    bytes = codec::SerializeBbaFile(report->file, mux);
+  }
   // the size and rate reported are those of the file written (an index only in files, the
   // header and model again at each intra unit with --repeat-model), not of the job's default layout
   report->bytes = bytes.size();

@@ -1,4 +1,4 @@
-// bba_decode: a .bba (or .fba) stream -> motion (BVH, JSON, .bap).
+// bba_decode: a .bba (or .fba, or an MP4 BBA track) stream -> motion (BVH, JSON, .bap).
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +11,7 @@
 #include "bvh_precision.hpp"
 #include "command_line.hpp"
 #include "option_rules.hpp"
+#include "mp4_io.hpp"
 #include "output_plan.hpp"
 #include "fba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
@@ -47,9 +48,10 @@ int main(int argc, char** argv) {
                    "  bba_decode walk.bba -o walk.bvh\n"
                    "  bba_decode walk.bba -o walk.json --from-frame 300\n"
                    "  bba_decode dance.fba -o dance.bap --stats dance.json\n"
+                   "  bba_decode walk.mp4 -o walk.bvh                 # the BBA track of an MP4 (progressive or fragmented)\n"
                    "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
-  app.add_option("input", input, "stream: .bba or .fba; - = standard input (.bba)")->required();
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA track; also a DASH init segment + media segments concatenated) or .fba; - = standard input (.bba)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
       ->check(CLI::IsMember({"bvh", "json"}));
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
   OptionRules rules(kTool);
   rules.OnlyWith(from_opt, in_ext != "fba", ".fba streams are decoded from their first frame (no seek yet)");
   rules.OnlyWith(strict_opt, in_ext != "fba", "an .fba stream has no units to conceal: any damage already stops it");
+  rules.OnlyWith(strict_opt, !IsMp4Name(input), "an MP4 file is read strictly (any damaged box is an error)");
   rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
   if (!rules.ok()) return rules.exit_code();
   OutputPlan plan(kTool);
@@ -84,10 +87,15 @@ int main(int argc, char** argv) {
   if (out_ext != "bvh" && out_ext != "json") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be .bvh or .json"));
   }
-  std::FILE* in = IsStdio(input) ? stdin : std::fopen(input.c_str(), "rb");
-  if (!in) return ReportError(kTool, MakeError(ErrorCode::kIo, input + ": cannot open: " + std::strerror(errno)));
-  auto decoded = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input, {.strict = strict, .from_frame = from_frame});
-  if (in != stdin) std::fclose(in);
+  auto decode = [&]() -> Result<StreamDecodeReport> {
+    if (IsMp4Name(input)) return DecodeMp4File(input, from_frame);
+    std::FILE* in = IsStdio(input) ? stdin : std::fopen(input.c_str(), "rb");
+    if (!in) return MakeError(ErrorCode::kIo, input + ": cannot open: " + std::strerror(errno));
+    auto r = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input, {.strict = strict, .from_frame = from_frame});
+    if (in != stdin) std::fclose(in);
+    return r;
+  };
+  auto decoded = decode();
   if (!decoded.ok()) return ReportError(kTool, decoded.error());
   if (from_frame > decoded->last_frame)
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, "--from-frame " + std::to_string(from_frame) + ": " + input +

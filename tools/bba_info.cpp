@@ -13,6 +13,7 @@
 #include "bonestream/codec/bba_dct.hpp"
 #include "bonestream/scene/rotation.hpp"
 #include "bonestream/scene/skeleton_chunk.hpp"
+#include "mp4_io.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
   bool json = false, frames = false;
   CommonOptions common;
   SetUpCommandLine(kTool, app, &common, false, "  bba_info walk.bba\n  bba_info walk.bba --frames\n  bba_info dance.fba --json");
-  app.add_option("input", input, "stream: .bba or .fba")->required();
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA track) or .fba")->required();
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--frames", frames, "list every access unit (text mode)");
   // FBA-HOOK: options of the .fba path
@@ -121,12 +122,15 @@ int main(int argc, char** argv) {
   // FBA-HOOK: .fba input dispatch
   if (Extension(input) == "fba") return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
 
-  auto file = codec::ReadBbaFile(input);
-  if (!file.ok()) return ReportError(kTool, file.error());
+  auto in = ReadStreamFile(input);
+  if (!in.ok()) return ReportError(kTool, in.error());
+  const codec::BbaFile* file = &in->file;
+  const bool mp4 = in->container == StreamContainer::kMp4;
   const codec::BbaHeader& h = file->header;
   nlohmann::json doc;
   doc["file"] = input;
-  doc["bytes"] = codec::SerializeBbaFile(*file).size();
+  doc["bytes"] = in->bytes;
+  doc["container"] = mp4 ? "mp4" : "bba";
   doc["header"] = {{"version", h.version},
                    {"fps", h.frame_rate},
                    {"mode", h.mode == codec::BbaCodingMode::kDct ? "dct" : "predictive"},
@@ -208,7 +212,7 @@ int main(int argc, char** argv) {
     std::printf("%s\n", doc.dump(2).c_str());
     return kExitOk;
   }
-  std::printf("%s: %zu bytes, BBA stream version %u\n", input.c_str(), doc["bytes"].get<size_t>(), h.version);
+  std::printf("%s: %zu bytes, %sBBA stream version %u\n", input.c_str(), doc["bytes"].get<size_t>(), mp4 ? "MP4 file, one track: " : "", h.version);
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());

@@ -34,6 +34,7 @@
 #include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "skeleton_match.hpp"
+#include "mp4_io.hpp"
 #include "tool_common.hpp"
 
 using namespace bonestream;
@@ -312,7 +313,7 @@ int Run(int argc, char** argv) {
     posed = poser->PoseDeltas(m.frames[static_cast<size_t>(frame)]);
     what = "frame " + std::to_string(frame) + " of its own stream";
   } else if (stream_opt->count() > 0 || scene_stream) {
-    auto file = codec::ReadBbaFile(stream_path);
+    auto file = ReadBbaOrMp4File(stream_path);
     if (!file.ok()) return ReportError(kTool, file.error());
     auto clip = DecodeBbaToClip(*file);
     if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));

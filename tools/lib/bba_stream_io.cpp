@@ -10,6 +10,7 @@
 #include "bonestream/codec/bba_demuxer.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/bvh.hpp"
+#include "mp4_io.hpp"
 
 namespace bonestream::tools {
 namespace {
@@ -184,6 +185,21 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
     report.messages.push_back("frames after " + std::to_string(last_frame) + " lost (the stream is cut short; their number is unknown)");
   }
   report.concealed_frames = decoder.concealed_frames();
+  return report;
+}
+
+Result<StreamDecodeReport> DecodeMp4File(const std::string& path, uint32_t from_frame) {
+  BS_ASSIGN_OR_RETURN(StreamFile in, ReadStreamFile(path));
+  StreamDecodeReport report;
+  const size_t first = in.file.SeekUnit(from_frame);
+  auto clip = DecodeBbaToClip(in.file, first);
+  if (!clip.ok()) return MakeError(clip.error().code, path + ": " + clip.error().message);
+  report.clip = std::move(*clip);
+  report.header = in.file.header;
+  report.bytes = in.bytes;
+  if (!in.file.units.empty() && !report.clip.motion.frames.empty()) {
+    report.last_frame = in.file.units[first].frame_number + static_cast<uint32_t>(report.clip.motion.frames.size()) - 1;
+  }
   return report;
 }
 

@@ -47,5 +47,9 @@ struct StreamDecodeReport {
 // Decodes a .bba stream from `in` (read in 64 KiB chunks) into a skeleton and motion.
 // Version-1 files are read whole (their single UNIT chunk cannot be streamed).
 Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& name, const StreamDecodeOptions& options);
+// The BBA track of an MP4 file (progressive, fragmented, or a DASH init segment followed by
+// media segments), read whole and strictly, decoded from the last intra unit at or before
+// `from_frame`.
+Result<StreamDecodeReport> DecodeMp4File(const std::string& path, uint32_t from_frame);
 
 }  // namespace bonestream::tools

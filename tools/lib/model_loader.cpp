@@ -8,6 +8,7 @@
 #include "bonestream/scene/sb_xmt.hpp"
 #include "bonestream/scene/armature_bake.hpp"
 #include "skeleton_match.hpp"
+#include "mp4_io.hpp"
 #include "tool_common.hpp"
 
 namespace bonestream::tools {
@@ -32,8 +33,8 @@ Result<LoadedModel> LoadModel(const std::string& path) {
     out.warnings = std::move(s.warnings);
   } else if (kind == "sbm") {
     BS_ASSIGN_OR_RETURN(out.model, scene::ReadSbm(path, &out.animations));
-  } else if (Extension(path) == "bba") {
-    BS_ASSIGN_OR_RETURN(codec::BbaFile file, codec::ReadBbaFile(path));
+  } else if (Extension(path) == "bba" || IsMp4Name(path)) {
+    BS_ASSIGN_OR_RETURN(codec::BbaFile file, ReadBbaOrMp4File(path));
     if (file.model.type != codec::BbaModelType::kSbm) {
       return MakeError(ErrorCode::kInvalidArgument, path + ": the stream carries no model (only a skeleton); give the model "
                                                            "and the stream: MODEL --stream " + path + " (or encode with --embed-model)");
