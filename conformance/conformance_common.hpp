@@ -20,6 +20,8 @@
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/codec/iso_box.hpp"
+#include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/codec/status.hpp"
 
 namespace bonestream::conformance {
@@ -264,8 +266,24 @@ inline bool EndsWith(const std::string& s, const std::string& suffix) {
 
 // The BBA dump, after checking that decoding from every intra unit (a random-access point)
 // gives the same frames as decoding from the start.
+// An .mp4 stream is its BBA track (SPEC.md "MP4 files and DASH segments"); its features
+// add "mp4" and, with moof boxes, "mp4_fragmented".
+inline bool HasTopLevelBox(const std::vector<uint8_t>& bytes, uint32_t type) {
+  size_t at = 0;
+  while (at + 8 <= bytes.size()) {
+    codec::BoxHeader h;
+    bool complete = false;
+    if (!codec::ParseBoxHeader(bytes.data() + at, bytes.size() - at, at, &h, &complete).ok() || !complete || h.to_end) return false;
+    if (h.type == type) return true;
+    at += static_cast<size_t>(h.size);
+  }
+  return false;
+}
+
 inline Result<Decoded> DecodeBbaConformance(const std::vector<uint8_t>& bytes, const std::string& name) {
-  BS_ASSIGN_OR_RETURN(codec::BbaFile file, codec::ParseBbaFile(bytes.data(), bytes.size(), name));
+  const bool mp4 = EndsWith(name, ".mp4");
+  BS_ASSIGN_OR_RETURN(codec::BbaFile file, mp4 ? codec::ReadBbaFromMp4(bytes.data(), bytes.size(), name)
+                                                : codec::ParseBbaFile(bytes.data(), bytes.size(), name));
   BS_ASSIGN_OR_RETURN(std::vector<codec::BbaDecodedFrame> frames, codec::DecodeBbaUnits(file, 0));
   Decoded out;
   std::vector<std::string> lines;
@@ -288,6 +306,7 @@ inline Result<Decoded> DecodeBbaConformance(const std::vector<uint8_t>& bytes, c
     }
   }
   BS_ASSIGN_OR_RETURN(out.features, BbaFeatures(file, frames));
+  if (mp4) out.features = std::string(HasTopLevelBox(bytes, codec::FourCC("moof")) ? "mp4 mp4_fragmented " : "mp4 ") + out.features;
   return out;
 }
 

@@ -30,6 +30,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/codec/quantizer.hpp"
 #include "conformance_common.hpp"
+#include "generate_mp4_streams.hpp"
 
 namespace bonestream::conformance {
 namespace {
@@ -632,6 +633,7 @@ std::vector<Case> PositiveCases() {
                    [] { return FbaFaces(3, false); }});
   cases.push_back({"fba_face_body.fba", "FBA FAP+BAP (fba_object_mask 3): temporal fields on the FAP side, BAPs every other frame; fap_quant 1",
                    [] { return FbaFaces(1, true); }});
+  AddMp4Cases<Case, Made>(&cases);
   return cases;
 }
 
