@@ -32,6 +32,7 @@
 #include "conformance_common.hpp"
 #include "generate_cases.hpp"
 #include "generate_fba_streams.hpp"
+#include "generate_mp4_streams.hpp"
 
 namespace bonestream::conformance {
 namespace {
@@ -660,6 +661,7 @@ std::vector<Case> PositiveCases() {
                    [] { return FbaFaces(1, true); }});
   AddFastCoderCases(cases);
   AddFbaReferenceCases(cases);
+  AddMp4Cases<Case, Made>(&cases);
   return cases;
 }
 

@@ -13,6 +13,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "bvh_precision.hpp"
+#include "mp4_io.hpp"
 
 namespace bonestream::tools {
 namespace {
@@ -264,6 +265,26 @@ Result<StreamDecodeReport> DecodeBbaStream(std::FILE* in, const std::string& nam
     report.messages.push_back("frames after " + std::to_string(last_frame) + " lost (the stream is cut short; their number is unknown)");
   }
   report.concealed_frames = decoder.concealed_frames();
+  return report;
+}
+
+Result<StreamDecodeReport> DecodeMp4File(const std::string& path, const StreamDecodeOptions& options) {
+  BS_ASSIGN_OR_RETURN(StreamFile in, ReadStreamFile(path));
+  StreamDecodeReport report;
+  const size_t first = in.file.SeekUnit(options.from_frame);
+  auto clip = DecodeBbaToClip(in.file, first);
+  if (!clip.ok()) return MakeError(clip.error().code, path + ": " + clip.error().message);
+  report.clip = std::move(*clip);
+  report.header = in.file.header;
+  report.bytes = in.bytes;
+  if (!in.file.units.empty() && !report.clip.motion.frames.empty()) {
+    report.last_frame = in.file.units[first].frame_number + static_cast<uint32_t>(report.clip.motion.frames.size()) - 1;
+  }
+  if (options.sink) {
+    BS_RETURN_IF_ERROR(BeginSink(options, report));
+    for (const auto& p : report.clip.motion.frames) BS_RETURN_IF_ERROR(options.sink->Frame(p));
+    report.clip.motion.frames.clear();
+  }
   return report;
 }
 
