@@ -31,7 +31,7 @@ run() {  # clip-label file target
   local label=$1 file=$2 target=$3
   for alloc in uniform lever; do
     if "$bin/bap_encode" "$file" -o "$work/o.bba" --max-error "$target" --allocation "$alloc" --stats "$work/s.json" -q 2>"$work/err"; then
-      rows+=("$(jq -r --arg c "$label" --arg t "$target" --arg a "$alloc" '[$c, $t, $a, .kbps, .max_err, .err_pct_height, .key_frames, .frames] | @tsv' "$work/s.json")")
+      rows+=("$(jq -r --arg c "$label" --arg t "$target" --arg a "$alloc" '[$c, $t, $a, (.kbps * 100 | round / 100), (.max_err * 1e5 | round / 1e5), (.err_pct_height * 1e4 | round / 1e4), .key_frames, .frames] | @tsv' "$work/s.json")")
     else
       rows+=("$label	$target	$alloc	failed: $(tr '\n' ' ' < "$work/err")")
     fi
