@@ -35,3 +35,4 @@ inline void AddFastCoderNegativeCases(std::vector<NegCase>& n) {
                  h.extensions = {{4, 3, {2}}};
                  return Container(h.Bytes(), ValidUnits());
                }});
+}
