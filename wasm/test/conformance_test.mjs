@@ -64,7 +64,7 @@ const manifest = readFileSync(join(streamsDir, 'MANIFEST.txt'), 'utf8').split('\
 for (const entry of manifest) {
   const name = entry.split(' ')[0];
   const bytes = new Uint8Array(readFileSync(join(streamsDir, name)));
-  const expected = readFileSync(join(streamsDir, name.replace(/\.(bba|fba)$/, '.expected.txt')), 'utf8');
+  const expected = readFileSync(join(streamsDir, name.replace(/\.(bba|fba|mp4)$/, '.expected.txt')), 'utf8');
   const fba = name.endsWith('.fba');
   let lines;
   let stream;
@@ -112,8 +112,10 @@ for (const entry of manifest) {
     stream.close();
     continue;
   }
-  // Random access (BBA): from every intra unit, the tail of the same dump.
-  if (!fba) {
+  // Random access (BBA in .bba files): from every intra unit, the tail of the same dump. An MP4
+  // input is not reset in place (bs_demuxer_reset: a player opens a new demuxer on the init
+  // segment and the media segment to start at), so .mp4 streams are checked from the start.
+  if (!fba && !name.endsWith('.mp4')) {
     const intra = [];
     const probe = bs.openBba({ onEvent: (ev) => { if (ev.type === 'unit' && ev.intra) intra.push(ev.frame); } });
     decodeAll(probe, bytes);
