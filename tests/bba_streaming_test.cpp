@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bba_jobs.hpp"
+#include "cmu_clip.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_demuxer.hpp"
@@ -21,27 +22,9 @@ using namespace bonestream::codec;
 
 namespace {
 
-const tools::SkeletalClip& Clip() {
-  static const tools::SkeletalClip clip = [] {
-    auto c = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
-    EXPECT_TRUE(c.ok()) << c.error().ToString();
-    tools::SkeletalClip cut = c.ok() ? *c : tools::SkeletalClip{};
-    if (cut.motion.frames.size() > 200) cut.motion.frames.resize(200);  // 5 intra periods of 40 frames
-    return cut;
-  }();
-  return clip;
-}
+const tools::SkeletalClip& Clip() { return test_data::CmuClip200(); }
 
-BbaFile Encode(BbaCodingMode mode, double keyframe_tolerance = 0.0) {
-  tools::BbaEncodeSettings s;
-  s.mode = mode;
-  s.intra_period = 40;
-  s.keyframe_tolerance = keyframe_tolerance;
-  if (mode == BbaCodingMode::kDct) s.quant = 8;
-  auto r = tools::EncodeClipToBba(Clip(), s);
-  EXPECT_TRUE(r.ok()) << r.error().ToString();
-  return r.ok() ? r->file : BbaFile{};
-}
+BbaFile Encode(BbaCodingMode mode, double keyframe_tolerance = 0.0) { return test_data::EncodeCmuPeriods(mode, keyframe_tolerance); }
 
 const std::vector<uint8_t>& Stream(BbaCodingMode mode) {
   static const std::vector<uint8_t> pred = SerializeBbaFile(Encode(BbaCodingMode::kPredictive));

@@ -16,4 +16,26 @@ inline const bonestream::tools::SkeletalClip& CmuClip() {
   return clip;
 }
 
+// Its first 200 frames (5 intra periods of 40 frames in EncodeCmuPeriods).
+inline const bonestream::tools::SkeletalClip& CmuClip200() {
+  static const bonestream::tools::SkeletalClip clip = [] {
+    bonestream::tools::SkeletalClip cut = CmuClip();
+    if (cut.motion.frames.size() > 200) cut.motion.frames.resize(200);
+    return cut;
+  }();
+  return clip;
+}
+
+// CmuClip200 encoded with intra units every 40 frames (DCT at Q 8).
+inline bonestream::codec::BbaFile EncodeCmuPeriods(bonestream::codec::BbaCodingMode mode, double keyframe_tolerance = 0.0) {
+  bonestream::tools::BbaEncodeSettings s;
+  s.mode = mode;
+  s.intra_period = 40;
+  s.keyframe_tolerance = keyframe_tolerance;
+  if (mode == bonestream::codec::BbaCodingMode::kDct) s.quant = 8;
+  auto r = bonestream::tools::EncodeClipToBba(CmuClip200(), s);
+  EXPECT_TRUE(r.ok()) << r.error().ToString();
+  return r.ok() ? r->file : bonestream::codec::BbaFile{};
+}
+
 }  // namespace test_data
