@@ -487,7 +487,7 @@ std::vector<uint8_t> WithIndexPayload(const std::vector<uint8_t>& payload) {
   const auto at = RecordOffsets(bytes, BbaDemuxEventType::kIndex);
   const auto end = RecordOffsets(bytes, BbaDemuxEventType::kEnd);
   if (at.empty() || end.empty()) return {};
-  const auto record = records::MakeRecord(records::ControlKindByte(BbaControlType::kIndex), false, 0, payload.data(), payload.size());
+  const auto record = records::MakeControlRecord(BbaControlType::kIndex, payload.data(), payload.size());
   std::vector<uint8_t> out(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(at[0]));
   out.insert(out.end(), record.begin(), record.end());
   out.insert(out.end(), bytes.begin() + static_cast<std::ptrdiff_t>(end[0]), bytes.end());
@@ -606,7 +606,7 @@ std::vector<NegCase> EdgeNegativeCases() {
                  RawHeader h;
                  h.intra_period = 7;
                  const auto payload = h.Bytes();
-                 const auto record = records::MakeRecord(records::ControlKindByte(BbaControlType::kHeader), false, 0, payload.data(), payload.size());
+                 const auto record = records::MakeControlRecord(BbaControlType::kHeader, payload.data(), payload.size());
                  if (units.size() < 2) return bytes;
                  bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(units[1]), record.begin(), record.end());
                  return bytes;

@@ -11,6 +11,7 @@
 // would never produce them; each must fail with its listed error. See conformance/README.md.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -915,10 +916,31 @@ std::vector<NegCase> NegativeCases() {
                  return b;
                }});
   // container version 2 (records), strict reading: the first damage is the error
-  n.push_back({"v2_crc_mismatch.bba", "corrupt", "fails its CRC-16 check", "one payload byte of the second unit record flipped", [] {
-                 std::vector<uint64_t> at;
-                 auto b = ValidFileV2(&at);
-                 b[static_cast<size_t>(at[1]) + 4] ^= 0x40;
+  // the first unit record with a CRC-8 (at most 31 bytes), and its size
+  auto record_with_crc8 = [](std::vector<uint8_t>* b) -> std::pair<size_t, size_t> {
+    std::vector<uint64_t> at;
+    *b = ValidFileV2(&at);
+    for (size_t i = 0; i + 1 < at.size(); ++i) {
+      const size_t size = static_cast<size_t>(at[i + 1] - at[i]);
+      if (size <= kBbaCrc8MaxCovered + 1) return {static_cast<size_t>(at[i]), size};
+    }
+    std::fprintf(stderr, "generate_streams: no unit record with a CRC-8 in the valid stream\n");
+    std::exit(1);
+  };
+  n.push_back({"v2_crc_mismatch.bba", "corrupt", "fails its CRC-16 check", "one payload byte of the HEADER record (more than 30 bytes: CRC-16) flipped", [] {
+                 auto b = ValidFileV2();
+                 b[kBbaPreambleSize + 6] ^= 0x40;  // inside the header's payload
+                 return b;
+               }});
+  n.push_back({"crc8_mismatch.bba", "corrupt", "fails its CRC-8 check", "one payload bit of a unit record of at most 30 bytes (CRC-8) flipped", [record_with_crc8] {
+                 std::vector<uint8_t> b;
+                 const auto r = record_with_crc8(&b);
+                 b[r.first + r.second - 2] ^= 0x01;  // the payload's last byte
+                 return b;
+               }});
+  n.push_back({"file_version_2.bba", "unsupported", ".bba version 2", "container version 2 (a development format, no longer read)", [] {
+                 auto b = ValidFileV2();
+                 b[8] = 2;
                  return b;
                }});
   n.push_back({"v2_truncated_record.bba", "truncated", "the stream ends inside a predicted UNIT record", "cut inside the last unit record", [] {
@@ -932,7 +954,7 @@ std::vector<NegCase> NegativeCases() {
                  b.resize(b.size() - kBbaEndRecordSize);
                  return b;
                }});
-  n.push_back({"v2_unit_missing.bba", "corrupt", "access units are missing", "the second unit record removed (continuity counter)", [] {
+  n.push_back({"v2_unit_missing.bba", "corrupt", "access units are missing", "the second unit record removed (its tag, the continuity counter, shows it)", [] {
                  std::vector<uint64_t> at;
                  auto b = ValidFileV2(&at);
                  b.erase(b.begin() + static_cast<std::ptrdiff_t>(at[1]), b.begin() + static_cast<std::ptrdiff_t>(at[2]));

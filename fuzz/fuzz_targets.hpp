@@ -44,7 +44,7 @@ inline std::vector<uint8_t> FixBbaCrcs(const uint8_t* data, size_t size) {
     }
     return b;
   }
-  // version 2: records (SPEC.md §2.2) with CRC-16
+  // version 3: records (SPEC.md §2.2) with CRC-8 or CRC-16
   auto varint = [&](size_t* at, uint64_t* v) {
     *v = 0;
     for (int i = 0; i < 5 && *at < b.size(); ++i) {
@@ -54,18 +54,26 @@ inline std::vector<uint8_t> FixBbaCrcs(const uint8_t* data, size_t size) {
     }
     return false;
   };
-  while (pos + 2 <= b.size() && b[pos] == codec::kBbaSyncByte) {
-    const uint8_t kind = b[pos + 1];
+  while (pos + 2 <= b.size() && (b[pos] & 0xF0) == codec::kBbaLeadNibble) {
+    const uint8_t form = b[pos + 1];
     size_t at = pos + 2;
     uint64_t v = 0;
-    const bool frame_field = (kind >> 6) == 1 || ((kind >> 6) == 0 && (kind & 3) == 3);
-    if (frame_field && !varint(&at, &v)) break;
-    uint64_t length = 0;
-    if (!varint(&at, &length) || length > b.size() || at + length + 2 > b.size()) break;
-    const uint16_t crc = codec::Crc16(b.data() + pos, at + length - pos);
-    b[at + length] = static_cast<uint8_t>(crc >> 8);
-    b[at + length + 1] = static_cast<uint8_t>(crc);
-    pos = at + length + 2;
+    uint64_t length = form;
+    if (form >= codec::kBbaFormPredicted) {
+      const bool frame_field = form == codec::kBbaFormIntra || (form < codec::kBbaFormIntra && (form & 63) == 63);
+      if (frame_field && !varint(&at, &v)) break;
+      if (!varint(&at, &length)) break;
+    }
+    const size_t crc_size = at + length - pos <= codec::kBbaCrc8MaxCovered ? 1 : 2;
+    if (length > b.size() || at + length + crc_size > b.size()) break;
+    if (crc_size == 1) {
+      b[at + length] = codec::Crc8(b.data() + pos, at + length - pos);
+    } else {
+      const uint16_t crc = codec::Crc16(b.data() + pos, at + length - pos);
+      b[at + length] = static_cast<uint8_t>(crc >> 8);
+      b[at + length + 1] = static_cast<uint8_t>(crc);
+    }
+    pos = at + length + crc_size;
   }
   return b;
 }

@@ -1,4 +1,4 @@
-// The streaming core on a real stream (the CMU clip): container v2 records, the incremental
+// The streaming core on a real stream (the CMU clip): container v3 records, the incremental
 // demuxer (any chunk size, damage, truncation, resynchronization), the send/receive decoder
 // (loss, concealment, copies, seek, sampling) and the live encoder.
 #include <gtest/gtest.h>
@@ -503,15 +503,161 @@ TEST(Container, ReadsVersionOne) {
   auto frames = DecodeBbaUnits(*file);
   ASSERT_TRUE(frames.ok());
   EXPECT_FALSE(frames->empty());
-  // the demuxer streams version 2 only, and says so
+  // the demuxer streams version 3 only, and says so
   BbaDemuxer demux;
   demux.Push(bytes->data(), bytes->size());
   BbaDemuxEvent ev;
   ASSERT_EQ(demux.Next(&ev), BbaDemuxStatus::kEvent);
   EXPECT_EQ(ev.type, BbaDemuxEventType::kDamage);
   EXPECT_EQ(ev.error, ErrorCode::kUnsupported);
-  // rewritten, it is version 2 and decodes to the same frames
-  const auto v2 = SerializeBbaFile(*file);
-  EXPECT_EQ(v2[8], 2);
-  ExpectSameFrames(DecodeStream(v2, 7).frames, *frames, "v1 -> v2");
+  // rewritten, it is version 3 and decodes to the same frames
+  const auto v3 = SerializeBbaFile(*file);
+  EXPECT_EQ(v3[8], 3);
+  ExpectSameFrames(DecodeStream(v3, 7).frames, *frames, "v1 -> v3");
+}
+
+TEST(Container, VersionTwoIsRefusedWithAReason) {
+  auto bytes = Stream(BbaCodingMode::kPredictive);
+  bytes[8] = 2;
+  BbaDemuxer demux;
+  demux.Push(bytes.data(), bytes.size());
+  BbaDemuxEvent ev;
+  ASSERT_EQ(demux.Next(&ev), BbaDemuxStatus::kEvent);
+  EXPECT_EQ(ev.type, BbaDemuxEventType::kDamage);
+  EXPECT_EQ(ev.error, ErrorCode::kUnsupported);
+  EXPECT_NE(ev.message.find("development format"), std::string::npos) << ev.message;
+  auto file = ParseBbaFile(bytes.data(), bytes.size(), "v2.bba");
+  ASSERT_FALSE(file.ok());
+  EXPECT_EQ(file.error().code, ErrorCode::kUnsupported);
+}
+
+// The CRCs against their published check values (the ASCII bytes "123456789").
+TEST(Container, CrcCheckValues) {
+  const uint8_t digits[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(Crc8(digits, 9), 0xB4);     // CRC-8/HITAG: poly 0x1D, init 0xFF
+  EXPECT_EQ(Crc16(digits, 9), 0x29B1);  // CRC-16/CCITT-FALSE
+}
+
+// Record sizes of SPEC.md §2.2, counted on the bytes the muxer writes.
+TEST(Container, UnitRecordCostsThreeBytesWhenShort) {
+  BbaFile file = Parsed(BbaCodingMode::kPredictive);
+  const uint32_t first = file.units[0].frame_number;
+  auto cost = [&](std::vector<BbaAccessUnit> units) {
+    BbaFile f = file;
+    f.units = std::move(units);
+    BbaMuxer mux(BbaMuxerOptions{false, false});
+    std::vector<uint8_t> out;
+    EXPECT_TRUE(mux.Start(f.header, f.model, &out).ok());
+    for (const auto& u : f.units) EXPECT_TRUE(mux.WriteUnit(u, &out).ok());
+    return mux.unit_overhead_bytes();
+  };
+  const BbaAccessUnit intra = file.units[0];
+  auto predicted = [&](uint32_t delta, size_t size) {
+    BbaAccessUnit p{first + delta, false, std::vector<uint8_t>(size, 0x11)};
+    return cost({intra, p}) - cost({intra});
+  };
+  EXPECT_EQ(predicted(1, 0), 3u);
+  EXPECT_EQ(predicted(1, 28), 3u);    // 30 bytes before the CRC: CRC-8
+  EXPECT_EQ(predicted(1, 29), 4u);    // CRC-16
+  EXPECT_EQ(predicted(1, 127), 4u);
+  EXPECT_EQ(predicted(1, 128), 6u);   // form 0x80, a length varint of 2 bytes, CRC-16
+  EXPECT_EQ(predicted(2, 27), 3u + 1u);  // form 0x81, length 1 byte, CRC-8
+  EXPECT_EQ(predicted(63, 100), 5u);
+  EXPECT_EQ(predicted(64, 100), 6u);  // form 0xBF, delta varint
+}
+
+// A damaged short record fails its CRC-8, a longer one its CRC-16; both are skipped and
+// counted as a loss.
+TEST(Container, DamagedShortRecordFailsItsCrc8) {
+  BbaFile file = Parsed(BbaCodingMode::kPredictive);
+  for (size_t size : {size_t{20}, size_t{60}}) {
+    BbaFile f = file;
+    f.units.resize(3);
+    f.units[1].bytes.assign(size, 0);  // payload content is not looked at by the demuxer
+    f.units[1].frame_number = f.units[0].frame_number + 1;
+    f.units[2] = f.units[0];
+    f.units[2].frame_number = f.units[1].frame_number + 1;
+    auto bytes = SerializeBbaFile(f);
+    // the predicted record follows the intra one: find it by demuxing
+    BbaDemuxer demux;
+    demux.Push(bytes.data(), bytes.size());
+    demux.PushEnd();
+    BbaDemuxEvent ev;
+    std::vector<uint64_t> at;
+    while (demux.Next(&ev) == BbaDemuxStatus::kEvent) {
+      if (ev.type == BbaDemuxEventType::kUnit) at.push_back(ev.offset);
+    }
+    ASSERT_EQ(at.size(), 3u);
+    bytes[static_cast<size_t>(at[1]) + 5] ^= 0x01;  // one payload bit
+    auto parsed = ParseBbaFile(bytes.data(), bytes.size(), "x.bba");
+    ASSERT_FALSE(parsed.ok());
+    EXPECT_NE(parsed.error().message.find(size <= 28 ? "CRC-8" : "CRC-16"), std::string::npos) << parsed.error().message;
+    const Decoded d = DecodeStream(bytes, 1);
+    ASSERT_EQ(d.damage.size(), 1u);
+    EXPECT_EQ(d.damage[0].offset, at[1]);
+    EXPECT_EQ(d.lost_events, 1u);
+  }
+}
+
+// SPEC.md §6.8: after a loss, each predicted unit that arrives gives its frame number, and the
+// frames up to it come out concealed at once (a live player is not stalled until the intra
+// unit); from the intra unit on the frames are exact again.
+TEST(StreamingDecoder, ConcealedFramesComeOutWithEachPredictedUnitAfterALoss) {
+  const auto& bytes = Stream(BbaCodingMode::kPredictive);
+  BbaFile file = Parsed(BbaCodingMode::kPredictive);
+  const Decoded clean = DecodeStream(bytes, bytes.size());
+  const auto& offsets = clean.unit_offsets;
+  for (size_t lost_count : {size_t{1}, size_t{3}}) {
+    const size_t k = 5;  // predicted units k .. k + lost_count - 1 removed
+    ASSERT_FALSE(file.units[k].intra);
+    std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(offsets[k]));
+    cut.insert(cut.end(), bytes.begin() + static_cast<std::ptrdiff_t>(offsets[k + lost_count]), bytes.end());
+    BbaDemuxer demux;
+    BbaDecoder dec;
+    BbaDecodedFrame frame;
+    std::vector<BbaDecodedFrame> frames;
+    size_t after_loss_units = 0;
+    bool intra_seen_after = false;
+    for (size_t pos = 0; pos < cut.size(); pos += 7) {
+      demux.Push(cut.data() + pos, std::min<size_t>(7, cut.size() - pos));
+      BbaDemuxEvent ev;
+      while (demux.Next(&ev) == BbaDemuxStatus::kEvent) {
+        if (ev.type == BbaDemuxEventType::kHeader) {
+          ASSERT_TRUE(dec.Init(demux.header()).ok());
+        }
+        if (ev.type != BbaDemuxEventType::kUnit) continue;  // kUnitsLost not told: the unit says it
+        (void)dec.SendUnit(ev.unit);
+        while (dec.ReceiveFrame(&frame) == BbaReceiveStatus::kFrame) frames.push_back(frame);
+        if (ev.unit.after_loss) {
+          ++after_loss_units;
+          // the frames up to this unit are out now, concealed, numbered as in the clean stream
+          ASSERT_FALSE(frames.empty());
+          EXPECT_EQ(frames.back().frame_number, ev.unit.frame_number);
+          EXPECT_TRUE(frames.back().concealed);
+        }
+        if (ev.unit.intra && after_loss_units > 0 && !intra_seen_after) {
+          intra_seen_after = true;
+          EXPECT_FALSE(frames.back().concealed);
+        }
+      }
+    }
+    ASSERT_TRUE(intra_seen_after);
+    EXPECT_GT(after_loss_units, 0u);
+    const uint32_t lost_first = file.units[k - 1].frame_number + 1;
+    size_t resume_unit = k;
+    while (!file.units[resume_unit].intra) ++resume_unit;
+    const uint32_t resume = file.units[resume_unit].frame_number;
+    ASSERT_GE(frames.size(), resume + 1u);
+    for (const auto& f : frames) {
+      ASSERT_LT(f.frame_number, clean.frames.size());
+      const BbaDecodedFrame& c = clean.frames[f.frame_number];
+      if (f.frame_number < lost_first || f.frame_number >= resume) {
+        EXPECT_TRUE(SameFrame(f, c)) << "lost " << lost_count << " frame " << f.frame_number;
+      } else {
+        EXPECT_TRUE(f.concealed) << "frame " << f.frame_number;
+        EXPECT_EQ(f.bones, clean.frames[lost_first - 1].bones) << "held pose, frame " << f.frame_number;
+      }
+    }
+    for (size_t i = 1; i < frames.size(); ++i) ASSERT_EQ(frames[i].frame_number, frames[i - 1].frame_number + 1);
+  }
 }

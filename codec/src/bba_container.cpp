@@ -1,4 +1,4 @@
-// The .bba container version 2: index, muxer, whole-buffer parse (SPEC.md §2).
+// The .bba container version 3: index, muxer, whole-buffer parse (SPEC.md §2).
 #include "bonestream/codec/bba_container.hpp"
 
 #include <cstring>
@@ -11,7 +11,7 @@
 
 namespace bonestream::codec {
 
-using records::MakeRecord;
+using records::MakeControlRecord;
 using records::PutVarint;
 
 const BbaIndexEntry* BbaIndex::Lookup(uint32_t frame) const {
@@ -75,13 +75,13 @@ Status BbaMuxer::Start(const BbaHeader& header, const BbaModelChunk& model, std:
   const auto preamble = records::Preamble(kBbaFileVersion);
   Emit(out, preamble);
   const auto head = SerializeBbaHeader(header);
-  header_record_ = MakeRecord(records::ControlKindByte(BbaControlType::kHeader), false, 0, head.data(), head.size());
+  header_record_ = MakeControlRecord(BbaControlType::kHeader, head.data(), head.size());
   Emit(out, header_record_);
   if (model.type != BbaModelType::kNone) {
     std::vector<uint8_t> payload{static_cast<uint8_t>(model.type)};
     payload.insert(payload.end(), model.bytes.begin(), model.bytes.end());
     if (payload.size() > kBbaMaxRecordPayload) return MakeError(ErrorCode::kLimit, "the model is larger than a record holds (16 MiB)");
-    model_record_ = MakeRecord(records::ControlKindByte(BbaControlType::kModel), false, 0, payload.data(), payload.size());
+    model_record_ = MakeControlRecord(BbaControlType::kModel, payload.data(), payload.size());
     Emit(out, model_record_);
   }
   started_ = true;
@@ -99,18 +99,10 @@ Status BbaMuxer::WriteUnit(const BbaAccessUnit& unit, std::vector<uint8_t>* out)
     Emit(out, header_record_);
     if (!model_record_.empty()) Emit(out, model_record_);
   }
-  std::vector<uint8_t> record;
-  if (unit.intra) {
-    record = MakeRecord(records::UnitKindByte(true, continuity_, 0), true, unit.frame_number, unit.bytes.data(), unit.bytes.size());
-    index_.entries.push_back({unit.frame_number, offset_});
-  } else {
-    const uint32_t delta = unit.frame_number - last_frame_;
-    if (delta <= 3) {
-      record = MakeRecord(records::UnitKindByte(false, continuity_, static_cast<uint8_t>(delta - 1)), false, 0, unit.bytes.data(), unit.bytes.size());
-    } else {
-      record = MakeRecord(records::UnitKindByte(false, continuity_, 3), true, delta - 4, unit.bytes.data(), unit.bytes.size());
-    }
-  }
+  // the tag: the unit records before this one, mod 16 (a receiver detects lost units with it)
+  const auto record = records::MakeUnitRecord(continuity_, unit.intra, unit.intra ? unit.frame_number : unit.frame_number - last_frame_,
+                                              unit.bytes.data(), unit.bytes.size());
+  if (unit.intra) index_.entries.push_back({unit.frame_number, offset_});
   unit_overhead_ += record.size() - unit.bytes.size();
   Emit(out, record);
   continuity_ = static_cast<uint8_t>((continuity_ + 1) & 15);
@@ -125,12 +117,13 @@ Status BbaMuxer::Finish(std::vector<uint8_t>* out) {
   if (options_.write_index) {
     index_offset = offset_;
     const auto payload = index_.Serialize();
-    Emit(out, MakeRecord(records::ControlKindByte(BbaControlType::kIndex), false, 0, payload.data(), payload.size()));
+    Emit(out, MakeControlRecord(BbaControlType::kIndex, payload.data(), payload.size()));
   }
   std::vector<uint8_t> end;
   records::PutU64(end, index_offset);
-  end.push_back(continuity_);  // what the next unit would carry: lost last units show
-  Emit(out, MakeRecord(records::ControlKindByte(BbaControlType::kEnd), false, 0, end.data(), end.size()));
+  end.push_back(have_unit_ ? 1 : 0);  // the last unit's frame number: lost last units show
+  records::PutU32(end, have_unit_ ? last_frame_ : 0);
+  Emit(out, MakeControlRecord(BbaControlType::kEnd, end.data(), end.size()));
   finished_ = true;
   return Status::Ok();
 }
@@ -155,20 +148,26 @@ namespace {
 // The payload of a control record of `type` that fills data[0..size) exactly.
 Result<std::pair<const uint8_t*, size_t>> ControlPayload(const uint8_t* data, size_t size, BbaControlType type, const char* what) {
   auto bad = [&](const std::string& why) { return MakeError(ErrorCode::kCorrupt, std::string(what) + " record: " + why); };
-  if (size < 5 || data[0] != kBbaSyncByte || data[1] != records::ControlKindByte(type)) return bad("not found where expected");
+  if (size < 4 || (data[0] & 0xF0) != kBbaLeadNibble || data[1] != records::ControlForm(type)) return bad("not found where expected");
   uint64_t length = 0;
   const int used = records::GetVarint(data + 2, size - 2, 4, &length);
-  if (used <= 0 || 2 + static_cast<uint64_t>(used) + length + 2 != size) return bad("its length does not match");
+  if (used <= 0) return bad("its length does not match");
   const size_t pos = 2 + static_cast<size_t>(used);
-  const uint16_t crc = static_cast<uint16_t>((data[pos + length] << 8) | data[pos + length + 1]);
-  if (Crc16(data, pos + length) != crc) return bad("fails its CRC-16 check");
+  const size_t crc_size = pos + length <= kBbaCrc8MaxCovered ? 1 : 2;
+  if (pos + length + crc_size != size) return bad("its length does not match");
+  if (crc_size == 1 ? Crc8(data, pos + length) != data[pos + length]
+                    : Crc16(data, pos + length) != static_cast<uint16_t>((data[pos + length] << 8) | data[pos + length + 1])) {
+    return bad(crc_size == 1 ? "fails its CRC-8 check" : "fails its CRC-16 check");
+  }
   return std::make_pair(data + pos, static_cast<size_t>(length));
 }
 }  // namespace
 
 Result<uint64_t> ParseBbaEndRecord(const uint8_t* data, size_t size) {
   BS_ASSIGN_OR_RETURN(const auto payload, ControlPayload(data, size, BbaControlType::kEnd, "END"));
-  if (payload.second != 9) return MakeError(ErrorCode::kCorrupt, "END record: " + std::to_string(payload.second) + " bytes (9 expected)");
+  if (payload.second != kBbaEndPayloadSize) {
+    return MakeError(ErrorCode::kCorrupt, "END record: " + std::to_string(payload.second) + " bytes (13 expected)");
+  }
   return records::GetU64(payload.first);
 }
 

@@ -135,10 +135,16 @@ void BbaDecoder::Flush() { flushed_ = true; }
 Status BbaDecoder::SendUnit(const BbaUnitView& unit) {
   if (!initialized_) return MakeError(ErrorCode::kInvalidArgument, "BbaDecoder::SendUnit before Init");
   if (flushed_) return MakeError(ErrorCode::kInvalidArgument, "BbaDecoder::SendUnit after Flush (Reset or Seek first)");
-  if (lost_ && !unit.intra) return Status::Ok();  // nothing to predict from until the next intra unit
-  decoded_.Clear();
-  // the pose to hold (one copy per loss); kExtrapolate keeps last_ up to date itself
+  if (unit.after_loss && !unit.intra && !lost_) SendLost();  // the demuxer saw the loss
+  // the pose to hold (kExtrapolate keeps last_ up to date itself)
   if (lost_ && (options_.concealment == BbaConcealment::kHold || !have_output_)) last_ = mode_->state();
+  if (lost_ && !unit.intra) {
+    // nothing to predict from until the next intra unit, but the unit's frame number is
+    // known: the frames up to it are concealed now, not when the intra unit comes (§6.8)
+    Conceal(unit.frame_number == UINT32_MAX ? UINT32_MAX : unit.frame_number + 1);
+    return Status::Ok();
+  }
+  decoded_.Clear();
   const Status st = mode_->Decode(unit, &decoded_);
   if (!st.ok()) {
     SendLost();  // a damaged unit is a lost unit

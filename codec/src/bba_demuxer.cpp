@@ -1,4 +1,4 @@
-// The incremental .bba version-2 reader (SPEC.md §2.2, §2.5).
+// The incremental .bba version-3 reader (SPEC.md §2.2, §2.4).
 #include "bonestream/codec/bba_demuxer.hpp"
 
 #include <algorithm>
@@ -10,29 +10,28 @@ namespace bonestream::codec {
 
 struct BbaDemuxer::Record {
   size_t size = 0;  // whole record
-  uint8_t kind_byte = 0;
+  uint8_t tag = 0;
+  uint8_t form = 0;
   BbaRecordKind kind = BbaRecordKind::kReserved;
-  bool has_frame = false;
-  uint64_t frame_value = 0;
+  uint64_t frame_value = 0;  // intra: the frame number; predicted: the frame delta
   const uint8_t* payload = nullptr;
   size_t payload_size = 0;
 };
 
 namespace {
 
-const char* KindName(uint8_t kind_byte) {
-  switch (kind_byte >> 6) {
-    case 0: return "predicted UNIT";
-    case 1: return "intra UNIT";
-    case 2:
-      switch (kind_byte & 63) {
-        case 0: return "HEADER";
-        case 1: return "MODEL";
-        case 2: return "INDEX";
-        case 3: return "END";
-        default: return "control";
-      }
-    default: return "reserved";
+bool IsLead(uint8_t b) { return (b & 0xF0) == kBbaLeadNibble; }
+
+const char* KindName(uint8_t form) {
+  if (form < kBbaFormIntra) return "predicted UNIT";
+  if (form == kBbaFormIntra) return "intra UNIT";
+  if (form < kBbaFormControl) return "reserved";
+  switch (form & 31) {
+    case 0: return "HEADER";
+    case 1: return "MODEL";
+    case 2: return "INDEX";
+    case 3: return "END";
+    default: return "control";
   }
 }
 
@@ -72,57 +71,63 @@ BbaDemuxer::Parse BbaDemuxer::TryRecord(size_t at, Record* rec, ErrorCode* error
   const size_t n = buf_.size() - at;
   auto where = [&] { return "byte " + std::to_string(base_ + at) + ": "; };  // only on errors
   if (n < 2) return Parse::kNeedMore;
-  rec->kind_byte = p[1];
-  rec->kind = static_cast<BbaRecordKind>(p[1] >> 6);
+  rec->tag = p[0] & 15;
+  rec->form = p[1];
+  const uint8_t form = p[1];
   size_t pos = 2;
-  const uint8_t code = p[1] & 3;
-  if (rec->kind == BbaRecordKind::kIntraUnit) {
-    if (code != 0) {
-      *error = ErrorCode::kCorrupt;
-      *why = where() + "an intra UNIT record with frame code " + std::to_string(code) + " (must be 0)";
-      return Parse::kBad;
-    }
-    rec->has_frame = true;
-  } else if (rec->kind == BbaRecordKind::kPredictedUnit) {
-    rec->has_frame = code == 3;
-    rec->frame_value = code;  // delta - 1 unless has_frame
+  uint64_t length = 0;
+  if (form < kBbaFormPredicted) {  // short predicted unit: delta 1, the form is the length
+    rec->kind = BbaRecordKind::kPredictedUnit;
+    rec->frame_value = 1;
+    length = form;
   } else {
-    rec->has_frame = false;
-  }
-  if (rec->has_frame) {
-    const int used = records::GetVarint(p + pos, n - pos, 5, &rec->frame_value);
+    if (form < kBbaFormIntra) {
+      rec->kind = BbaRecordKind::kPredictedUnit;
+      rec->frame_value = (form & 63u) + 1;
+    } else if (form == kBbaFormIntra) {
+      rec->kind = BbaRecordKind::kIntraUnit;
+    } else {
+      rec->kind = form < kBbaFormControl ? BbaRecordKind::kReserved : BbaRecordKind::kControl;
+    }
+    if (rec->kind == BbaRecordKind::kIntraUnit || (rec->kind == BbaRecordKind::kPredictedUnit && (form & 63u) == 63)) {
+      uint64_t v = 0;
+      const int used = records::GetVarint(p + pos, n - pos, 5, &v);
+      if (used == 0) return Parse::kNeedMore;
+      if (rec->kind == BbaRecordKind::kPredictedUnit) v += 64;
+      if (used < 0 || v > 0xffffffffu) {
+        *error = ErrorCode::kCorrupt;
+        *why = where() + "a " + KindName(form) + " record with a frame number beyond 2^32 - 1";
+        return Parse::kBad;
+      }
+      rec->frame_value = v;
+      pos += static_cast<size_t>(used);
+    }
+    const int used = records::GetVarint(p + pos, n - pos, 4, &length);
     if (used == 0) return Parse::kNeedMore;
-    if (used < 0 || rec->frame_value > 0xffffffffu) {
+    if (used < 0 || length > kBbaMaxRecordPayload) {
       *error = ErrorCode::kCorrupt;
-      *why = where() + "a " + KindName(p[1]) + " record with a frame number beyond 2^32 - 1";
+      *why = where() + "a " + KindName(form) + " record longer than 16 MiB";
       return Parse::kBad;
     }
     pos += static_cast<size_t>(used);
   }
-  uint64_t length = 0;
-  const int used = records::GetVarint(p + pos, n - pos, 4, &length);
-  if (used == 0) return Parse::kNeedMore;
-  if (used < 0 || length > kBbaMaxRecordPayload) {
-    *error = ErrorCode::kCorrupt;
-    *why = where() + "a " + KindName(p[1]) + " record longer than 16 MiB";
-    return Parse::kBad;
-  }
-  pos += static_cast<size_t>(used);
-  if (n - pos < length + 2) {
+  const bool crc8 = pos + length <= kBbaCrc8MaxCovered;
+  const size_t crc_size = crc8 ? 1 : 2;
+  if (n - pos < length + crc_size) {
     *error = ErrorCode::kTruncated;
-    *why = where() + "the stream ends inside a " + KindName(p[1]) + " record (" + std::to_string(length + 2) + " more bytes expected, " +
+    *why = where() + "the stream ends inside a " + KindName(form) + " record (" + std::to_string(length + crc_size) + " more bytes expected, " +
            std::to_string(n - pos) + " left)";
     return Parse::kNeedMore;
   }
-  const uint16_t crc = static_cast<uint16_t>((p[pos + length] << 8) | p[pos + length + 1]);
-  if (Crc16(p, pos + length) != crc) {
+  const size_t covered = pos + static_cast<size_t>(length);
+  if (crc8 ? Crc8(p, covered) != p[covered] : Crc16(p, covered) != static_cast<uint16_t>((p[covered] << 8) | p[covered + 1])) {
     *error = ErrorCode::kCorrupt;
-    *why = where() + "a " + std::string(KindName(p[1])) + " record fails its CRC-16 check";
+    *why = where() + "a " + std::string(KindName(form)) + " record fails its " + (crc8 ? "CRC-8" : "CRC-16") + " check";
     return Parse::kBad;
   }
   rec->payload = p + pos;
   rec->payload_size = static_cast<size_t>(length);
-  rec->size = pos + static_cast<size_t>(length) + 2;
+  rec->size = covered + crc_size;
   return Parse::kRecord;
 }
 
@@ -170,7 +175,9 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
       } else if (p[8] != kBbaFileVersion) {
         event->error = ErrorCode::kUnsupported;
         event->message = "byte 8: .bba version " + std::to_string(p[8]) +
-                         (p[8] == kBbaFileVersionLegacy ? " is read whole (ParseBbaFile), not streamed" : " (this reader streams version 2)");
+                         (p[8] == kBbaFileVersionLegacy ? " is read whole (ParseBbaFile), not streamed"
+                          : p[8] == 2 ? " (a development format, no longer read: re-encode the source)"
+                                      : " (this reader streams version 3)");
       } else if (p[9] != 0 || p[10] != 0 || p[11] != 0) {
         event->error = ErrorCode::kCorrupt;
         event->message = "bytes 9..11: the reserved bytes of the preamble must be 0";
@@ -199,10 +206,9 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
       finished_ = true;
       return BbaDemuxStatus::kEnd;
     }
-    if (buf_[pos_] != kBbaSyncByte) {
+    if (!IsLead(buf_[pos_])) {
       StartDamage(ErrorCode::kCorrupt, "byte " + std::to_string(base_ + pos_) + ": no record starts here (sync byte expected)");
-      const uint8_t* p = static_cast<const uint8_t*>(std::memchr(buf_.data() + pos_, kBbaSyncByte, avail));
-      pos_ = p ? static_cast<size_t>(p - buf_.data()) : buf_.size();
+      while (pos_ < buf_.size() && !IsLead(buf_[pos_])) ++pos_;
       continue;
     }
     Record rec;
@@ -215,7 +221,7 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
       bool later = false;
       if (in_damage_ || silent_skip_) {
         for (size_t at = pos_ + 1; !later && at < buf_.size(); ++at) {
-          if (buf_[at] != kBbaSyncByte) continue;
+          if (!IsLead(buf_[at])) continue;
           Record other;
           ErrorCode e2;
           std::string w2;
@@ -230,7 +236,7 @@ BbaDemuxStatus BbaDemuxer::Next(BbaDemuxEvent* event) {
         error = ErrorCode::kTruncated;
         why = "byte " + std::to_string(base_ + pos_) + ": the stream ends inside a record header";
       }
-      if (!in_damage_ && !silent_skip_ && rec.kind_byte >> 6 <= 1) damage_since_unit_ = true;
+      if (!in_damage_ && !silent_skip_ && rec.form <= kBbaFormIntra) damage_since_unit_ = true;
       StartDamage(error, why);
       ++pos_;
       continue;
@@ -265,7 +271,7 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
   };
   if (rec.kind == BbaRecordKind::kReserved) return false;  // later versions: skipped
   if (rec.kind == BbaRecordKind::kControl) {
-    const auto type = static_cast<BbaControlType>(rec.kind_byte & 63);
+    const auto type = static_cast<BbaControlType>(rec.form & 31);
     if (type == BbaControlType::kHeader) {
       if (have_header_) {
         if (header_payload_.size() == rec.payload_size && std::equal(header_payload_.begin(), header_payload_.end(), rec.payload)) return false;
@@ -300,14 +306,18 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
         event->type = BbaDemuxEventType::kIndex;
         return true;
       }
-      case BbaControlType::kEnd:
-        if (rec.payload_size != 9) return damage(ErrorCode::kCorrupt, "an END record of " + std::to_string(rec.payload_size) + " bytes (9 expected)");
+      case BbaControlType::kEnd: {
+        if (rec.payload_size != kBbaEndPayloadSize) {
+          return damage(ErrorCode::kCorrupt, "an END record of " + std::to_string(rec.payload_size) + " bytes (13 expected)");
+        }
         saw_end_ = true;
         *event = BbaDemuxEvent{};
         event->type = BbaDemuxEventType::kEnd;
-        // the END record carries the continuity counter the next unit would have had: a
-        // mismatch means the last units were lost
-        if (!lost_ && ((have_unit_ && rec.payload[8] != next_continuity_) || (!have_unit_ && damage_since_unit_))) {  // lost_: already reported
+        // the END record carries the last unit record's frame number: a mismatch means the
+        // last units were lost
+        const bool had_units = rec.payload[8] != 0;
+        const uint32_t last = records::GetU32(rec.payload + 9);
+        if (!lost_ && ((have_unit_ && (!had_units || last != last_frame_)) || (!have_unit_ && damage_since_unit_))) {  // lost_: already reported
           // report the loss before the END event
           pending_ = *event;
           pending_unit_ = true;
@@ -317,6 +327,7 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
         end_reported_ = true;
         finished_ = true;
         return true;
+      }
       default:
         return false;  // unknown control records: skipped
     }
@@ -324,39 +335,34 @@ bool BbaDemuxer::HandleRecord(const Record& rec, BbaDemuxEvent* event) {
   // a unit
   if (!have_header_) return false;
   const bool intra = rec.kind == BbaRecordKind::kIntraUnit;
-  const uint8_t cc = (rec.kind_byte >> 2) & 15;
-  const bool continuous = have_unit_ && cc == next_continuity_;
+  // the tag is the continuity counter: the unit records before this one, mod 16
+  const bool continuous = have_unit_ && rec.tag == next_continuity_;
+  uint64_t frame = rec.frame_value;
   if (!intra) {
-    if (!have_unit_ || lost_) {
-      // nothing to predict from (joining, after Reset, or after a loss)
-      if (have_unit_) next_continuity_ = static_cast<uint8_t>((cc + 1) & 15);
-      return false;
-    }
-    if (!continuous) {
-      lost_ = true;
-      next_continuity_ = static_cast<uint8_t>((cc + 1) & 15);
-      damage_since_unit_ = false;
-      LostEvent(event, true, last_frame_);
-      return true;
-    }
+    if (!have_unit_) return false;  // nothing to predict from (joining, after Reset): no frame number either
+    // after a loss: the lost units (at least tag - expected mod 16 of them) each took at least
+    // one frame, so this is a lower bound of the frame number (exact when they were fewer than
+    // 16 units of one frame each)
+    const uint64_t lost_units = continuous ? 0 : ((rec.tag - next_continuity_) & 15u);
+    frame = last_frame_ + lost_units + rec.frame_value;
+    if (frame > 0xffffffffu) return damage(ErrorCode::kCorrupt, "a UNIT record whose frame number is beyond 2^32 - 1");
+  } else if (have_unit_ && !lost_ && continuous && frame <= last_frame_) {
+    return damage(ErrorCode::kCorrupt, "a UNIT record whose frame number does not increase");
   }
   BbaDemuxEvent unit;
   unit.type = BbaDemuxEventType::kUnit;
-  uint64_t frame = intra ? rec.frame_value : last_frame_ + (rec.has_frame ? rec.frame_value + 4 : rec.frame_value + 1);
-  if (frame > 0xffffffffu || (have_unit_ && !lost_ && frame <= last_frame_ && continuous)) {
-    return damage(ErrorCode::kCorrupt, "a UNIT record whose frame number does not increase");
-  }
   unit.unit = {static_cast<uint32_t>(frame), intra, rec.payload, rec.payload_size};
-  const bool loss = intra && (lost_ || (have_unit_ && !continuous) || (!have_unit_ && damage_since_unit_));
-  const bool reported = lost_;
+  // a loss: the tag does not match, or (first unit) damage came before it
+  const bool loss = have_unit_ ? !continuous : (intra && damage_since_unit_);
   const bool had_unit = have_unit_;
   const uint32_t last = last_frame_;
-  lost_ = false;
+  unit.unit.after_loss = !intra && (loss || lost_);
+  lost_ = intra ? false : (lost_ || loss);
   damage_since_unit_ = false;
   have_unit_ = true;
-  next_continuity_ = static_cast<uint8_t>((cc + 1) & 15);
+  next_continuity_ = static_cast<uint8_t>((rec.tag + 1) & 15u);
   last_frame_ = static_cast<uint32_t>(frame);
-  if (loss && !reported) {
+  if (loss) {
     pending_ = unit;
     pending_unit_ = true;
     LostEvent(event, had_unit, last);

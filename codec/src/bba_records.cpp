@@ -10,6 +10,14 @@ uint16_t Crc16(const uint8_t* data, size_t size, uint16_t crc) {
   return crc;
 }
 
+uint8_t Crc8(const uint8_t* data, size_t size, uint8_t crc) {
+  for (size_t i = 0; i < size; ++i) {
+    crc = static_cast<uint8_t>(crc ^ data[i]);
+    for (int b = 0; b < 8; ++b) crc = static_cast<uint8_t>((crc & 0x80) ? (crc << 1) ^ 0x1D : crc << 1);
+  }
+  return crc;
+}
+
 namespace records {
 
 void PutU32(std::vector<uint8_t>& out, uint32_t v) {
@@ -44,18 +52,34 @@ int GetVarint(const uint8_t* p, size_t n, int max_bytes, uint64_t* value) {
   return -1;
 }
 
-std::vector<uint8_t> MakeRecord(uint8_t kind, bool frame_field, uint64_t frame_value, const uint8_t* payload, size_t size) {
+std::vector<uint8_t> MakeRecord(uint8_t tag, uint8_t form, const std::vector<uint8_t>& fields, const uint8_t* payload, size_t size) {
   std::vector<uint8_t> r;
-  r.reserve(size + 12);
-  r.push_back(kBbaSyncByte);
-  r.push_back(kind);
-  if (frame_field) PutVarint(r, frame_value);
-  PutVarint(r, size);
+  r.reserve(size + 8 + fields.size());
+  r.push_back(LeadByte(tag));
+  r.push_back(form);
+  r.insert(r.end(), fields.begin(), fields.end());
+  if (form >= kBbaFormPredicted) PutVarint(r, size);  // short predicted units carry it in the form
   r.insert(r.end(), payload, payload + size);
-  const uint16_t crc = Crc16(r.data(), r.size());
-  r.push_back(static_cast<uint8_t>(crc >> 8));
-  r.push_back(static_cast<uint8_t>(crc));
+  if (r.size() <= kBbaCrc8MaxCovered) {
+    r.push_back(Crc8(r.data(), r.size()));
+  } else {
+    const uint16_t crc = Crc16(r.data(), r.size());
+    r.push_back(static_cast<uint8_t>(crc >> 8));
+    r.push_back(static_cast<uint8_t>(crc));
+  }
   return r;
+}
+
+std::vector<uint8_t> MakeUnitRecord(uint8_t tag, bool intra, uint32_t frame, const uint8_t* payload, size_t size) {
+  std::vector<uint8_t> fields;
+  if (intra) {
+    PutVarint(fields, frame);
+    return MakeRecord(tag, kBbaFormIntra, fields, payload, size);
+  }
+  if (frame == 1 && size <= kBbaShortUnitMax) return MakeRecord(tag, static_cast<uint8_t>(size), {}, payload, size);
+  if (frame - 1 < 63) return MakeRecord(tag, static_cast<uint8_t>(kBbaFormPredicted | (frame - 1)), {}, payload, size);
+  PutVarint(fields, frame - 64);
+  return MakeRecord(tag, static_cast<uint8_t>(kBbaFormPredicted | 63), fields, payload, size);
 }
 
 std::vector<uint8_t> Preamble(uint8_t version) {

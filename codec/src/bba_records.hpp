@@ -22,15 +22,21 @@ void PutVarint(std::vector<uint8_t>& out, uint64_t v);
 // -1 when it is longer than max_bytes.
 int GetVarint(const uint8_t* p, size_t n, int max_bytes, uint64_t* value);
 
-// byte 1 of a record
-inline uint8_t UnitKindByte(bool intra, uint8_t continuity, uint8_t frame_code) {
-  return static_cast<uint8_t>(((intra ? 1u : 0u) << 6) | ((continuity & 15u) << 2) | (frame_code & 3u));
-}
-inline uint8_t ControlKindByte(BbaControlType type) { return static_cast<uint8_t>((2u << 6) | static_cast<uint8_t>(type)); }
+// Record syntax of container version 3 (SPEC.md §2.2): lead byte 0xB0 | tag, form byte,
+// the form's varint fields, the payload, CRC-8 (covered bytes <= kBbaCrc8MaxCovered) or
+// CRC-16 over every byte before it.
+inline uint8_t LeadByte(uint8_t tag) { return static_cast<uint8_t>(kBbaLeadNibble | (tag & 15u)); }
+inline uint8_t ControlForm(BbaControlType type) { return static_cast<uint8_t>(kBbaFormControl | static_cast<uint8_t>(type)); }
 
-// A complete record: sync, `kind`, the frame varint when `frame_field` (units), the payload
-// length, the payload, CRC-16 over everything before it.
-std::vector<uint8_t> MakeRecord(uint8_t kind, bool frame_field, uint64_t frame_value, const uint8_t* payload, size_t size);
+// A complete record: lead byte (tag), `form`, the pre-encoded `fields`, the payload length
+// varint unless the form carries the length (short predicted unit), the payload, the CRC.
+std::vector<uint8_t> MakeRecord(uint8_t tag, uint8_t form, const std::vector<uint8_t>& fields, const uint8_t* payload, size_t size);
+inline std::vector<uint8_t> MakeControlRecord(BbaControlType type, const uint8_t* payload, size_t size) {
+  return MakeRecord(0, ControlForm(type), {}, payload, size);
+}
+// A unit record: `tag` = the unit records before it, mod 16 (the continuity counter);
+// intra: `frame` is the frame number; predicted: `frame` is the delta to the previous unit.
+std::vector<uint8_t> MakeUnitRecord(uint8_t tag, bool intra, uint32_t frame, const uint8_t* payload, size_t size);
 
 // The 12-byte preamble of `version`.
 std::vector<uint8_t> Preamble(uint8_t version);

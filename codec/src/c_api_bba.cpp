@@ -153,6 +153,7 @@ bs_status bs_demuxer_next(bs_demuxer* demuxer, bs_event* event) {
       case codec::BbaDemuxEventType::kUnit:
         event->frame_number = e.unit.frame_number;
         event->intra = e.unit.intra ? 1 : 0;
+        event->after_loss = e.unit.after_loss ? 1 : 0;
         event->data = e.unit.data;
         event->data_size = e.unit.size;
         break;
@@ -225,10 +226,7 @@ bs_status bs_bba_decoder_create(const bs_demuxer* demuxer, const bs_bba_decoder_
   bs_bba_decoder* d = nullptr;
   const bs_status s = Create(&d);
   if (s != BS_OK) return s;
-  const bs_status init = Call(d, [&](bs_bba_decoder& h) {
-    auto st = h.dec.Init(demuxer->stream_header(), o);
-    return st.ok() ? BS_OK : h.Fail(st.error());
-  });
+  const bs_status init = CallStatus(d, [&](bs_bba_decoder& h) { return h.dec.Init(demuxer->stream_header(), o); });
   if (init != BS_OK) {
     delete d;
     return init;
@@ -237,11 +235,7 @@ bs_status bs_bba_decoder_create(const bs_demuxer* demuxer, const bs_bba_decoder_
   return BS_OK;
 }
 
-bs_status bs_bba_decoder_clone(const bs_bba_decoder* decoder, bs_bba_decoder** out) {
-  if (decoder == nullptr) return BS_ERR_INVALID_ARGUMENT;
-  std::lock_guard<std::mutex> lock(decoder->mu);
-  return Create(out, *decoder);
-}
+bs_status bs_bba_decoder_clone(const bs_bba_decoder* decoder, bs_bba_decoder** out) { return Clone(decoder, out); }
 
 void bs_bba_decoder_destroy(bs_bba_decoder* decoder) { delete decoder; }
 
@@ -255,23 +249,18 @@ bs_status bs_bba_decoder_send_unit(bs_bba_decoder* decoder, const bs_event* unit
     v.intra = unit->intra != 0;
     v.data = unit->data;
     v.size = unit->data_size;
-    auto st = h.dec.SendUnit(v);
+    v.after_loss = unit->after_loss != 0;
+    const bonestream::Status st = h.dec.SendUnit(v);
     return st.ok() ? BS_OK : h.Fail(st.error());
   });
 }
 
 bs_status bs_bba_decoder_send_lost(bs_bba_decoder* decoder) {
-  return Call(decoder, [&](bs_bba_decoder& h) {
-    h.dec.SendLost();
-    return BS_OK;
-  });
+  return CallVoid(decoder, [](bs_bba_decoder& h) { h.dec.SendLost(); });
 }
 
 bs_status bs_bba_decoder_flush(bs_bba_decoder* decoder) {
-  return Call(decoder, [&](bs_bba_decoder& h) {
-    h.dec.Flush();
-    return BS_OK;
-  });
+  return CallVoid(decoder, [](bs_bba_decoder& h) { h.dec.Flush(); });
 }
 
 bs_status bs_bba_decoder_receive(bs_bba_decoder* decoder, bs_bba_frame* frame) {
@@ -287,24 +276,18 @@ bs_status bs_bba_decoder_receive(bs_bba_decoder* decoder, bs_bba_frame* frame) {
 }
 
 bs_status bs_bba_decoder_seek(bs_bba_decoder* decoder, uint32_t frame) {
-  return Call(decoder, [&](bs_bba_decoder& h) {
-    h.dec.Seek(frame);
-    return BS_OK;
-  });
+  return CallVoid(decoder, [&](bs_bba_decoder& h) { h.dec.Seek(frame); });
 }
 
 bs_status bs_bba_decoder_reset(bs_bba_decoder* decoder) {
-  return Call(decoder, [&](bs_bba_decoder& h) {
-    h.dec.Reset();
-    return BS_OK;
-  });
+  return CallVoid(decoder, [](bs_bba_decoder& h) { h.dec.Reset(); });
 }
 
 bs_status bs_bba_decoder_sample(const bs_bba_decoder* decoder, double frame_time, bs_bba_frame* frame) {
   // const handle: the call changes nothing in it but its error message
   return Call(const_cast<bs_bba_decoder*>(decoder), [&](bs_bba_decoder& h) {
     if (frame == nullptr) return h.Fail(BS_ERR_INVALID_ARGUMENT, "bs_bba_decoder_sample: null frame");
-    auto st = h.dec.Sample(frame_time, &frame->frame);
+    const bonestream::Status st = h.dec.Sample(frame_time, &frame->frame);
     return st.ok() ? BS_OK : h.Fail(st.error());
   });
 }

@@ -15,8 +15,6 @@ struct bs_fba_decoder : HandleBase {
 
 extern "C" {
 
-
-
 bs_status bs_fba_decoder_create(const bs_fba_decoder_options* options, bs_fba_decoder** out) {
   bonestream::codec::FbaDecodeOptions o;
   if (options != nullptr) {
@@ -26,26 +24,16 @@ bs_status bs_fba_decoder_create(const bs_fba_decoder_options* options, bs_fba_de
   return Create(out, o);
 }
 
-bs_status bs_fba_decoder_clone(const bs_fba_decoder* decoder, bs_fba_decoder** out) {
-  if (decoder == nullptr) return BS_ERR_INVALID_ARGUMENT;
-  std::lock_guard<std::mutex> lock(decoder->mu);
-  return Create(out, *decoder);
-}
+bs_status bs_fba_decoder_clone(const bs_fba_decoder* decoder, bs_fba_decoder** out) { return Clone(decoder, out); }
 
 void bs_fba_decoder_destroy(bs_fba_decoder* decoder) { delete decoder; }
 
 bs_status bs_fba_decoder_send(bs_fba_decoder* decoder, const uint8_t* data, size_t size) {
-  return Call(decoder, [&](bs_fba_decoder& h) {
-    auto s = h.dec.Send(data, size);
-    return s.ok() ? BS_OK : h.Fail(s.error());
-  });
+  return CallStatus(decoder, [&](bs_fba_decoder& h) { return h.dec.Send(data, size); });
 }
 
 bs_status bs_fba_decoder_flush(bs_fba_decoder* decoder) {
-  return Call(decoder, [&](bs_fba_decoder& h) {
-    h.dec.Flush();
-    return BS_OK;
-  });
+  return CallVoid(decoder, [](bs_fba_decoder& h) { h.dec.Flush(); });
 }
 
 bs_status bs_fba_decoder_receive(bs_fba_decoder* decoder, bs_fba_frame* frame) {
@@ -81,10 +69,7 @@ bs_status bs_fba_decoder_receive_face(bs_fba_decoder* decoder, bs_fba_frame* fra
 }
 
 bs_status bs_fba_decoder_reset(bs_fba_decoder* decoder) {
-  return Call(decoder, [&](bs_fba_decoder& h) {
-    h.dec.Reset();
-    return BS_OK;
-  });
+  return CallVoid(decoder, [](bs_fba_decoder& h) { h.dec.Reset(); });
 }
 
 double bs_fba_decoder_frame_rate(const bs_fba_decoder* decoder) {

@@ -14,7 +14,6 @@
 
 namespace bonestream::capi {
 
-
 using bonestream::Error;
 using bonestream::ErrorCode;
 
@@ -66,6 +65,33 @@ bs_status Call(H* h, Fn&& fn) {
   }
 }
 
+// Call for a body that returns a Status (or a Result): its error becomes the handle's last
+// error and the call's status.
+template <typename H, typename Fn>
+bs_status CallStatus(H* h, Fn&& fn) {
+  return Call(h, [&](H& x) {
+    const auto st = fn(x);
+    return st.ok() ? BS_OK : x.Fail(st.error());
+  });
+}
+
+// Call for a body that cannot fail (returns nothing): BS_OK unless it throws.
+template <typename H, typename Fn>
+bs_status CallVoid(H* h, Fn&& fn) {
+  return Call(h, [&](H& x) {
+    fn(x);
+    return BS_OK;
+  });
+}
+
+// A copy of a handle made under its lock (the *_clone entry points).
+template <typename H>
+bs_status Clone(const H* h, H** out) {
+  if (h == nullptr) return BS_ERR_INVALID_ARGUMENT;
+  std::lock_guard<std::mutex> lock(h->mu);
+  return Create(out, *h);
+}
+
 // A value read from a handle under its lock (0 / default for a null handle).
 template <typename H, typename Fn>
 auto Get(const H* h, Fn&& fn) -> decltype(fn(*h)) {
@@ -96,6 +122,5 @@ bs_status Create(H** out, Args&&... args) {
     return BS_ERR_INTERNAL;
   }
 }
-
 
 }  // namespace bonestream::capi

@@ -152,6 +152,8 @@ typedef struct bs_event {
   const char* message;   /* DAMAGE: "byte 1234: ..." ("" otherwise) */
   int have_last_frame;   /* UNITS_LOST: last_frame is the last frame delivered before the loss */
   uint32_t last_frame;
+  int after_loss;        /* UNIT: a predicted unit after a loss: not decodable, its frame number
+                            a lower bound; send it anyway: the decoder conceals up to it at once */
 } bs_event;
 
 /* join_mid_stream: 0 for a stream read from its start: a .bba stream, or an MP4 file (moov

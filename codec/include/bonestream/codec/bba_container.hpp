@@ -1,17 +1,20 @@
-// The .bba container, version 2 (conformance/SPEC.md §2): a preamble, then a sequence of
+// The .bba container, version 3 (conformance/SPEC.md §2): a preamble, then a sequence of
 // self-delimiting records that can be written and read front to back (files, pipes,
-// sockets). Every record starts with a sync byte, says its kind and length and ends with a
-// CRC-16, so a damaged record loses only itself and a reader resynchronizes on the next one:
+// sockets). Every record starts with a lead byte (sync nibble 0xB, a 4-bit tag), says its
+// form and length and ends with a CRC (CRC-8 for records of at most 30 bytes, CRC-16
+// above), so a damaged record loses only itself and a reader resynchronizes on the next one:
 //
-//   preamble  magic (8) version = 2 (1) reserved 0 0 0 (3)
+//   preamble  magic (8) version = 3 (1) reserved 0 0 0 (3)
 //   HEADER    the stream header (§4), always the first record; may be repeated (identical)
 //   MODEL     the model (skeleton record / .sbm), optional; may be repeated before intra units
-//   UNIT      one per access unit: intra flag, continuity counter, frame number, payload
+//   UNIT      one per access unit: intra or predicted, frame number (intra) or delta, a
+//             4-bit continuity counter (the tag: loss detection), payload; a
+//             predicted unit of frame delta 1 and <= 127 bytes costs 3 bytes (<= 28 bytes) or 4
 //   INDEX     optional, after the last unit: frame -> byte offset of every intra unit
-//   END       last record: where the INDEX record starts (0 = none), the unit counter
+//   END       last record: where the INDEX record starts (0 = none), the last unit's frame
 //
 // This header holds the writer (BbaMuxer: bytes into a caller-owned vector, no file I/O),
-// the record constants, the in-memory BbaFile and the whole-buffer parse (version 1 and 2).
+// the record constants, the in-memory BbaFile and the whole-buffer parse (version 1 and 3).
 // The incremental reader is bba_demuxer.hpp.
 #pragma once
 
@@ -26,26 +29,37 @@
 
 namespace bonestream::codec {
 
-inline constexpr uint8_t kBbaFileVersion = 2;        // what the writer writes
-inline constexpr uint8_t kBbaFileVersionLegacy = 1;  // still read by ParseBbaFile
+inline constexpr uint8_t kBbaFileVersion = 3;        // what the writer writes and the demuxer streams
+inline constexpr uint8_t kBbaFileVersionLegacy = 1;  // still read (whole) by ParseBbaFile
 inline constexpr size_t kBbaPreambleSize = 12;
 inline constexpr uint8_t kBbaMagic[8] = {0x89, 'B', 'B', 'A', '\r', '\n', 0x1A, '\n'};
 
-// Record syntax (SPEC.md §2.2).
-inline constexpr uint8_t kBbaSyncByte = 0xB5;
+// Record syntax (SPEC.md §2.2). Byte 0 of a record: 0xB0 | tag (the high nibble is the sync
+// pattern); byte 1 the form.
+inline constexpr uint8_t kBbaLeadNibble = 0xB0;
+inline constexpr uint8_t kBbaFormPredicted = 0x80;  // 0x00..0x7F: short predicted unit (delta 1, length = form)
+inline constexpr uint8_t kBbaFormIntra = 0xC0;      // 0x80..0xBF: predicted unit, delta in the low 6 bits
+inline constexpr uint8_t kBbaFormReserved = 0xC1;   // 0xC1..0xDF: reserved (skipped)
+inline constexpr uint8_t kBbaFormControl = 0xE0;    // 0xE0..0xFF: control record, type in the low 5 bits
+inline constexpr size_t kBbaShortUnitMax = 127;
+inline constexpr size_t kBbaCrc8MaxCovered = 30;  // CRC-8 when at most this many bytes precede the CRC
 inline constexpr uint32_t kBbaMaxRecordPayload = 1u << 24;  // 16 MiB: larger is an error
-inline constexpr size_t kBbaEndRecordSize = 14;             // sync, kind, length, 9, CRC-16
+inline constexpr size_t kBbaEndPayloadSize = 13;            // INDEX offset (8), have-unit (1), last frame (4)
+inline constexpr size_t kBbaEndRecordSize = 17;             // lead, form, length, 13, CRC-8
 
 enum class BbaRecordKind : uint8_t {
-  kPredictedUnit = 0,  // byte-1 bits 7..6
+  kPredictedUnit = 0,
   kIntraUnit = 1,
-  kControl = 2,  // bits 5..0 = BbaControlType
+  kControl = 2,
   kReserved = 3,  // skipped by readers (room for later versions)
 };
 enum class BbaControlType : uint8_t { kHeader = 0, kModel = 1, kIndex = 2, kEnd = 3 };
 
 // CRC-16/CCITT-FALSE (polynomial 0x1021, initial 0xFFFF, no reflection, no final XOR).
 uint16_t Crc16(const uint8_t* data, size_t size, uint16_t crc = 0xFFFF);
+// CRC-8 polynomial 0x1D (x^8 + x^4 + x^3 + x^2 + 1), initial 0xFF, no reflection, no final
+// XOR (CRC-8/HITAG; check value of "123456789": 0xB4).
+uint8_t Crc8(const uint8_t* data, size_t size, uint8_t crc = 0xFF);
 
 enum class BbaModelType : uint8_t {
   kNone = 0,      // the model travels elsewhere
@@ -74,7 +88,7 @@ struct BbaIndex {
   static Result<BbaIndex> Parse(const uint8_t* data, size_t size);
 };
 
-// Writes a version-2 stream record by record into a caller-owned byte vector (append). A
+// Writes a version-3 stream record by record into a caller-owned byte vector (append). A
 // live writer calls WritePreamble + WriteHeader once, then WriteUnit per access unit (and
 // WriteModel before an intra unit when repeating the model), then Finish. Byte offsets
 // count from the first byte of the preamble.
@@ -114,7 +128,7 @@ class BbaMuxer {
 
 // A whole stream in memory (what tools and tests hold; a player uses the demuxer).
 struct BbaFile {
-  uint8_t container_version = kBbaFileVersion;  // what ParseBbaFile read (1 or 2); written: 2
+  uint8_t container_version = kBbaFileVersion;  // what ParseBbaFile read (1 or 3); written: 3
   BbaHeader header;
   BbaModelChunk model;
   std::vector<BbaAccessUnit> units;
@@ -130,16 +144,16 @@ struct BbaFile {
   uint32_t SeekUnit(uint32_t frame_number) const;
 };
 
-// Random access in a complete version-2 file (SPEC.md §2.5), for readers that can seek: the
+// Random access in a complete version-3 file (SPEC.md §2.5), for readers that can seek: the
 // END record is the file's last kBbaEndRecordSize bytes and says where the INDEX record
 // starts (0: none); the INDEX record is read from there. Errors name what is wrong.
 Result<uint64_t> ParseBbaEndRecord(const uint8_t* data, size_t size);
 Result<BbaIndex> ParseBbaIndexRecord(const uint8_t* data, size_t size);
 
-// Serializes as version 2 (INDEX when options.write_index).
+// Serializes as version 3 (INDEX when options.write_index).
 std::vector<uint8_t> SerializeBbaFile(const BbaFile& file, const BbaMuxerOptions& options = {});
 
-// Strict whole-buffer parse of version 1 or 2: any damaged record is an error naming its
+// Strict whole-buffer parse of version 1 or 3 (version 2 is refused, SPEC.md §2.6): any damaged record is an error naming its
 // byte offset. `name` prefixes messages ("walk.bba: byte 120: ..."). For damaged input use
 // the demuxer (it skips damaged records).
 Result<BbaFile> ParseBbaFile(const uint8_t* data, size_t size, const std::string& name);

@@ -16,10 +16,12 @@
 // frame. The decoder does no I/O, throws nothing and is a value: copying a decoder copies its
 // whole state (the copy and the original decode independently).
 //
-// Loss and concealment (SPEC.md §6.8): SendLost() says one or more units are missing here; a
-// unit that fails to decode counts as lost too (SendUnit returns the error). Until the next
-// intra unit, predicted units are dropped; the frames between the last decoded frame and that
-// intra unit are emitted as concealed frames (concealed = true) by the policy of
+// Loss and concealment (SPEC.md §6.8): SendLost() says one or more units are missing here
+// (a unit with after_loss set, from the demuxer, says so too); a unit that fails to decode
+// counts as lost too (SendUnit returns the error). Until the next intra unit, predicted units
+// cannot be decoded, but each one's frame number is known: the frames up to and including it
+// are emitted at once as concealed frames (concealed = true), and at the intra unit the
+// frames before it that are still missing; the policy is
 // BbaDecoderOptions::concealment: kHold repeats the last decoded pose, kExtrapolate continues
 // the motion of the last two decoded frames for up to max_extrapolation frames, then holds.
 // A loss at the end of the stream (no intra unit follows) conceals nothing: its frame count

@@ -1,4 +1,4 @@
-// Incremental reader of a version-2 .bba stream (conformance/SPEC.md §2): push bytes in
+// Incremental reader of a version-3 .bba stream (conformance/SPEC.md §2): push bytes in
 // chunks of any size (one byte at a time works), pull records as soon as each is complete.
 // No file I/O: the caller reads the file, pipe or socket.
 //
@@ -12,11 +12,12 @@
 //
 // Damage: a record whose CRC fails, whose length is impossible, or that the input ends
 // inside is reported as a kDamage event (byte offset and length of the skipped bytes, error
-// code and message); the demuxer then resynchronizes on the next sync byte that starts a
-// valid record. Units lost with it are reported as one kUnitsLost event (the unit
-// continuity counter tells lost units from a lost MODEL record); after a loss, predicted
-// units are dropped until the next intra unit (they cannot be decoded: their predecessor is
-// gone, and their frame numbers are deltas to it).
+// code and message); the demuxer then resynchronizes on the next lead byte that starts a
+// valid record. Units lost with it are reported as one kUnitsLost event (each unit record's
+// tag, a 4-bit continuity counter, tells lost units from a lost MODEL record); after a loss,
+// predicted units are still delivered (unit.after_loss = true) with a lower bound of their
+// frame number (the last one known + the units lost + their delta), so that the decoder
+// conceals up to them at once; they cannot be decoded until the next intra unit.
 //
 // Memory: the demuxer buffers at most one record (plus what the caller pushes at once);
 // event pointers stay valid until the next call of Push, PushEnd, Next or Reset.
@@ -54,7 +55,7 @@ struct BbaDemuxEvent {
   BbaDemuxEventType type = BbaDemuxEventType::kHeader;
   uint64_t offset = 0;  // stream byte offset of the record (kDamage: of the first skipped byte)
   uint64_t size = 0;    // bytes of the record (kDamage: bytes skipped)
-  BbaUnitView unit;     // kUnit
+  BbaUnitView unit;     // kUnit (unit.after_loss: a predicted unit after a loss, see above)
   BbaModelType model_type = BbaModelType::kNone;  // kModel
   const uint8_t* data = nullptr;                  // kModel: the model bytes
   size_t data_size = 0;
@@ -125,10 +126,10 @@ class BbaDemuxer {
   std::string damage_message_;
   uint64_t damaged_bytes_ = 0;
   bool damage_since_unit_ = false;  // damage seen since the last delivered unit
-  bool lost_ = false;               // units lost: drop predicted units until intra
+  bool lost_ = false;               // units lost: predicted units are undecodable until intra
   bool have_unit_ = false;          // a unit was delivered (since the start / Reset)
-  uint8_t next_continuity_ = 0;
   uint32_t last_frame_ = 0;
+  uint8_t next_continuity_ = 0;
   bool pending_unit_ = false;  // a unit event held back behind a kUnitsLost event
   BbaDemuxEvent pending_;
 };

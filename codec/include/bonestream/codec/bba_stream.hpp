@@ -162,6 +162,10 @@ struct BbaUnitView {
   bool intra = false;
   const uint8_t* data = nullptr;
   size_t size = 0;
+  // A predicted unit that follows a loss (BbaDemuxer sets it; SPEC.md §2.4): it cannot be
+  // decoded, and its frame number is a lower bound of the true one. BbaDecoder conceals the
+  // frames up to it at once (SPEC.md §6.8).
+  bool after_loss = false;
 };
 inline BbaUnitView ViewOf(const BbaAccessUnit& u) { return {u.frame_number, u.intra, u.bytes.data(), u.bytes.size()}; }
 
