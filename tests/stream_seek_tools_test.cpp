@@ -77,9 +77,9 @@ TEST_F(SeekTools, FbaThroughPipesAndFromFrame) {
 
 TEST_F(SeekTools, InfoNamesTheContainerVersion) {
   ASSERT_EQ(RunTool("bap_encode " + kBvh + " -o " + Path("a.bba")), 0);
-  const auto v2 = RunToolCaptured("bba_info " + Path("a.bba"));
-  EXPECT_EQ(v2.code, 0);
-  EXPECT_NE(v2.out.find(".bba container version 2, stream syntax version 1"), std::string::npos) << v2.out;
+  const auto v3 = RunToolCaptured("bba_info " + Path("a.bba"));
+  EXPECT_EQ(v3.code, 0);
+  EXPECT_NE(v3.out.find(".bba container version 3, stream syntax version 1"), std::string::npos) << v3.out;
   const auto v1 = RunToolCaptured("bba_info " + kLegacy);
   EXPECT_EQ(v1.code, 0);
   EXPECT_NE(v1.out.find(".bba container version 1,"), std::string::npos) << v1.out;
