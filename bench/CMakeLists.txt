@@ -10,3 +10,9 @@ foreach(src ${BENCH_SOURCES})
     BONESTREAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BONESTREAM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()
+
+# bench/acl_compare: only with -DBONESTREAM_ACL_DIR=/path/to/acl (a checkout outside the tree).
+set(BONESTREAM_ACL_DIR "" CACHE PATH "ACL checkout (github.com/nfrechette/acl) for bench/acl_compare; empty: not built")
+if(BONESTREAM_ACL_DIR)
+  add_subdirectory(acl_compare)
+endif()
