@@ -8,7 +8,7 @@ PREFIX ?= /usr/local
 # build directory cheap; the build does not need it.
 LAUNCHER := $(if $(shell command -v ccache 2>/dev/null),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench bench-memory fuzz fuzz-smoke conformance clean decoder install soak wasm player
+.PHONY: deps deps-extra build tools asan test test-release test-asan demo bench bench-memory bench-acl fuzz fuzz-smoke conformance clean decoder install soak wasm player
 
 deps:
 	@bash scripts/install-deps.sh
@@ -51,6 +51,11 @@ bench: build deps-extra
 # Peak RSS of bap_encode / bba_decode on a 10-minute 120 fps clip (made at run time).
 bench-memory: tools
 	@bash bench/stream_memory.sh $(BUILD)/bin
+
+# bonestream beside ACL (bench/acl_compare/README.md): `make bench-acl ACL_DIR=/path/to/acl
+# [RTM_DIR=/path/to/rtm]`, ACL checked out outside this tree. Figures: bench/RESULTS.md.
+bench-acl:
+	@ACL_DIR="$(ACL_DIR)" RTM_DIR="$(RTM_DIR)" bash bench/acl_compare.sh $(BUILD)
 # The full live soak (transport/tests/live_soak.cpp; `make test` runs a 10 s version): 60 s of
 # the CMU clip through a mosquitto the program starts on loopback, 50 receivers joining at random
 # times, half of them behind a 5 % lossy relay; once per --latency mode. Figures: bench/RESULTS.md.

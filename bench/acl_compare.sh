@@ -8,7 +8,8 @@
 # BUILD_DIR (default: build) is (re)configured with -DBONESTREAM_ACL_DIR / -DBONESTREAM_RTM_DIR
 # and only acl_compare and bap_encode are built. Writes bench/acl_compare.tsv (the table rows),
 # bench/acl_rd.tsv (the curves), bench/acl_rd_plot.png (gnuplot) and bench/results-acl.md.
-# Knobs: ACL_RD_PRECISIONS (ACL precisions of the curves), ACL_ROUNDS (decode rounds),
+# Knobs: ACL_RD_PRECISIONS (ACL precisions of the curves), ACL_SKIP_RD=1 (table only, keep the
+# curves' TSV), ACL_ROUNDS (decode rounds),
 # BONESTREAM_SHARED_DATA (default ../shared/data).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -58,7 +59,7 @@ second_half "$cmu" > "$work/01_01_2nd_half.bvh"
 decimate "$work/01_01_2nd_half.bvh" > "$work/01_01_2nd_half_30fps.bvh"
 
 tsv=$here/acl_compare.tsv
-printf 'clip\ttarget\tcoder\tframes\tfps\theight\tacl_shell\tacl_precision\tacl_kbps\tacl_max_err\tacl_max_err_no_end_sites\tbs_kbps\tbs_stream_kbps\tbs_max_err\tsize_ratio\tacl_warm_Mbs\tacl_cold_Mbs\tbs_warm_Mbs\tdecode_ratio\n' > "$tsv.new"
+printf 'clip\ttarget\tcoder\tframes\tfps\theight\tacl_shell\tacl_precision\tacl_kbps\tacl_max_err\tacl_max_err_no_end_sites\tbs_kbps\tbs_kbps_no_model\tbs_stream_kbps\tbs_max_err\tsize_ratio\tacl_warm_Mbs\tacl_cold_Mbs\tbs_warm_Mbs\tdecode_ratio\n' > "$tsv.new"
 
 # row LABEL FILE TARGET CODER [extra bap_encode args]: TARGET "acl" = ACL's default settings, then
 # bonestream at ACL's measured max error; otherwise both codecs searched to TARGET (E or E%).
@@ -87,7 +88,7 @@ row() {
   "$bin/acl_compare" "$file" "${acl_args[@]}" --bba "$work/b.bba" --rounds "$rounds" --json "$work/c.json"
   cp "$work/c.json" "$work/row-$label-$coder.json"
   jq -r --arg l "$label" --arg t "$target" --arg c "$coder" '[$l, $t, $c, .frames, .fps, .height, .acl.shell_distance, .acl.precision, .acl.kbps, .acl.error.max_err,
-      .acl.error.max_err_no_end_sites, .bonestream.kbps, .bonestream.stream_kbps, .bonestream.error.max_err, .size_ratio_file,
+      .acl.error.max_err_no_end_sites, .bonestream.kbps, .bonestream.kbps_no_model, .bonestream.stream_kbps, .bonestream.error.max_err, .size_ratio_file,
       .acl.decode_warm.bone_samples_per_s_median / 1e6, .acl.decode_cold_bone_samples_per_s / 1e6,
       .bonestream.decode_warm.bone_samples_per_s_median / 1e6, .decode_ratio_median] | @tsv' "$work/c.json" >> "$tsv.new"
 }
@@ -104,11 +105,15 @@ for g in "$shared"/gltf/*.glb; do
 done
 mv "$tsv.new" "$tsv"
 
+if [ -n "${ACL_SKIP_RD:-}" ]; then
+  echo "acl_compare: ACL_SKIP_RD set: curves not redone (bench/acl_rd.tsv kept)" >&2
+fi
 # Rate–distortion: ACL at each precision (its default settings otherwise), bonestream searched to
 # ACL's measured max error at each point (so every pair is at equal max error).
 rd=$here/acl_rd.tsv
 printf 'clip\tcodec\tparam\tkbps\tmax_err\terr_pct_height\n' > "$rd.new"
 for spec in "01_01 120fps:$cmu" "01_01 30fps:$work/01_01_30fps.bvh"; do
+  [ -n "${ACL_SKIP_RD:-}" ] && break
   label=${spec%%:*}
   file=${spec#*:}
   for p in $precisions; do
@@ -123,7 +128,7 @@ for spec in "01_01 120fps:$cmu" "01_01 30fps:$work/01_01_30fps.bvh"; do
     fi
   done
 done
-mv "$rd.new" "$rd"
+if [ -z "${ACL_SKIP_RD:-}" ]; then mv "$rd.new" "$rd"; else rm -f "$rd.new"; fi
 gnuplot -e "data='$rd'; out='$here/acl_rd_plot.png'" "$here/acl_compare/plot_acl_rd.gnuplot"
 
 {
@@ -139,10 +144,10 @@ gnuplot -e "data='$rd'; out='$here/acl_rd_plot.png'" "$here/acl_compare/plot_acl
   echo "ACL and bonestream alternating in one process; bone-samples = frames × animated bones; ACL cold ="
   echo "one pose after clflush of its compressed clip and context (median wall time)."
   echo
-  echo "| clip | target | coder | ACL shell, precision | ACL kbit/s | ACL max err (no End Sites) | bonestream kbit/s (stream) | bonestream max err | size × ACL | ACL warm M/s | ACL cold M/s | bonestream warm M/s | decode × ACL |"
+  echo "| clip | target | coder | ACL shell, precision | ACL kbit/s | ACL max err (no End Sites) | bonestream kbit/s: file, without model record, stream | bonestream max err | size × ACL (file; without model) | ACL warm M/s | ACL cold M/s | bonestream warm M/s | decode × ACL |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   awk -F'\t' 'NR > 1 { t = ($2 == "acl") ? "ACL default" : $2
-    printf "| %s | %s | %s | %.4g, %.4g | %.2f | %.4g (%.4g) | %.2f (%.2f) | %.4g | **%.3f** | %.1f | %.1f | %.2f | %.3f |\n", $1, t, $3, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16, $17, $18, $19 }' "$tsv"
+    printf "| %s | %s | %s | %.4g, %.4g | %.2f | %.4g (%.4g) | %.2f, %.2f, %.2f | %.4g | **%.3f**; %.3f | %.1f | %.1f | %.2f | %.3f |\n", $1, t, $3, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16, $13 / $9, $17, $18, $19, $20 }' "$tsv"
   echo
   echo "## Rate–distortion (acl_rd.tsv, acl_rd_plot.png)"
   echo

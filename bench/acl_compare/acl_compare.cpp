@@ -538,6 +538,10 @@ int main(int argc, char** argv) {
     b["file"] = bba_path;
     b["bytes"] = bba_bytes;
     b["kbps"] = static_cast<double>(bba_bytes) * kbps_of;
+    // The model record (the skeleton, or an .sbm model) travels in the .bba file; ACL's clip
+    // carries no skeleton (the engine has it), so the size without it is reported as well.
+    b["model_bytes"] = bba.model.bytes.size();
+    b["kbps_no_model"] = static_cast<double>(bba_bytes - std::min(bba_bytes, bba.model.bytes.size())) * kbps_of;
     b["stream_bytes"] = bba_stream_bytes;
     b["stream_kbps"] = static_cast<double>(bba_stream_bytes) * kbps_of;
     b["error"] = bba_err.Json(skel, height);
