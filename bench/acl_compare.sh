@@ -128,7 +128,11 @@ for spec in "01_01 120fps:$cmu" "01_01 30fps:$work/01_01_30fps.bvh"; do
     fi
   done
 done
-if [ -z "${ACL_SKIP_RD:-}" ]; then mv "$rd.new" "$rd"; else rm -f "$rd.new"; fi
+# Grouped by clip and codec (stable: precisions stay in order), so that each curve is one run of rows.
+if [ -z "${ACL_SKIP_RD:-}" ]; then
+  { head -n 1 "$rd.new"; tail -n +2 "$rd.new" | LC_ALL=C sort -s -t "$(printf '\t')" -k1,1 -k2,2; } > "$rd"
+fi
+rm -f "$rd.new"
 gnuplot -e "data='$rd'; out='$here/acl_rd_plot.png'" "$here/acl_compare/plot_acl_rd.gnuplot"
 
 {
