@@ -17,7 +17,7 @@ include(GNUInstallDirs)
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../codec codec EXCLUDE_FROM_ALL)
 
-add_executable(bonestream_core src/bonestream_glue.c)
+add_executable(bonestream_core src/bonestream_glue.c src/bap_table_glue.cpp)
 target_link_libraries(bonestream_core PRIVATE bonestream_decoder)
 set_target_properties(bonestream_core PROPERTIES SUFFIX ".mjs" RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/dist)
 # The exported C functions: every bs_* of bonestream.h and the glue's bsw_* accessors.
@@ -30,6 +30,8 @@ target_link_options(bonestream_core PRIVATE
   -sEXPORTED_FUNCTIONS=${BSW_EXPORT_LIST}
   -sEXPORTED_RUNTIME_METHODS=UTF8ToString
   --no-entry)
-# The JS API beside the module.
-add_custom_command(TARGET bonestream_core POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/js/bonestream.mjs ${CMAKE_BINARY_DIR}/dist/bonestream.mjs)
+# The JS API beside the module (copied again whenever js/bonestream.mjs changes).
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/dist/bonestream.mjs
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/js/bonestream.mjs ${CMAKE_BINARY_DIR}/dist/bonestream.mjs
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/js/bonestream.mjs)
+add_custom_target(bonestream_js ALL DEPENDS ${CMAKE_BINARY_DIR}/dist/bonestream.mjs)

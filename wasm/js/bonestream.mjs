@@ -49,7 +49,8 @@ export class Bonestream {
     this.version = core.UTF8ToString(core._bs_version());
   }
   statusName(status) { return this.core.UTF8ToString(this.core._bs_status_name(status)); }
-  // options: { joinMidStream, concealment: 'hold' | 'extrapolate', maxExtrapolation, sampling }
+  // options: { joinMidStream, concealment: 'hold' | 'extrapolate', maxExtrapolation, sampling,
+  //            onEvent, unitData (unit events carry a copy of their access unit as `data`) }
   openBba(options = {}) { return new BbaStream(this, options); }
   // options: { standardBqp }
   openFba(options = {}) { return new FbaStream(this, options); }
@@ -155,6 +156,7 @@ export class BbaStream {
       } else if (type === 'unit' && this.decoder) {
         ev.frame = c._bsw_event_frame_number(e);
         ev.intra = c._bsw_event_intra(e) !== 0;
+        if (this.options.unitData) { const p = c._bsw_event_data(e); ev.data = c.HEAPU8.slice(p, p + c._bsw_event_data_size(e)); }
         this.units++;
         this.unitBytes += c._bsw_event_data_size(e);
         this.lastUnitOffset = ev.offset;
@@ -225,6 +227,47 @@ export class BbaStream {
       bones,
       muscles,
     };
+  }
+
+  // A live access unit that came without a record (an MQTT unit message, SPEC.md §11.1):
+  // handed to the decoder as the demuxer would; returns the frames it completes. Needs the
+  // header first (push the join message's bytes).
+  pushUnit(frameNumber, payload) {
+    const c = this.core;
+    if (!this.decoder) throw new BonestreamError(-1, 'BS_ERR_INVALID_ARGUMENT', 'pushUnit: no stream header yet');
+    const frames = [];
+    withBytes(c, payload, (ptr, n) => {
+      c._bsw_event_set_unit(this.event, frameNumber, ptr, n);
+      this.units++;
+      this.unitBytes += n;
+      if (c._bs_bba_decoder_send_unit(this.decoder, this.event) < 0)
+        this.unitErrors.push({ frame: frameNumber, message: c.UTF8ToString(c._bs_bba_decoder_last_error(this.decoder)) });
+      this.receiveAll(frames);
+    });
+    return frames;
+  }
+
+  // Units were lost before the next one (a gap in the live sequence numbers, SPEC.md §11.3).
+  sendLost() {
+    const c = this.core;
+    if (!this.decoder) return [];
+    this.lostUnits++;
+    this.check(c._bs_bba_decoder_send_lost(this.decoder), () => 'bs_bba_decoder_send_lost');
+    const frames = [];
+    this.receiveAll(frames);
+    return frames;
+  }
+
+  // The end of a live stream (no demuxer END): the frames still held back.
+  flush() {
+    const c = this.core;
+    const frames = [];
+    if (this.decoder) {
+      this.check(c._bs_bba_decoder_flush(this.decoder), () => 'bs_bba_decoder_flush');
+      this.receiveAll(frames);
+    }
+    this.ended = true;
+    return frames;
   }
 
   // Prepares a seek to `frame`: returns { offset, unitFrame }, the byte offset to push from

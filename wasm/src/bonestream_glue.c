@@ -77,3 +77,17 @@ const uint8_t* bsw_fap_frame_mask(const bs_fap_frame* f) { return f->mask; }
 const int32_t* bsw_fap_frame_value(const bs_fap_frame* f) { return f->value; }
 const int32_t* bsw_fap_frame_viseme(const bs_fap_frame* f) { return f->viseme; }
 const int32_t* bsw_fap_frame_expression(const bs_fap_frame* f) { return f->expression; }
+
+/* ---- live units (SPEC.md §11: an MQTT unit message carries a bare access unit) ---- */
+/* Fills *e as the demuxer's BS_EVENT_UNIT for an access unit that arrived without a record
+ * (data stays the caller's; e is only valid while it lives). The intra flag is the unit's
+ * first bit (SPEC.md §11.1). */
+void bsw_event_set_unit(bs_event* e, uint32_t frame_number, const uint8_t* data, size_t size) {
+  memset(e, 0, sizeof *e);
+  e->type = BS_EVENT_UNIT;
+  e->frame_number = frame_number;
+  e->intra = size > 0 && (data[0] & 0x80) != 0;
+  e->data = data;
+  e->data_size = size;
+  e->message = "";
+}
