@@ -6,7 +6,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 dist="$1" site="$2" bin="$3"
-[ -d "$here/node_modules/three" ] || (cd "$here" && npm ci --no-audit --no-fund --silent)
+[ -d "$here/node_modules/three" ] && [ -d "$here/node_modules/mqtt" ] || (cd "$here" && npm ci --no-audit --no-fund --silent)
 node "$here/build.mjs" "$dist" "$site"
 mkdir -p "$site/data"
 model="$here/../../shared/data/gltf/Testwuson.glb"
@@ -15,11 +15,22 @@ if [ -f "$model" ] && [ -x "$bin/bap_encode" ]; then
   cp "$model" "$site/data/Testwuson.glb"
   "$bin/bap_encode" -q "$model" -o "$site/data/Testwuson.bba"
   query="?model=data/Testwuson.glb&stream=data/Testwuson.bba"
+  # the same clip as MP4 and as DASH, and a VREng .bap as .fba on the H-Anim body
+  "$bin/bap_encode" -q "$model" -o "$site/data/Testwuson.mp4" || true
+  [ -x "$bin/bba_package" ] && "$bin/bba_package" -q "$site/data/Testwuson.bba" -o "$site/data/Testwuson_dash" || true
+  bap="$here/../../shared/data/bap/hi.bap"
+  [ -f "$bap" ] && "$bin/bap_encode" -q "$bap" -o "$site/data/hi.fba" || true
 fi
 port="${PORT:-8080}"
 echo "player: serving $site on 127.0.0.1:$port; open the URL below (or drop a .glb and a .bba on the page); Ctrl-C stops"
 node --input-type=module -e "
 import { serve } from '$here/serve.mjs';
 const s = await serve('$site', '$site/data', $port);
-console.log('  http://127.0.0.1:' + s.address().port + '/$query');
+const base = 'http://127.0.0.1:' + s.address().port + '/';
+console.log('  ' + base + '$query');
+if ('$query') {
+  console.log('  MP4:  ' + base + '?model=data/Testwuson.glb&stream=data/Testwuson.mp4');
+  console.log('  DASH: ' + base + '?model=data/Testwuson.glb&stream=data/Testwuson_dash/stream.mpd');
+  console.log('  FBA:  ' + base + '?stream=data/hi.fba   (the H-Anim body)');
+}
 "

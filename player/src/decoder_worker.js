@@ -2,19 +2,28 @@
 // (stream_source.js), decodes it as bytes arrive and posts frames to the page. It keeps the
 // stream's bytes, so a seek (the page asks for a frame it does not hold) restarts the
 // decoder at the intra unit at or before that frame (the index record) and decodes forward.
-// Messages in:  {type:'open', source, name}, {type:'seek', frame, generation}
+// An MP4 / DASH source has no in-place reset in the demuxer (bonestream.h BS_DEMUX_MP4): a seek
+// there decodes again from the first byte and posts the frames from the target on.
+// An .fba stream is posed on the default H-Anim body (hanim_body.js): its header lists the
+// body's joints as stream bones, each frame the 16 values per joint of its held BAP values.
+// A live source (mqtt:// or ws:// + topic, mqtt_source.js) decodes units as they arrive; it
+// keeps no bytes, so a seek there only shows frames the page still holds.
+// Messages in:  {type:'open', source, name, topic}, {type:'seek', frame, generation}
 // Messages out: {type:'header'}, {type:'frames', frames, generation}, {type:'progress'},
 //               {type:'damage'}, {type:'end'}, {type:'error', message}
 import { loadBonestream } from 'bonestream-wasm';
-import { openSource, streamKind } from './stream_source.js';
+import { openSource, streamContainer } from './stream_source.js';
+import { bapFrameValues, makeHanimBody, NUM_STANDARD_BAPS } from './hanim_body.js';
+import { isLiveUrl } from './live_url.js';
 
 let bs = null;
 let stream = null;
 let bytes = new Uint8Array(0);
 let loaded = 0;
 let complete = false;
-let kind = 'bba';
+let container = 'bba';
 let generation = 0;  // of the page's last seek: frames decoded after it carry it
+let fba = null;      // .fba: { body, frames: [values per frame number] }
 const SEEK_CHUNK = 64 * 1024;
 
 function grow(chunk) {
@@ -27,25 +36,96 @@ function grow(chunk) {
   loaded += chunk.length;
 }
 
-function post(frames, generation) {
-  if (frames.length === 0) return;
-  const out = frames.map((f) => ({ number: f.number, flags: f.flags, concealed: f.concealed, interpolated: f.interpolated, bones: f.bones }));
+function post(frames, generation, from = 0) {
+  const out = frames.filter((f) => f.number >= from)
+    .map((f) => ({ number: f.number, flags: f.flags, concealed: f.concealed, interpolated: f.interpolated, bones: f.bones.slice() }));
+  if (out.length === 0) return;
   self.postMessage({ type: 'frames', frames: out, generation }, out.map((f) => f.bones.buffer));
 }
 
 function status() {
+  if (fba) return { type: 'progress', loaded, complete, units: fba.frames.length, unitBytes: fba.bits / 8, concealed: 0, damaged: 0, lost: 0, unitErrors: 0 };
   return { type: 'progress', loaded, complete, units: stream.units, unitBytes: stream.unitBytes,
+           model: stream.model ? { type: stream.model.type, size: stream.model.bytes.length } : null,
            concealed: stream.concealedFrames, damaged: stream.damagedBytes, lost: stream.lostUnits,
            unitErrors: stream.unitErrors.length };
 }
 
-async function open(source, name) {
+function bapTable(n) {
+  const c = bs.core;
+  return { joint: c.UTF8ToString(c._bsw_bap_joint(n)), axis: c._bsw_bap_axis(n) };
+}
+
+// FBA frames -> body frames (numbers missing in the sequence repeat the previous pose, as
+// scene/'s BapSequenceToMotion).
+function fbaFrames(decoded) {
+  const out = [];
+  for (const f of decoded) {
+    fba.bits += f.bits;
+    while (fba.frames.length < f.number && fba.frames.length > 0) {
+      const prev = fba.frames[fba.frames.length - 1];
+      fba.frames.push({ ...prev, number: fba.frames.length });
+      out.push(fba.frames[fba.frames.length - 1]);
+    }
+    const frame = { number: f.number, flags: f.flags, concealed: false, interpolated: false, bones: bapFrameValues(fba.body, f.baps, fba.held) };
+    if (f.number < fba.frames.length) continue;  // a repeated number: the first one stays
+    fba.frames.push(frame);
+    out.push(frame);
+  }
+  return out;
+}
+
+async function openFbaStream(chunks, total) {
+  fba = { body: makeHanimBody(bapTable), frames: [], held: new Int32Array(NUM_STANDARD_BAPS + 1), bits: 0 };
+  stream = bs.openFba();
+  let headerSent = false;
+  const header = () => {
+    if (headerSent) return;
+    headerSent = true;
+    self.postMessage({ type: 'header', total, header: {
+      fba: true, frameRate: stream.frameRate, muscles: [],
+      bones: fba.body.joints.map((j) => ({ id: j.id, rotationOrder: j.rotationOrder })),
+      body: fba.body.joints.map((j) => ({ id: j.id, name: j.name, parent: j.parentIndex, rest: j.rest, rotationOrder: j.rotationOrder })) } });
+  };
+  for await (const chunk of chunks) {
+    grow(chunk);
+    const frames = fbaFrames(stream.push(chunk));
+    if (frames.length) header();
+    post(frames, generation);
+    self.postMessage(status());
+  }
+  const frames = fbaFrames(stream.end());
+  complete = true;
+  if (fba.frames.length === 0) throw new Error('no FBA frame in the stream (not an .fba stream, or truncated before its first frame)');
+  header();
+  post(frames, generation);
+  self.postMessage({ ...status(), type: 'end', truncated: false, damage: [], unitErrors: [] });
+}
+
+async function openLiveStream(name, topic) {
+  container = 'live';
+  stream = bs.openBba({ concealment: 'hold' });
+  const { openLive } = await import('./mqtt_source.js');  // npm mqtt: a chunk of its own, loaded for live sources only
+  await openLive(name, topic, stream, {
+    onHeader: (header) => self.postMessage({ type: 'header', header, total: null }),
+    onFrames: (frames) => { post(frames, generation); self.postMessage(status()); },
+    onStatus: (live) => self.postMessage({ type: 'live', live: { ...live } }),
+    onEnd: (info) => {
+      complete = true;
+      self.postMessage({ ...status(), type: 'end', truncated: false, live: info, damage: stream.damage.map((d) => d.message), unitErrors: stream.unitErrors });
+    },
+  });
+}
+
+async function open(source, name, topic) {
   bs = bs || (await loadBonestream());
-  kind = streamKind(name);
-  if (kind !== 'bba') throw new Error(`${name}: .fba streams play on the H-Anim body, which this page does not have yet`);
+  if (typeof source === 'string' && isLiveUrl(name)) return openLiveStream(name, topic);
+  const c = streamContainer(name);
+  container = c.container;
+  const { total, chunks } = await openSource(source, name);
+  if (c.kind === 'fba') return openFbaStream(chunks, total);
   stream = bs.openBba({ concealment: 'hold' });
   let headerSent = false;
-  const { total, chunks } = await openSource(source);
   for await (const chunk of chunks) {
     grow(chunk);
     const frames = stream.push(chunk);
@@ -58,7 +138,8 @@ async function open(source, name) {
   }
   const frames = stream.end();
   complete = true;
-  if (!stream.header) throw new Error(`${name}: no stream header (not a .bba stream, or truncated before its header)`);
+  if (!stream.header) throw new Error(`${name}: no stream header (not a .bba / MP4 BBA stream, or truncated before its header)`);
+  if (!headerSent) self.postMessage({ type: 'header', header: stream.header, total });
   post(frames, generation);
   for (const d of stream.damage) self.postMessage({ type: 'damage', offset: d.offset, size: d.size, message: d.message });
   self.postMessage({ ...status(), type: 'end', truncated: stream.truncated,
@@ -67,17 +148,31 @@ async function open(source, name) {
 
 function seek(frame, seekGeneration) {
   generation = seekGeneration;
-  const { offset, unitFrame } = stream.seek(frame);
+  if (fba) {  // every frame is held here (a few hundred bytes each)
+    post(fba.frames.slice(frame, frame + 600), generation);
+    self.postMessage({ type: 'seeked', frame, generation });
+    return;
+  }
+  if (container === 'live') {  // nothing kept to decode again
+    self.postMessage({ type: 'seeked', frame, generation });
+    return;
+  }
+  let offset = 0, unitFrame = 0;
+  if (container === 'bba') ({ offset, unitFrame } = stream.seek(frame));
+  else {  // MP4 / DASH: from the first byte again
+    stream.close();
+    stream = bs.openBba({ concealment: 'hold' });
+  }
   self.postMessage({ type: 'seeking', frame, offset, unitFrame, generation });
-  for (let o = offset; o < loaded; o += SEEK_CHUNK) post(stream.push(bytes.subarray(o, Math.min(o + SEEK_CHUNK, loaded))), generation);
-  if (complete) post(stream.end(), generation);
+  for (let o = offset; o < loaded; o += SEEK_CHUNK) post(stream.push(bytes.subarray(o, Math.min(o + SEEK_CHUNK, loaded))), generation, frame);
+  if (complete) post(stream.end(), generation, frame);
   self.postMessage({ type: 'seeked', frame, generation });
 }
 
 self.onmessage = async (e) => {
   const m = e.data;
   try {
-    if (m.type === 'open') await open(m.source, m.name);
+    if (m.type === 'open') await open(m.source, m.name, m.topic);
     else if (m.type === 'seek') seek(m.frame, m.generation);
   } catch (err) {
     self.postMessage({ type: 'error', message: String(err && err.message ? err.message : err) });

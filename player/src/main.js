@@ -5,7 +5,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { animatedFields, composeTransform, gltfBones, interpolateFields, matchStreamBones, multiply } from './sb_pose_math.js';
+import { animatedFields, composeTransform, gltfBones, interpolateFields, matchStreamBones, matchStreamBonesByName, multiply } from './sb_pose_math.js';
 
 const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
@@ -111,10 +111,55 @@ function frameCamera(object) {
   grid.position.y = box.min.y;
 }
 
+// The default H-Anim body of an .fba stream (header.body, hanim_body.js): a three.js bone per
+// joint and a stick per segment (a capsule from each joint to its child), no skin.
+function buildHanimBody(joints) {
+  if (player.model) scene.remove(player.model.root);
+  const root = new THREE.Group();
+  root.name = 'H-Anim body';
+  const material = new THREE.MeshStandardMaterial({ color: 0xd9a066, roughness: 0.7 });
+  const joint = new THREE.SphereGeometry(0.018, 10, 8);
+  const bones = joints.map((j) => {
+    const object = new THREE.Bone();
+    object.name = j.name;
+    object.matrixAutoUpdate = false;
+    return { node: j.id, id: j.id, name: j.name, parent: j.parent, parentBone: j.parent, rest: j.rest, rotationOrder: j.rotationOrder, object };
+  });
+  bones.forEach((b) => {
+    (b.parentBone >= 0 ? bones[b.parentBone].object : root).add(b.object);
+    b.object.add(new THREE.Mesh(joint, material));
+    if (b.parentBone < 0) return;
+    const v = new THREE.Vector3(...b.rest.translation);
+    const len = v.length();
+    if (len < 1e-6) return;
+    const stick = new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.012, len, 8), material);
+    stick.position.copy(v).multiplyScalar(0.5);
+    stick.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), v.clone().normalize());
+    stick.position.sub(v);  // in the child's frame: from the parent's centre to the child's
+    b.object.add(stick);
+  });
+  scene.add(root);
+  root.updateMatrixWorld(true);
+  player.model = { root, bones, skinned: null, json: null, hanim: true };
+  applyFields(bones.map((b) => b.rest));
+  if (player.skeletonHelper) scene.remove(player.skeletonHelper);
+  player.skeletonHelper = new THREE.SkeletonHelper(root);
+  player.skeletonHelper.visible = $('skeleton').checked;
+  scene.add(player.skeletonHelper);
+  frameCamera(root);
+  $('modelName').textContent = 'default H-Anim body';
+}
+
+const HANIM_NAME = /^(hanim_)?(HumanoidRoot|sacroiliac|[lr]_(hip|knee|ankle|shoulder|elbow|wrist)|skullbase)$/i;
+
 function mapBones() {
-  if (!player.model || !player.header) return;
+  if (!player.header) return;
+  if (player.header.fba && (!player.model || (!player.model.hanim && !player.model.bones.some((b) => HANIM_NAME.test(b.name)))))
+    buildHanimBody(player.header.body);
+  if (!player.model) return;
   try {
-    player.boneMap = matchStreamBones(player.header.bones, player.model.bones);
+    player.boneMap = player.header.fba && !player.model.hanim ? matchStreamBonesByName(player.header.body, player.model.bones)
+      : matchStreamBones(player.header.bones, player.model.bones);
   } catch (e) {
     setError(`stream on model: ${e.message}`);
   }
@@ -122,15 +167,16 @@ function mapBones() {
 
 // ---- stream (worker) ----
 let worker = null;
-function openStream(source, name) {
+const LIVE_URL = /^(mqtt|mqtts|ws|wss):\/\//i;
+function openStream(source, name, topic = null) {
   if (worker) worker.terminate();
   worker = new Worker(new URL('./decoder_worker.js', import.meta.url), { type: 'module' });
   Object.assign(player, { header: null, boneMap: null, frames: new Map(), lastFrame: -1, ended: null, error: null, time: 0,
-                          shownFrame: -1, generation: 0 });
+                          shownFrame: -1, generation: 0, live: typeof source === 'string' && LIVE_URL.test(name), liveStatus: null });
   $('error').hidden = true;
   player.streamReady = new Promise((resolve) => (player.resolveStream = resolve));
   worker.onmessage = (e) => onWorker(e.data);
-  worker.postMessage({ type: 'open', source, name });
+  worker.postMessage({ type: 'open', source, name, topic });
   $('streamName').textContent = name.split('/').pop();
 }
 
@@ -145,14 +191,27 @@ function onWorker(m) {
       player.frames.set(f.number, f);
       player.lastFrame = Math.max(player.lastFrame, f.number);
     }
+    // live: a receiver that joined mid-stream starts at its first frame
+    if (player.live && m.frames.length && player.time * fps() < m.frames[0].number && player.shownFrame < 0) {
+      player.time = m.frames[0].number / fps();
+      if (!player.playing) poseAt(player.time);
+    }
     evict();
     if (player.pendingSeek && player.frames.has(player.pendingSeek.frame)) finishSeek();
   } else if (m.type === 'progress' || m.type === 'end') {
     Object.assign(player.progress, m);
+    // a Skin&Bones model in the stream's model record (SPEC.md §2.7, type 2): converted on the
+    // native side, not decoded here (player/README.md "Models")
+    if (m.model && m.model.type === 2 && !player.model && !player.error)
+      setError(`the stream carries a Skin&Bones model (.sbm, ${m.model.size} bytes), which this page does not decode: ` +
+               'extract it as glTF with "sb_convert STREAM.bba -o model.glb" and open the page with ?model=model.glb&stream=STREAM.bba');
     if (m.type === 'end') {
       player.ended = m;
       player.resolveStream();
     }
+  } else if (m.type === 'live') {
+    player.liveStatus = m.live;
+    if (m.live.subscribed) player.resolveStream();  // a live stream is ready once subscribed
   } else if (m.type === 'seeked') {
     if (player.pendingSeek && m.generation === player.generation) finishSeek();
   } else if (m.type === 'error') {
@@ -226,6 +285,13 @@ function seekFrame(frame) {
   let target = Math.max(0, Math.floor(frame));
   if (player.ended && player.lastFrame >= 0 && target > player.lastFrame) target = player.lastFrame;  // holds the last frame
   player.time = target / fps();
+  if (player.live && !player.frames.has(target)) {  // nothing to decode again: the nearest held frame
+    let best = -1;
+    for (const k of player.frames.keys()) if (k <= target && k > best) best = k;
+    if (best >= 0) player.time = best / fps();
+    poseAt(player.time);
+    return Promise.resolve(player.shownFrame);
+  }
   if (player.frames.has(target)) {
     poseAt(player.time);
     return Promise.resolve(target);
@@ -293,6 +359,8 @@ function updateOverlay() {
     `loaded ${p.loaded}${p.total ? ' / ' + p.total : ''} B  buffered frames ${buffered}`,
     `concealed frames ${p.concealed}  damaged bytes ${p.damaged}  lost units ${p.lost}`,
   ];
+  const live = player.liveStatus;
+  if (live) lines.push(`live ${live.topic}: ${live.ended ? 'ended' : live.joined ? `joined at unit ${live.joinSeq}` : live.subscribed ? 'waiting for a join message' : 'connecting'}, ${live.messages} messages${live.malformed ? `, ${live.malformed} malformed` : ''}`);
   if (player.ended && player.ended.truncated) lines.push(`stream truncated: played to frame ${player.lastFrame}, the last intact unit`);
   if (player.ended && player.ended.damage.length) lines.push(`damage: ${player.ended.damage[0]}`);
   $('overlay').textContent = lines.join('\n');
@@ -335,6 +403,7 @@ document.body.addEventListener('drop', async (e) => {
   for (const file of e.dataTransfer.files) {
     const ext = file.name.split('.').pop().toLowerCase();
     if (ext === 'glb' || ext === 'gltf') await loadModel(ext === 'glb' ? await file.arrayBuffer() : await file.text());
+    else if (ext === 'sbm') setError(`${file.name}: a Skin&Bones .sbm model: convert it to .glb on the native side (sb_convert ${file.name} -o model.glb), then drop the .glb`);
     else openStream(file, file.name);
   }
 });
@@ -346,7 +415,7 @@ async function start() {
   const model = params.get('model'), streamUrl = params.get('stream');
   if (model) await loadModel(model);
   if (streamUrl) {
-    openStream(streamUrl, streamUrl);
+    openStream(streamUrl, streamUrl, params.get('topic'));
     await player.streamReady;
   }
   if (params.has('t')) await seekFrame(Math.floor(Number(params.get('t')) * fps() + 1e-9));
@@ -364,12 +433,18 @@ window.bonestreamPlayer = {
     lastFrame: player.lastFrame,
     truncated: !!(player.ended && player.ended.truncated),
     error: player.error,
+    live: player.liveStatus,
     overlay: $('overlay').textContent,
     // world: the matrix three.js renders the bone with (column-major)
     bones: player.model ? player.model.bones.map((b, i) => ({ id: b.id, name: b.name,
       world: b.object ? b.object.matrixWorld.elements.slice() : player.world ? player.world[i].slice() : null })) : [],
   }),
   skinnedPositions,
+  // opens another stream in this page (a URL, or mqtt:// / ws:// with a topic): a promise,
+  // resolved when it is read (a live one: when subscribed)
+  open: (url, topic = null) => { openStream(url, url, topic); return player.streamReady; },
+  setCache: (frames) => { player.cacheFrames = Math.max(2, Number(frames) || 600); evict(); },  // as &cache=FRAMES
+  frames: () => [...player.frames.keys()].sort((a, b) => a - b),  // the frame numbers the page holds
   play: () => { player.playing = true; },
   pause: () => { player.playing = false; },
 };

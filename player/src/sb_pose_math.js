@@ -175,3 +175,13 @@ export function matchStreamBones(streamBones, modelBones) {
   if (!map.some((m) => m >= 0)) throw new Error('no bone of the stream is in the model (matched by boneID)');
   return map;
 }
+
+// Stream bone index -> model bone index by H-Anim joint name (an .fba stream on a glTF whose
+// joints carry H-Anim names; a "hanim_" prefix and the case are ignored). Throws when none.
+export function matchStreamBonesByName(streamBones, modelBones) {
+  const key = (n) => String(n).toLowerCase().replace(/^hanim_/, '');
+  const byName = new Map(modelBones.map((b, i) => [key(b.name), i]));
+  const map = streamBones.map((s) => (byName.has(key(s.name)) ? byName.get(key(s.name)) : -1));
+  if (!map.some((m) => m >= 0)) throw new Error('no H-Anim joint of the stream is in the model (matched by name)');
+  return map;
+}

@@ -7,18 +7,32 @@
 // 2. seeking forward and backward (cache=8 frames: far seeks go through the worker's
 //    index seek) lands on the requested frame, with the pose of a fresh page opened there;
 // 3. the stream cut inside a unit plays up to the unit before the cut and the overlay says so;
-// 4. a screenshot is not blank (the model covers 1%..90% of the view): WORK_DIR/player.png.
-import { execFileSync } from 'node:child_process';
+// 4. a screenshot is not blank (the model covers 1%..90% of the view): WORK_DIR/player.png;
+// 5. MP4 / DASH: clip.mp4 (bap_encode -o X.mp4), a fragmented one, and a DASH folder
+//    (bba_package) served here: state at t equals sb_pose --stream on the same stream; seeks
+//    in an MP4 (decoded again from its first byte) land on the frame;
+// 6. FBA: a VREng .bap (BAP_FILE) -> bap_encode -> .fba, played on the default H-Anim body:
+//    every joint's world matrix at t equals bba_decode's BVH of the .fba (a BVH reader here)
+//    within 1e-5 of the body's height;
+// 7. MQTT over WebSocket: a mosquitto of the test's own (loopback TCP + websockets listeners),
+//    bba_live publishes the clip (--record: the stream it sent); a page subscribed before and
+//    a page joining mid-stream (the retained join message) decode frames equal to sb_pose's
+//    on the recorded stream.
+// node browser_test.mjs SITE WASM_DIST BIN WORK MODEL.glb BAP_FILE
+import { execFileSync, spawn } from 'node:child_process';
+import { createServer as createNetServer, connect as netConnect } from 'node:net';
 import { mkdirSync, readFileSync, symlinkSync, writeFileSync, existsSync, rmSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { serve } from '../serve.mjs';
+const playerDir = new URL('..', import.meta.url).pathname;
 
-const [siteDir, wasmDist, binDir, workDir, modelPath] = process.argv.slice(2).map((p) => resolve(p));
+const [siteDir, wasmDist, binDir, workDir, modelPath, bapPath] = process.argv.slice(2).map((p) => resolve(p));
 const CHROMIUM = process.env.BONESTREAM_CHROMIUM || '/usr/bin/chromium';
-const DEADLINE_MS = 240000;
-setTimeout(() => { console.log('FAIL: the browser test ran out of time (240 s)'); process.exit(1); }, DEADLINE_MS).unref();
+const DEADLINE_MS = 420000;
+setTimeout(() => { console.log('FAIL: the browser test ran out of time (420 s)'); process.exit(1); }, DEADLINE_MS).unref();
+const started = Date.now();
 
 let passed = 0, failed = 0;
 function check(ok, what) {
@@ -34,9 +48,10 @@ const run = (tool, args) => execFileSync(join(binDir, tool), args, { stdio: ['ig
 run('bap_encode', [modelPath, '-o', join(data, 'clip.bba')]);
 
 // sb_pose's frame N: joints (world position + quaternion) and the posed skin.
-function sbPose(frame) {
-  const j = join(workDir, `joints_${frame}.json`), o = join(workDir, `posed_${frame}.obj`);
-  run('sb_pose', [modelPath, '--stream', join(data, 'clip.bba'), '--frame', String(frame), '--joints', j, '-o', o]);
+function sbPose(frame, stream = 'clip.bba') {
+  const tag = stream.replace(/\W/g, '_');
+  const j = join(workDir, `joints_${tag}_${frame}.json`), o = join(workDir, `posed_${tag}_${frame}.obj`);
+  run('sb_pose', [modelPath, '--stream', join(data, stream), '--frame', String(frame), '--joints', j, '-o', o]);
   const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
   const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
   return { joints, verts };
@@ -96,6 +111,157 @@ function compareSkin(positions, verts, size, what) {
         `${what}: skinnedPositions() (${positions.length / 3} vertices) equal sb_pose's OBJ (${verts.length}; max ${max.toExponential(2)}, limit ${(1e-4 * size).toExponential(2)})`);
 }
 
+// ---- a BVH reader (the reference of the FBA check): joints, OFFSET, CHANNELS, frames; the
+// world matrix of a joint = parent world · T(OFFSET + position channels) · R(channel 1) ·
+// R(channel 2) · R(channel 3) (the rotation channels in the order listed, degrees) ----
+function readBvh(text) {
+  const tok = text.split(/\s+/).filter(Boolean);
+  let i = 0;
+  const joints = [];
+  const parse = (parent) => {
+    const kind = tok[i++];
+    const name = kind === 'End' ? (i++, null) : tok[i++];
+    if (tok[i++] !== '{') throw new Error('BVH: { expected');
+    const j = { name, parent, offset: [0, 0, 0], channels: [] };
+    const self = name ? joints.push(j) - 1 : parent;
+    for (;;) {
+      const t = tok[i];
+      if (t === 'OFFSET') { j.offset = [Number(tok[i + 1]), Number(tok[i + 2]), Number(tok[i + 3])]; i += 4; }
+      else if (t === 'CHANNELS') { const n = Number(tok[i + 1]); j.channels = tok.slice(i + 2, i + 2 + n); i += 2 + n; }
+      else if (t === 'JOINT' || t === 'End') parse(self);
+      else if (t === '}') { ++i; return; }
+      else throw new Error(`BVH: unexpected ${t}`);
+    }
+  };
+  if (tok[i++] !== 'HIERARCHY') throw new Error('BVH: HIERARCHY expected');
+  parse(-1);
+  if (tok[i++] !== 'MOTION') throw new Error('BVH: MOTION expected');
+  const frames = Number(tok[i + 1]);
+  i += 2;
+  const frameTime = Number(tok[i + 2]);
+  i += 3;
+  const width = joints.reduce((n, j) => n + j.channels.length, 0);
+  const values = tok.slice(i, i + frames * width).map(Number);
+  return { joints, frames, frameTime, width, values };
+}
+
+function mat4Multiply(a, b) {  // column-major
+  const o = new Array(16).fill(0);
+  for (let c = 0; c < 4; ++c) for (let r = 0; r < 4; ++r) for (let k = 0; k < 4; ++k) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
+  return o;
+}
+
+function axisRotation(axis, degrees) {
+  const a = (degrees * Math.PI) / 180, c = Math.cos(a), s = Math.sin(a);
+  const m = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+  const p = (axis + 1) % 3, q = (axis + 2) % 3;  // p -> q
+  m[p * 4 + p] = c; m[p * 4 + q] = s; m[q * 4 + p] = -s; m[q * 4 + q] = c;
+  return m;
+}
+
+function bvhWorld(bvh, frame) {
+  const v = bvh.values.slice(frame * bvh.width, (frame + 1) * bvh.width);
+  let k = 0;
+  const world = [];
+  for (const j of bvh.joints) {
+    const t = [...j.offset];
+    let r = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+    for (const ch of j.channels) {
+      const x = v[k++];
+      const axis = 'XYZ'.indexOf(ch[0]);
+      if (ch.endsWith('position')) t[axis] += x;
+      else r = mat4Multiply(r, axisRotation(axis, x));
+    }
+    const local = mat4Multiply([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, t[0], t[1], t[2], 1], r);
+    world.push(j.parent < 0 ? local : mat4Multiply(world[j.parent], local));
+  }
+  return world;
+}
+
+// ---- a mosquitto broker of the test's own: loopback TCP + websockets listeners ----
+function freePort() {
+  return new Promise((ok) => {
+    const s = createNetServer();
+    s.listen(0, '127.0.0.1', () => { const p = s.address().port; s.close(() => ok(p)); });
+  });
+}
+function portAccepts(port) {
+  return new Promise((ok) => {
+    const c = netConnect(port, '127.0.0.1');
+    c.on('connect', () => { c.destroy(); ok(true); });
+    c.on('error', () => ok(false));
+  });
+}
+async function startMosquitto(dir) {
+  const program = ['/usr/sbin/mosquitto', '/usr/bin/mosquitto'].find((p) => existsSync(p));
+  if (!program) return null;
+  const port = await freePort();
+  let wsPort = await freePort();
+  while (wsPort === port) wsPort = await freePort();
+  const conf = join(dir, 'mosquitto.conf');
+  writeFileSync(conf, `# the player test's broker (loopback only)\npersistence false\nallow_anonymous true\nlog_dest none\n` +
+                      `listener ${port} 127.0.0.1\nlistener ${wsPort} 127.0.0.1\nprotocol websockets\n`);
+  const proc = spawn(program, ['-c', conf], { stdio: 'ignore' });
+  const deadline = Date.now() + 10000;
+  while (Date.now() < deadline) {
+    if (proc.exitCode !== null) return { error: `mosquitto exited at start (${proc.exitCode})` };
+    if ((await portAccepts(port)) && (await portAccepts(wsPort))) return { proc, port, wsPort };
+    await new Promise((r) => setTimeout(r, 50));
+  }
+  proc.kill('SIGKILL');
+  return { error: 'mosquitto did not listen within 10 s' };
+}
+
+// 0. the live receiver (live_receiver.js, SPEC.md §11.3) under node on messages made here from
+// clip_ip10.bba by the syntax of §11.1: a join message (the .bba prefix + the first intra
+// unit's record), unit messages with units 13 and 14 dropped, a repeated unit, the end message:
+// frames 13..19 come out concealed (up to the intra unit of frame 20), every other frame equals
+// the file's decode exactly.
+function liveHead(type, seq, extra = 0) {
+  const m = new Uint8Array(13 + extra);
+  const v = new DataView(m.buffer);
+  m[0] = (1 << 4) | type;
+  v.setUint32(1, seq);
+  v.setBigUint64(5, 0n);
+  return m;
+}
+async function liveReceiverCheck() {
+  const { LiveReceiver } = await import(pathToFileURL(join(playerDir, 'src/live_receiver.js')).href);
+  run('bap_encode', [modelPath, '--intra-period', '10', '-o', join(data, 'clip_ip10.bba')]);
+  const file = new Uint8Array(readFileSync(join(data, 'clip_ip10.bba')));
+  const u = [];
+  const ref = bs.openBba({ unitData: true, onEvent: (e) => { if (e.type === 'unit') u.push(e); } });
+  const want = [...ref.push(file), ...ref.end()];
+  ref.close();
+  const join0 = liveHead(1, 0, u[0].offset + u[0].size);
+  join0.set(file.subarray(0, u[0].offset + u[0].size), 13);
+  const unitMessage = (k) => {
+    const m = liveHead(0, k, 4 + u[k].data.length);
+    new DataView(m.buffer).setUint32(13, u[k].frame);
+    m.set(u[k].data, 17);
+    return m;
+  };
+  const stream = bs.openBba({ concealment: 'hold' });
+  const got = [];
+  let ended = null;
+  const r = new LiveReceiver(stream, { onFrames: (f) => got.push(...f), onHeader: () => {}, onEnd: (i) => (ended = i) });
+  r.message(unitMessage(1), false);  // before the join: kept, then taken after the join's unit 0
+  r.message(join0, true);
+  for (let k = 2; k < u.length; ++k) {
+    if (k === 13 || k === 14) continue;  // lost
+    r.message(unitMessage(k), false);
+    if (k === 5) r.message(unitMessage(k), false);  // repeated: dropped
+  }
+  r.message(new Uint8Array(5), false);  // malformed: ignored
+  r.message(liveHead(2, u.length), false);
+  stream.close();
+  const conceal = got.filter((f) => f.concealed).map((f) => f.number);
+  let exact = true;
+  for (const f of got) if (!f.concealed) exact &&= f.bones.every((x, i) => x === want[f.number].bones[i]);
+  check(ended && got.length === want.length && got.every((f, i) => f.number === i) && conceal.join() === '13,14,15,16,17,18,19' && exact && r.malformed === 1,
+        `live receiver (node): ${got.length} frames of ${want.length}, concealed ${conceal.join(' ') || 'none'} (units 13, 14 lost, intra at 20), the others equal the file's decode: ${exact}, malformed ignored ${r.malformed}`);
+}
+
 const server = await serve(siteDir, data, 0);
 const base = `http://127.0.0.1:${server.address().port}/`;
 const userDataDir = join(workDir, 'chromium-profile');
@@ -119,6 +285,7 @@ async function open(query) {
 const state = (page) => page.evaluate(() => window.bonestreamPlayer.state());
 
 try {
+  await liveReceiverCheck();
   const rest = sbPose(0);
   const size = extent(rest.joints.map((j) => j.position));
   console.log(`model size (joint extent) ${size}`);
@@ -200,6 +367,141 @@ try {
     await page.close();
   }
 
+  // 5. MP4 / DASH: the same clips in an .mp4 (progressive), a fragmented .mp4 and a DASH folder
+  {
+    run('bap_encode', [modelPath, '-o', join(data, 'clip.mp4')]);
+    run('bap_encode', [modelPath, '--intra-period', '10', '--fragment', '0.3', '-o', join(data, 'clip_frag.mp4')]);
+    run('bba_package', [join(data, 'clip_ip10.bba'), '-o', join(data, 'dash'), '--segment', '0']);
+    const segments = [...readFileSync(join(data, 'dash', 'stream.mpd'), 'utf8').match(/<S [^>]*\/>/g)]
+      .reduce((n, tag) => n + 1 + Number((/ r="(\d+)"/.exec(tag) || [0, 0])[1]), 0);  // <S t d r>: 1 + r segments
+    const f = Math.floor(frameCount * 0.6);
+    let fragPage = null;
+    for (const [query, stream, what] of [['stream=/data/clip.mp4', 'clip.mp4', 'clip.mp4 (bap_encode -o X.mp4)'],
+                                         ['stream=/data/clip_frag.mp4', 'clip_frag.mp4', 'clip_frag.mp4 (fragmented)'],
+                                         ['stream=/data/dash/stream.mpd', 'clip_ip10.bba', `DASH (bba_package: stream.mpd, init.mp4, ${segments} segments)`]]) {
+      const page = await open(`model=/data/model.glb&${query}&t=${f / fps}&paused=1`);
+      const s = await state(page);
+      check(s.frame === f && !s.error && s.lastFrame === frameCount - 1,
+            `${what}: opened at frame ${f} (got ${s.frame}, ${s.lastFrame + 1} frames${s.error ? ', error ' + s.error : ''})`);
+      compareBones(s, sbPose(f, stream).joints, size, `${what} frame ${f}`);
+      if (stream === 'clip_frag.mp4') fragPage = page;
+      else await page.close();
+    }
+    check(segments > 1, `the DASH folder has several media segments (${segments})`);
+    const page = fragPage;
+    await page.evaluate(() => window.bonestreamPlayer.setCache(8));
+    for (const g of [frameCount - 2, 2, Math.floor(frameCount / 2)]) {
+      await page.evaluate((t) => window.bonestreamPlayer.seek(t), g / fps);
+      const s = await state(page);
+      check(s.frame === g, `clip_frag.mp4: a seek to frame ${g} (decoded again from the first byte) lands on it (got ${s.frame})`);
+      compareBones(s, sbPose(g, 'clip_frag.mp4').joints, size, `clip_frag.mp4 after the seek to frame ${g}`);
+    }
+    await page.close();
+  }
+
+  // 5b. a stream whose model record is a Skin&Bones .sbm (bap_encode --embed-model): the page
+  // says to convert it natively; sb_convert's .glb of it plays the stream as sb_pose poses it
+  {
+    run('bap_encode', [modelPath, '--embed-model', '-o', join(data, 'embedded.bba')]);
+    let page = await open('stream=/data/embedded.bba&paused=1');
+    let s = await state(page);
+    check(/Skin&Bones model/.test(s.error || '') && /sb_convert/.test(s.error || ''), `a stream carrying an .sbm model without ?model: "${s.error}"`);
+    await page.close();
+    run('sb_convert', [join(data, 'embedded.bba'), '-o', join(data, 'embedded.glb')]);
+    const f = Math.floor(frameCount / 3);
+    page = await open(`model=/data/embedded.glb&stream=/data/embedded.bba&t=${f / fps}&paused=1`);
+    s = await state(page);
+    check(s.frame === f && !s.error, `sb_convert's .glb of the embedded model plays the stream (frame ${s.frame}${s.error ? ', error ' + s.error : ''})`);
+    const j = join(workDir, 'joints_embedded.json');
+    run('sb_pose', [join(data, 'embedded.bba'), '--frame', String(f), '--joints', j]);
+    compareBones(s, JSON.parse(readFileSync(j, 'utf8')).bones, size, `embedded model frame ${f} (sb_pose on the .bba's own model)`);
+    await page.close();
+  }
+
+  // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH
+  if (bapPath && existsSync(bapPath)) {
+    run('bap_encode', [bapPath, '-o', join(data, 'body.fba')]);
+    run('bba_decode', [join(data, 'body.fba'), '--decimals', '10', '-o', join(workDir, 'body.bvh')]);
+    const bvh = readBvh(readFileSync(join(workDir, 'body.bvh'), 'utf8'));
+    const bodyFps = 1 / bvh.frameTime;
+    const rest = bvhWorld(bvh, 0).map((m) => m.slice(12, 15));
+    const height = extent(rest);
+    const f0 = Math.floor(bvh.frames * 0.3);
+    const page = await open(`stream=/data/body.fba&t=${f0 / bodyFps}&paused=1`);
+    for (const f of [f0, bvh.frames - 1, 2]) {
+      if (f !== f0) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
+      const s = await state(page);
+      check(s.frame === f && !s.error, `${bapPath.split('/').pop()} as .fba: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
+      const world = bvhWorld(bvh, f);
+      const byName = new Map(s.bones.map((b) => [b.name, b]));
+      let matched = 0, maxPos = 0, maxRot = 0;
+      bvh.joints.forEach((j, k) => {
+        const b = byName.get(j.name);
+        if (!b) return;
+        ++matched;
+        for (let c = 0; c < 3; ++c) maxPos = Math.max(maxPos, Math.abs(b.world[12 + c] - world[k][12 + c]));
+        for (let c = 0; c < 12; ++c) if (c % 4 !== 3) maxRot = Math.max(maxRot, Math.abs(b.world[c] - world[k][c]));
+      });
+      check(matched === bvh.joints.length && s.bones.length === bvh.joints.length, `.fba frame ${f}: the page's H-Anim body has the BVH's ${bvh.joints.length} joints (matched ${matched}, page ${s.bones.length})`);
+      check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
+            `.fba frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
+    }
+    await page.close();
+  } else check(false, `the VREng .bap ${bapPath} is missing`);
+
+  // 7. MQTT over WebSocket: mosquitto + bba_live; a page subscribed before, one joining mid-stream
+  {
+    const broker = await startMosquitto(workDir);
+    if (!broker) console.log('skip (MQTT): mosquitto is not installed (Debian package mosquitto)');
+    else if (broker.error) check(false, `MQTT: ${broker.error}`);
+    else {
+      try {
+        const topic = 'bonestream/player-test';
+        const live = `model=/data/model.glb&stream=${encodeURIComponent(`ws://127.0.0.1:${broker.wsPort}/`)}&topic=${encodeURIComponent(topic)}&paused=1`;
+        const early = await open(live);
+        await early.waitForFunction(() => { const l = window.bonestreamPlayer.state().live; return l && l.subscribed; }, null, { timeout: 10000 });
+        const late = await open('model=/data/model.glb&paused=1&cache=2000');  // the topic is opened mid-stream below
+        const seconds = 2, rate = 0.4;  // 60 frames in 5 s: time for the late page to subscribe on a loaded machine
+        const publisher = spawn(join(binDir, 'bba_live'), [modelPath, '--mqtt', `mqtt://127.0.0.1:${broker.port}/${topic}`, '--intra-period', '10',
+                                                           '--rate', String(rate), '--seconds', String(seconds), '--loop', '--record', join(data, 'live.bba'), '-q'], { stdio: ['ignore', 'ignore', 'pipe'] });
+        let publisherErr = '';
+        publisher.stderr.on('data', (d) => (publisherErr += d));
+        const published = new Promise((ok) => publisher.on('exit', (code) => ok(code)));
+        await new Promise((r) => setTimeout(r, 800));
+        await late.evaluate(([u, t]) => window.bonestreamPlayer.open(u, t), [`ws://127.0.0.1:${broker.wsPort}/`, topic]);
+        const code = await published;
+        check(code === 0, `bba_live published ${seconds} s of the clip (exit ${code}${publisherErr ? ': ' + publisherErr.trim().split('\n').pop() : ''})`);
+        const liveUnits = [];
+        const lp = bs.openBba({ onEvent: (e) => { if (e.type === 'unit') liveUnits.push(e.frame); } });
+        const liveFrames = [...lp.push(new Uint8Array(readFileSync(join(data, 'live.bba')))), ...lp.end()].length;
+        lp.close();
+        for (const [page, what] of [[early, 'subscribed before the stream'], [late, 'joined mid-stream']]) {
+          const ended = await page.waitForFunction(() => { const l = window.bonestreamPlayer.state().live; return l && l.ended; }, null, { timeout: 10000 })
+            .then(() => true, () => false);
+          if (!ended) {
+            check(false, `MQTT page ${what}: the end message never came (live status ${JSON.stringify((await state(page)).live)})`);
+            continue;
+          }
+          const frames = await page.evaluate(() => window.bonestreamPlayer.frames());
+          const s = await state(page);
+          const first = Math.min(...frames), last = Math.max(...frames);
+          check(s.live.joined && last === liveFrames - 1 && frames.length === last - first + 1 && s.concealed === 0,
+                `MQTT page ${what}: joined at unit ${s.live.joinSeq}, frames ${first}..${last} (the recorded stream has ${liveFrames}), none concealed, ${s.live.messages} messages`);
+          if (what === 'joined mid-stream') check(first > 0, `the late page joined through the retained join message at frame ${first} > 0`);
+          for (const f of [first, Math.floor((first + last) / 2), last]) {
+            await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / fps);
+            const st = await state(page);
+            check(st.frame === f, `MQTT page ${what}: frame ${f} shown (got ${st.frame})`);
+            compareBones(st, sbPose(f, 'live.bba').joints, size, `MQTT page ${what} frame ${f}`);
+          }
+          await page.close();
+        }
+      } finally {
+        broker.proc.kill('SIGTERM');
+      }
+    }
+  }
+
   // 4. screenshot: the model covers a plausible part of the view
   {
     const page = await open(`model=/data/model.glb&stream=/data/clip.bba&t=${frames[1] / fps}&paused=1`);
@@ -232,5 +534,6 @@ try {
   await browser.close();
   server.close();
 }
+console.log(`browser test: ${((Date.now() - started) / 1000).toFixed(1)} s`);
 console.log(`${passed} passed, ${failed} failed`);
 process.exit(failed === 0 && passed > 0 ? 0 : 1);
