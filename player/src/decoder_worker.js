@@ -15,6 +15,7 @@ import { loadBonestream } from 'bonestream-wasm';
 import { openSource, streamContainer } from './stream_source.js';
 import { bapFrameValues, makeHanimBody, NUM_STANDARD_BAPS } from './hanim_body.js';
 import { isLiveUrl } from './live_url.js';
+import { parseSkeletonRecord } from './skeleton_record.js';
 
 let bs = null;
 let stream = null;
@@ -23,6 +24,7 @@ let loaded = 0;
 let complete = false;
 let container = 'bba';
 let generation = 0;  // of the page's last seek: frames decoded after it carry it
+let skeletonRead = false;  // the MODEL record's skeleton (type 1) posted to the page
 let fba = null;      // .fba: { body, frames: [values per frame number] }
 const SEEK_CHUNK = 64 * 1024;
 
@@ -41,6 +43,14 @@ function post(frames, generation, from = 0) {
     .map((f) => ({ number: f.number, flags: f.flags, concealed: f.concealed, interpolated: f.interpolated, bones: f.bones.slice() }));
   if (out.length === 0) return;
   self.postMessage({ type: 'frames', frames: out, generation }, out.map((f) => f.bones.buffer));
+}
+
+// The stream's skeleton record (model type 1), for the page's fit check: posted once.
+function postSkeleton() {
+  if (skeletonRead || !stream || !stream.model || stream.model.type !== 1) return;
+  skeletonRead = true;
+  parseSkeletonRecord(stream.model.bytes).then((bones) => self.postMessage({ type: 'skeleton', bones }),
+                                              (e) => self.postMessage({ type: 'skeleton', bones: null, error: String(e.message || e) }));
 }
 
 function status() {
@@ -107,7 +117,7 @@ async function openLiveStream(name, topic) {
   stream = bs.openBba({ concealment: 'hold' });
   const { openLive } = await import('./mqtt_source.js');  // npm mqtt: a chunk of its own, loaded for live sources only
   await openLive(name, topic, stream, {
-    onHeader: (header) => self.postMessage({ type: 'header', header, total: null }),
+    onHeader: (header) => { self.postMessage({ type: 'header', header, total: null }); postSkeleton(); },
     onFrames: (frames) => { post(frames, generation); self.postMessage(status()); },
     onStatus: (live) => self.postMessage({ type: 'live', live: { ...live } }),
     onEnd: (info) => {
@@ -133,11 +143,13 @@ async function open(source, name, topic) {
       self.postMessage({ type: 'header', header: stream.header, total });
       headerSent = true;
     }
+    postSkeleton();
     post(frames, generation);
     self.postMessage(status());
   }
   const frames = stream.end();
   complete = true;
+  postSkeleton();
   if (!stream.header) throw new Error(`${name}: no stream header (not a .bba / MP4 BBA stream, or truncated before its header)`);
   if (!headerSent) self.postMessage({ type: 'header', header: stream.header, total });
   post(frames, generation);

@@ -5,6 +5,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { skeletonMisfit } from './skeleton_record.js';
 import { animatedFields, composeTransform, gltfBones, interpolateFields, matchStreamBones, matchStreamBonesByName, multiply } from './sb_pose_math.js';
 
 const params = new URLSearchParams(location.search);
@@ -160,6 +161,12 @@ function mapBones() {
   try {
     player.boneMap = player.header.fba && !player.model.hanim ? matchStreamBonesByName(player.header.body, player.model.bones)
       : matchStreamBones(player.header.bones, player.model.bones);
+    // the stream's own skeleton record: a bone of the model's ID with another name is another rig
+    const misfit = !player.header.fba && player.streamSkeleton ? skeletonMisfit(player.streamSkeleton, player.model.bones) : null;
+    if (misfit) {
+      player.boneMap = null;
+      setError(`stream on model: ${misfit}`);
+    }
   } catch (e) {
     setError(`stream on model: ${e.message}`);
   }
@@ -172,7 +179,8 @@ function openStream(source, name, topic = null) {
   if (worker) worker.terminate();
   worker = new Worker(new URL('./decoder_worker.js', import.meta.url), { type: 'module' });
   Object.assign(player, { header: null, boneMap: null, frames: new Map(), lastFrame: -1, ended: null, error: null, time: 0,
-                          shownFrame: -1, generation: 0, live: typeof source === 'string' && LIVE_URL.test(name), liveStatus: null });
+                          shownFrame: -1, generation: 0, live: typeof source === 'string' && LIVE_URL.test(name), liveStatus: null,
+                          streamSkeleton: null });
   $('error').hidden = true;
   player.streamReady = new Promise((resolve) => (player.resolveStream = resolve));
   worker.onmessage = (e) => onWorker(e.data);
@@ -209,6 +217,9 @@ function onWorker(m) {
       player.ended = m;
       player.resolveStream();
     }
+  } else if (m.type === 'skeleton') {
+    player.streamSkeleton = m.bones;
+    mapBones();
   } else if (m.type === 'live') {
     player.liveStatus = m.live;
     if (m.live.subscribed) player.resolveStream();  // a live stream is ready once subscribed

@@ -160,7 +160,7 @@ export function gltfBones(json) {
     const e = nodes[i].extras || {};
     bones.push({ node: i, id: Number.isInteger(e.boneID) ? e.boneID : id.get(i), parent: parent[i],
                  rest: restOfNode(nodes[i]), rotationOrder: Number.isInteger(e.rotationOrder) ? e.rotationOrder : 0,
-                 name: nodes[i].name || `node${i}` });
+                 name: nodes[i].name || `node${i}`, sourceName: nodes[i].name || '' });
     (nodes[i].children || []).forEach(visit);
   };
   nodes.forEach((_, i) => { if (parent[i] < 0) visit(i); });

@@ -418,6 +418,19 @@ try {
     await page.close();
   }
 
+  // 5c. a stream made for another skeleton (animation_with_skeleton.glb's clip) on this model:
+  // refused by the fit check of its skeleton record, as sb_pose --stream refuses it
+  {
+    const other = join(modelPath, '..', 'animation_with_skeleton.glb');
+    run('bap_encode', [other, '-o', join(data, 'other.bba')]);
+    let sbPoseRefuses = false;
+    try { run('sb_pose', [modelPath, '--stream', join(data, 'other.bba'), '--frame', '1', '--joints', join(workDir, 'other.json')]); } catch { sbPoseRefuses = true; }
+    const page = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');
+    const s = await state(page);
+    check(sbPoseRefuses && /does not fit the model/.test(s.error || ''), `a stream of another skeleton is refused (sb_pose too: ${sbPoseRefuses}): "${s.error}"`);
+    await page.close();
+  }
+
   // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH
   if (bapPath && existsSync(bapPath)) {
     run('bap_encode', [bapPath, '-o', join(data, 'body.fba')]);
