@@ -54,7 +54,7 @@ function postSkeleton() {
 }
 
 function status() {
-  if (fba) return { type: 'progress', loaded, complete, units: fba.frames.length, unitBytes: fba.bits / 8, concealed: 0, damaged: 0, lost: 0, unitErrors: 0 };
+  if (fba) return { type: 'progress', loaded, complete, units: fba.frames.length, unitBytes: Math.ceil(fba.bits / 8), concealed: 0, damaged: 0, lost: 0, unitErrors: 0 };
   return { type: 'progress', loaded, complete, units: stream.units, unitBytes: stream.unitBytes,
            model: stream.model ? { type: stream.model.type, size: stream.model.bytes.length } : null,
            concealed: stream.concealedFrames, damaged: stream.damagedBytes, lost: stream.lostUnits,

@@ -113,7 +113,7 @@ function frameCamera(object) {
 }
 
 // The default H-Anim body of an .fba stream (header.body, hanim_body.js): a three.js bone per
-// joint and a stick per segment (a capsule from each joint to its child), no skin.
+// joint and a stick per segment (a cylinder from each joint to its child), no skin.
 function buildHanimBody(joints) {
   if (player.model) scene.remove(player.model.root);
   const root = new THREE.Group();
@@ -134,10 +134,10 @@ function buildHanimBody(joints) {
     const len = v.length();
     if (len < 1e-6) return;
     const stick = new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.012, len, 8), material);
+    // in the parent's frame, where the child's rest translation lies: from its centre to the child's
     stick.position.copy(v).multiplyScalar(0.5);
     stick.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), v.clone().normalize());
-    stick.position.sub(v);  // in the child's frame: from the parent's centre to the child's
-    b.object.add(stick);
+    bones[b.parentBone].object.add(stick);
   });
   scene.add(root);
   root.updateMatrixWorld(true);

@@ -459,6 +459,7 @@ try {
       check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
             `.fba frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
     }
+    await page.screenshot({ path: join(workDir, 'player-fba.png') });  // an artifact only (VREng's motion is GPL data: not in docs/)
     await page.close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
