@@ -160,7 +160,7 @@ export function gltfBones(json) {
     const e = nodes[i].extras || {};
     bones.push({ node: i, id: Number.isInteger(e.boneID) ? e.boneID : id.get(i), parent: parent[i],
                  rest: restOfNode(nodes[i]), rotationOrder: Number.isInteger(e.rotationOrder) ? e.rotationOrder : 0,
-                 name: nodes[i].name || `node${i}` });
+                 name: nodes[i].name || `node${i}`, sourceName: nodes[i].name || '' });
     (nodes[i].children || []).forEach(visit);
   };
   nodes.forEach((_, i) => { if (parent[i] < 0) visit(i); });
@@ -173,5 +173,15 @@ export function matchStreamBones(streamBones, modelBones) {
   const byId = new Map(modelBones.map((b, i) => [b.id, i]));
   const map = streamBones.map((s) => (byId.has(s.id) ? byId.get(s.id) : -1));
   if (!map.some((m) => m >= 0)) throw new Error('no bone of the stream is in the model (matched by boneID)');
+  return map;
+}
+
+// Stream bone index -> model bone index by H-Anim joint name (an .fba stream on a glTF whose
+// joints carry H-Anim names; a "hanim_" prefix and the case are ignored). Throws when none.
+export function matchStreamBonesByName(streamBones, modelBones) {
+  const key = (n) => String(n).toLowerCase().replace(/^hanim_/, '');
+  const byName = new Map(modelBones.map((b, i) => [key(b.name), i]));
+  const map = streamBones.map((s) => (byName.has(key(s.name)) ? byName.get(key(s.name)) : -1));
+  if (!map.some((m) => m >= 0)) throw new Error('no H-Anim joint of the stream is in the model (matched by name)');
   return map;
 }
