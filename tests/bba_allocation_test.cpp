@@ -292,6 +292,110 @@ TEST(RateSearch, LeverAllocationIsCheaperAtTheSameErrorOnCmu) {
   EXPECT_LT(kbps[1], 0.9 * kbps[0]) << "uniform " << kbps[0] << " lever " << kbps[1];
 }
 
+TEST(RateSearch, AutoIntraPeriodByHand) {
+  scene::BbaIntraRefresh r{.enabled = true, .frame_rate = 30, .max_seconds = 4, .intra_share = 0.02};
+  // 1 + ceil(2000 * 0.98 / (0.02 * 270)) = 1 + ceil(362.96) = 364 frames, capped at 4 s = 120
+  EXPECT_EQ(scene::AutoIntraPeriod(r, 2000, 270), 120);
+  r.max_seconds = 20;
+  EXPECT_EQ(scene::AutoIntraPeriod(r, 2000, 270), 364);
+  // 1 + ceil(100 * 0.98 / 5.4) = 1 + 19 = 20 frames: below one second, so 30
+  EXPECT_EQ(scene::AutoIntraPeriod(r, 100, 270), 30);
+  // no predicted units: the cap
+  EXPECT_EQ(scene::AutoIntraPeriod(r, 100, 0), 600);
+  r.intra_share = 0.5;  // 1 + ceil(1000 * 0.5 / (0.5 * 10)) = 101
+  EXPECT_EQ(scene::AutoIntraPeriod(r, 1000, 10), 101);
+}
+
+// A model of a stream: N frames, one intra unit of I bits per period, predicted units of p
+// bits; error 0.01 * scale plus 0.004 per shift step of bone 0 (bone 1's shifts cost no error
+// and save 1 %: bone 1 moves no joint that matters).
+struct ModelStream {
+  int frames = 300;
+  double fps = 30, intra_bits = 3000, predicted_bits = 100;
+  scene::BbaRatePoint operator()(const scene::BbaEncodeSettings& s) const {
+    const int period = s.intra_period < 0 ? static_cast<int>(fps) : s.intra_period;
+    const int intra = (frames + period - 1) / period;
+    double bits = intra * intra_bits + (frames - intra) * predicted_bits / (1.0 + std::log2(1.0 + s.step_scale));
+    double err = 0.01 * s.step_scale;
+    if (!s.bone_step_shift_delta.empty()) {
+      err += 0.004 * s.bone_step_shift_delta[0];
+      bits *= std::pow(0.99, s.bone_step_shift_delta[1]);
+    }
+    const double p = bits / (frames / fps) / 1000.0;
+    return {p, err, intra_bits, predicted_bits};
+  }
+};
+
+TEST(RateSearch, IntraRefreshAndBoneRefinementOnAModel) {
+  const ModelStream model;
+  scene::BbaRateSearchJob job;
+  job.target.max_error = 0.05;
+  job.target.search_key_frames = false;
+  job.target.search_prediction_order = false;
+  job.iterations = 20;
+  job.evaluate = [&](const scene::BbaEncodeSettings& s) -> Result<scene::BbaRatePoint> { return model(s); };
+  auto plain = job.Run();
+  ASSERT_TRUE(plain.ok()) << plain.error().ToString();
+  EXPECT_EQ(plain->settings.intra_period, -1);
+  EXPECT_EQ(plain->evaluations, 21u);
+  // intra refresh: 1 + ceil(3000 * 0.98 / 2) = 1471 frames, capped at 4 s = 120; one more bisection
+  job.intra_refresh = {.enabled = true, .frame_rate = 30, .max_seconds = 4, .intra_share = 0.02};
+  auto refreshed = job.Run();
+  ASSERT_TRUE(refreshed.ok());
+  EXPECT_EQ(refreshed->settings.intra_period, 120);
+  EXPECT_EQ(refreshed->evaluations, 42u);
+  EXPECT_LT(refreshed->point.kbps, plain->point.kbps);
+  EXPECT_LE(refreshed->point.max_error, 0.05);
+  // refinement: bone 0 costs error (rejected: the scale sits at the target), bone 1 is free
+  // (taken once per pass); 2 passes x 2 bones of tries
+  job.refine_bones = {0, 1};
+  job.bone_count = 3;
+  job.refine_passes = 2;
+  auto refined = job.Run();
+  ASSERT_TRUE(refined.ok());
+  EXPECT_EQ(refined->settings.bone_step_shift_delta, (std::vector<int>{0, 2, 0}));
+  EXPECT_EQ(refined->evaluations, 46u);
+  EXPECT_NEAR(refined->point.kbps, refreshed->point.kbps * 0.99 * 0.99, 1e-9);
+  EXPECT_LE(refined->point.max_error, 0.05);
+  // a bone beyond the count is refused
+  job.refine_bones = {3};
+  EXPECT_FALSE(job.Validate().ok());
+}
+
+TEST(RateSearch, KeepsTheChosenEncodeAndTheNewLeversPayOnCmu_slow) {
+  auto clip = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().ToString();
+  clip->motion.frames.resize(240);  // 2 s (a bounded test: ~70 encodes)
+  const double target = 0.005 * clip->skeleton.Height();  // 0.5 % of the height
+  tools::BbaEncodeSettings base;
+  base.allocation = scene::BbaAllocation::kLever;
+  base.prediction_order = 1;
+  base.keyframe_tolerance = 0.5 * target;
+  tools::RateSearchRequest req;
+  req.max_error = "0.5%";
+  req.search_key_frames = false;
+  req.search_prediction_order = false;
+  auto plain = tools::SearchEncodeSettings(*clip, base, req);
+  ASSERT_TRUE(plain.ok()) << plain.error().ToString();
+  req.auto_intra_period = true;
+  req.refine_bones = true;
+  auto tuned = tools::SearchEncodeSettings(*clip, base, req);
+  ASSERT_TRUE(tuned.ok()) << tuned.error().ToString();
+  for (const auto* r : {&*plain, &*tuned}) {
+    ASSERT_TRUE(r->result.met);
+    EXPECT_LE(r->result.point.max_error, target);
+    // the kept encode is the chosen one: a fresh encode of its settings gives the same bytes
+    ASSERT_TRUE(r->report.has_value());
+    auto again = tools::EncodeClipToBba(*clip, r->result.settings);
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(codec::SerializeBbaFile(again->file), codec::SerializeBbaFile(r->report->file));
+    EXPECT_EQ(again->error.max_err, r->result.point.max_error);
+  }
+  // 240 frames at 120 fps: the period grows past one second, and the tuned stream is smaller
+  EXPECT_GT(tuned->result.settings.intra_period, 120);
+  EXPECT_LT(tuned->result.point.kbps, plain->result.point.kbps);
+}
+
 TEST(RateSearch, ParseMaxError) {
   EXPECT_EQ(*tools::ParseMaxError("0.25", 10), 0.25);
   EXPECT_EQ(*tools::ParseMaxError("5%", 10), 0.5);

@@ -1,5 +1,7 @@
 // bap_encode: motion (BVH, glTF, MPEG-4 .bap) -> a BBA (.bba, .mp4) or FBA (.fba) stream.
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -94,8 +96,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"low", "normal"}));
   app.add_option("--q", settings.quant, "global quantizer Q, 0..31 (0 = lossless at the source precision)")
       ->check(CLI::Range(0, 31));
-  auto* intra_opt = app.add_option("--intra-period", settings.intra_period, "frames between intra frames (-1: one second)")
-                        ->check(CLI::Range(-1, 1 << 30));
+  std::string intra_text;
+  auto* intra_opt = app.add_option("--intra-period", intra_text,
+                                   "frames between intra frames: N, -1 (one second) or auto (.bba: sized by rate, intra units at most 2 % "
+                                   "of the stream, between 1 s and --max-intra-seconds). Default: auto with --max-error/--bitrate, else -1");
+  double max_intra_seconds = 4.0;
+  auto* max_intra_opt = app.add_option("--max-intra-seconds", max_intra_seconds,
+                                       "with --intra-period auto: the longest intra period in seconds (the seek / join latency cap; default 4)")
+                            ->check(CLI::Range(1.0, 3600.0));
+  bool refine_bones = true;
+  auto* refine_opt = app.add_flag("--refine-bones,!--no-refine-bones", refine_bones,
+                                  "with --max-error: after the search, coarsen single bones' steps while the max error holds "
+                                  "(one encode per try; default on)");
   auto* tol_opt = app.add_option("--keyframe-tolerance", settings.keyframe_tolerance,
                                  "drop frames whose interpolation stays within E model units of every joint position (.bba)")
                       ->check(CLI::NonNegativeNumber);
@@ -138,6 +150,18 @@ int main(int argc, char** argv) {
   settings.entropy_coder = coder == "rans" ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
 
   const bool targeted = !max_error.empty() || bitrate > 0;
+  bool auto_intra = targeted && intra_text.empty();
+  if (intra_text == "auto") {
+    auto_intra = true;
+  } else if (!intra_text.empty()) {
+    char* end = nullptr;
+    const long v = std::strtol(intra_text.c_str(), &end, 10);
+    if (end != intra_text.c_str() + intra_text.size() || v < -1 || v > (1L << 30)) {
+      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument,
+                                          "--intra-period must be a number of frames (-1..2^30) or auto, got '" + intra_text + "'"));
+    }
+    settings.intra_period = static_cast<int>(v);
+  }
   settings.allocation = allocation == "lever" || (allocation.empty() && targeted) ? scene::BbaAllocation::kLever : scene::BbaAllocation::kUniform;
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
@@ -165,7 +189,10 @@ int main(int argc, char** argv) {
   rules.OnlyWith(repeat_opt, out_ext == "bba", "it is an option of the .bba container");
   rules.OnlyWith(latency_opt, out_ext == "bba" || out_ext == "mp4", "it is an option of the BBA encoder (.bba / .mp4)");
   rules.OnlyWith(format_opt, IsStdio(output), "it names the stream written to standard output; -o " + output + " names its own");
-  (void)intra_opt;
+  rules.OnlyWith(max_intra_opt, auto_intra, "it caps --intra-period auto");
+  rules.OnlyWith(refine_opt, !max_error.empty(), "it refines the steps of a --max-error search");
+  rules.OnlyWith(intra_opt, intra_text != "auto" || ((out_ext == "bba" || out_ext == "mp4") && !bap_input && latency.empty()),
+                 "auto sizes the period from a whole-clip .bba encode (.bvh / glTF input, no --latency)");
   if (!rules.ok()) return rules.exit_code();
 
   OutputPlan plan(kTool);
@@ -207,7 +234,7 @@ int main(int argc, char** argv) {
   mux.write_index = !IsStdio(output);  // the index goes into files, not pipes
   mux.repeat_model = repeat_model;
   // BVH read frame by frame into a .bba (the .mp4 writer and the target search take the whole clip)
-  if (out_ext == "bba" && !targeted && BvhStreamEncodable(input, settings) && (clamp_joints.empty() || !IsStdio(input))) {
+  if (out_ext == "bba" && !targeted && !auto_intra && BvhStreamEncodable(input, settings) && (clamp_joints.empty() || !IsStdio(input))) {
     // BVH read frame by frame, units written as they come (bvh_stream_encode.hpp)
     BvhStreamEncodeJob job{.input = input, .output = output, .settings = settings, .mux = mux};
     job.outputs = &plan;
@@ -245,29 +272,51 @@ int main(int argc, char** argv) {
     if (!Quiet()) std::fprintf(stderr, "%s: --clamp-joints %s: %zu bone-frame(s) clamped\n", kTool, clamp_joints.c_str(), n);
   }
   if (clip->motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kParse, input + ": the motion has no frames to encode"));
+  std::optional<BbaEncodeReport> searched_report;
   if (targeted) {
     RateSearchRequest request;
     request.max_error = max_error;
     request.kbps = bitrate;
     request.search_key_frames = tol_opt->count() == 0 && settings.mode == codec::BbaCodingMode::kPredictive;
     request.search_prediction_order = order_opt->count() == 0;
+    request.auto_intra_period = auto_intra;
+    request.max_intra_seconds = max_intra_seconds;
+    request.refine_bones = refine_bones;
     auto searched = SearchEncodeSettings(*clip, settings, request);
     if (!searched.ok()) return ReportError(kTool, InFile(input, searched.error()));
     const scene::BbaRateSearchResult& r = searched->result;
     settings = r.settings;
+    searched_report = std::move(searched->report);
     if (!r.met) {
       const std::string what = !max_error.empty() ? "max error " + Num(searched->target_error) : Num(bitrate) + " kbit/s";
       return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument,
                                           input + ": no setting reaches " + what + " (the closest: max error " + Num(r.point.max_error) +
                                               " at " + Num(r.point.kbps) + " kbit/s)"));
     }
-    if (!Quiet())
-      std::fprintf(stderr, "%s: searched %zu encodes: step scale %.4g, prediction order %d, key-frame tolerance %.4g -> max error %.4g at %.2f kbit/s\n",
-                   kTool, r.evaluations, settings.step_scale, settings.prediction_order, settings.keyframe_tolerance, r.point.max_error, r.point.kbps);
+    if (!Quiet()) {
+      int refined = 0;
+      for (int d : settings.bone_step_shift_delta) refined += d != 0;
+      std::fprintf(stderr, "%s: searched %zu encodes: step scale %.4g, prediction order %d, key-frame tolerance %.4g, intra period %d, "
+                   "%d bone(s) refined -> max error %.4g at %.2f kbit/s\n",
+                   kTool, r.evaluations, settings.step_scale, settings.prediction_order, settings.keyframe_tolerance,
+                   settings.intra_period, refined, r.point.max_error, r.point.kbps);
+    }
+  } else if (auto_intra) {
+    // one encode at one second sizes the period (SPEC.md §7.2), the second is the result
+    auto first = EncodeClipToBba(*clip, settings);
+    if (!first.ok()) return ReportError(kTool, InFile(input, first.error()));
+    scene::BbaIntraRefresh refresh{.enabled = true, .frame_rate = first->fps, .max_seconds = max_intra_seconds};
+    double intra_bits = 0, predicted_bits = 0;
+    UnitBits(first->file, &intra_bits, &predicted_bits);
+    settings.intra_period = scene::AutoIntraPeriod(refresh, intra_bits, predicted_bits);
   }
-  Progress progress(kTool, "encode", static_cast<long>(3 * clip->motion.frames.size()));
-  auto report = EncodeClipToBba(*clip, settings, &progress);
-  progress.Done();
+  auto report = [&]() -> Result<BbaEncodeReport> {
+    if (searched_report) return std::move(*searched_report);  // the search's own encode of these settings
+    Progress progress(kTool, "encode", static_cast<long>(3 * clip->motion.frames.size()));
+    auto r = EncodeClipToBba(*clip, settings, &progress);
+    progress.Done();
+    return r;
+  }();
   if (!report.ok()) return ReportError(kTool, InFile(input, report.error()));
   std::vector<uint8_t> bytes;
   if (out_ext == "mp4") {

@@ -61,6 +61,17 @@ Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_ti
     h.bones.push_back({static_cast<uint16_t>(b.id), static_cast<uint8_t>(b.rotation_order)});
   }
   if (settings.allocation == BbaAllocation::kLever) h.bone_step_shift = LeverStepShifts(skeleton);
+  if (!settings.bone_step_shift_delta.empty()) {
+    if (settings.bone_step_shift_delta.size() != skeleton.bones.size()) {
+      return MakeError(ErrorCode::kInvalidArgument, "bone step shift deltas: " + std::to_string(settings.bone_step_shift_delta.size()) +
+                                                        " for " + std::to_string(skeleton.bones.size()) + " bones");
+    }
+    h.bone_step_shift.resize(skeleton.bones.size(), 0);
+    for (size_t b = 0; b < skeleton.bones.size(); ++b) {
+      const int s = h.bone_step_shift[b] + settings.bone_step_shift_delta[b];
+      h.bone_step_shift[b] = static_cast<uint8_t>(std::clamp(s, 0, codec::kMaxBoneStepShift));
+    }
+  }
   BS_RETURN_IF_ERROR(h.Validate());
   return h;
 }

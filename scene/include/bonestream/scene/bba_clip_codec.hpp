@@ -33,6 +33,9 @@ struct BbaEncodeSettings {
   double translation_step = 0.0;    // base step in model units; 0 = default
   double step_scale = 1.0;          // multiplies both base steps (Q >= 1): the rate search's knob
   BbaAllocation allocation = BbaAllocation::kUniform;
+  // Per skeleton bone (empty: none): added to the allocation's step shift of the bone's
+  // lever classes (clamped to 0..kMaxBoneStepShift); the rate search's per-bone refinement.
+  std::vector<int> bone_step_shift_delta;
   bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)
   // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
   // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
