@@ -61,6 +61,8 @@ TEST_F(ExitCodes, EveryParseErrorClassIsTwo) {
   Expect("bap_encode " + kBvh + out + " --q 1000", 2, "--q");            // validation: out of range
   Expect("bap_encode " + kBvh + out + " --q abc", 2, "--q");             // conversion: not a number
   Expect("bap_encode " + kBvh + out + " --intra-period 1e11", 2, "--intra-period");
+  Expect("bap_encode " + kBvh + out + " --intra-period auto4", 2, "--intra-period");      // a number or auto
+  Expect("bap_encode " + kBvh + out + " --max-intra-seconds 8", 2, "--max-intra-seconds");  // only with auto
   Expect("bap_encode " + kBvh, 2, "--output");                           // required option missing
   Expect("bap_encode " + kBvh + out + " --bogus", 2, "--bogus");         // unknown option
   Expect("bap_encode " + kBvh + out + " --q", 2, "--q");                 // option without its value
