@@ -396,6 +396,34 @@ TEST(RateSearch, KeepsTheChosenEncodeAndTheNewLeversPayOnCmu_slow) {
   EXPECT_LT(tuned->result.point.kbps, plain->result.point.kbps);
 }
 
+TEST(KeyFrames, OnTheDecodedMotionTheToleranceBoundsTheFinalError) {
+  // Key frames chosen on the decoded motion: every interpolated frame of the stream is within
+  // the tolerance of the source (quantization included), every kept frame has the dense
+  // encode's error; so the stream's max error is at most max(tolerance, dense max error).
+  auto clip = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().ToString();
+  clip->motion.frames.resize(200);
+  tools::BbaEncodeSettings s;
+  s.quant = 1;
+  s.step_scale = 16;  // a coarse stream: quantization error of the same order as the tolerance
+  s.allocation = scene::BbaAllocation::kLever;
+  auto dense = tools::EncodeClipToBba(*clip, s);
+  ASSERT_TRUE(dense.ok()) << dense.error().ToString();
+  const double tolerance = dense->error.max_err;  // the quantization error itself
+  s.keyframe_tolerance = tolerance;
+  s.keyframes_on_decoded = true;
+  auto joint = tools::EncodeClipToBba(*clip, s);
+  ASSERT_TRUE(joint.ok()) << joint.error().ToString();
+  EXPECT_LT(joint->key_frames, 200u);
+  EXPECT_LE(joint->error.max_err, tolerance);
+  // the same tolerance on the source motion gives no such bound (interpolation and
+  // quantization errors add up): it is at least as large
+  s.keyframes_on_decoded = false;
+  auto source = tools::EncodeClipToBba(*clip, s);
+  ASSERT_TRUE(source.ok());
+  EXPECT_GE(source->error.max_err, joint->error.max_err);
+}
+
 TEST(RateSearch, ParseMaxError) {
   EXPECT_EQ(*tools::ParseMaxError("0.25", 10), 0.25);
   EXPECT_EQ(*tools::ParseMaxError("5%", 10), 0.5);

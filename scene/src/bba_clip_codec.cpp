@@ -109,7 +109,12 @@ std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton) {
 
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance,
                                     size_t max_gap) {
-  const size_t n = motion.frames.size();
+  return SelectKeyFrames(skeleton, motion, motion, tolerance, max_gap);
+}
+
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance,
+                                    size_t max_gap) {
+  const size_t n = std::min(motion.frames.size(), keys_from.frames.size());
   std::vector<size_t> keys;
   if (n == 0) return keys;
   std::vector<std::vector<glm::dvec3>> truth(n);
@@ -119,7 +124,7 @@ std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& moti
     for (size_t f = a + 1; f < b; ++f) {
       const double t = static_cast<double>(f - a) / static_cast<double>(b - a);
       for (size_t j = 0; j < pose.size(); ++j) {
-        pose[j] = codec::InterpolateBoneValues(motion.frames[a][j], motion.frames[b][j], t, skeleton.bones[j].rotation_order);
+        pose[j] = codec::InterpolateBoneValues(keys_from.frames[a][j], keys_from.frames[b][j], t, skeleton.bones[j].rotation_order);
       }
       const auto p = JointPositions(skeleton, pose);
       for (size_t j = 0; j < p.size(); ++j) {

@@ -103,14 +103,16 @@ Result<BbaRateSearchResult> BbaRateSearchJob::Run() const {
   if (target.search_prediction_order && base.mode == codec::BbaCodingMode::kPredictive)
     orders = {1, 2};
   std::vector<double> key_shares = {-1.0};  // -1: the base's own tolerance
+  // > 1: the whole target as the tolerance, key frames chosen on the decoded motion
   if (by_error && target.search_key_frames && base.mode == codec::BbaCodingMode::kPredictive)
-    key_shares = {0.0, 0.25, 0.5, 0.625, 0.75};
+    key_shares = {0.0, 0.25, 0.5, 0.625, 0.75, 2.0};
 
   for (int order : orders) {
     for (double share : key_shares) {
       BbaEncodeSettings s = base;
       s.prediction_order = order;
-      if (share >= 0) s.keyframe_tolerance = share * target.max_error;
+      if (share >= 0) s.keyframe_tolerance = std::min(share, 1.0) * target.max_error;
+      if (share > 1) s.keyframes_on_decoded = true;
       BS_RETURN_IF_ERROR(bisect(s));
     }
   }

@@ -38,7 +38,17 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
   std::vector<size_t> keys;
   if (settings.keyframe_tolerance > 0) {
     const size_t max_gap = header.intra_period > 0 ? header.intra_period : 256;
-    keys = SelectKeyFrames(clip.skeleton, clip.motion, settings.keyframe_tolerance, max_gap);
+    if (settings.keyframes_on_decoded) {
+      // every frame encoded and decoded with the same steps: the poses the kept frames will have
+      BbaEncodeSettings dense = settings;
+      dense.keyframe_tolerance = 0.0;
+      dense.keyframes_on_decoded = false;
+      BS_ASSIGN_OR_RETURN(BbaEncodeReport all, EncodeClipToBba(clip, dense));
+      BS_ASSIGN_OR_RETURN(DecodedClip decoded, DecodeBbaToClip(all.file));
+      keys = SelectKeyFrames(clip.skeleton, clip.motion, decoded.motion, settings.keyframe_tolerance, max_gap);
+    } else {
+      keys = SelectKeyFrames(clip.skeleton, clip.motion, settings.keyframe_tolerance, max_gap);
+    }
   } else {
     keys.resize(n);
     for (size_t f = 0; f < n; ++f) keys[f] = f;

@@ -36,6 +36,10 @@ struct BbaEncodeSettings {
   // Per skeleton bone (empty: none): added to the allocation's step shift of the bone's
   // lever classes (clamped to 0..kMaxBoneStepShift); the rate search's per-bone refinement.
   std::vector<int> bone_step_shift_delta;
+  // With keyframe_tolerance > 0: choose the key frames on the decoded motion of an encode of
+  // every frame (keys_from of SelectKeyFrames), so that the tolerance bounds the final error
+  // of the interpolated frames (quantization included); false: on the source motion.
+  bool keyframes_on_decoded = false;
   bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)
   // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
   // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
@@ -74,6 +78,11 @@ codec::BbaSourceFrame BbaSourceFrameOf(const codec::BbaFrameMask& mask, const Po
 // `tolerance` of every world joint position. Always keeps the first and last frame; no gap
 // is longer than `max_gap` frames.
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance, size_t max_gap);
+// The same with the kept frames' poses taken from `keys_from` (the decoded, quantized
+// motion, frame for frame), interpolated as the decoder does and compared with `motion` (the
+// source): the interpolated frames' error is then the decoded stream's own (SPEC.md §7.2,
+// key frames on the decoded motion).
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance, size_t max_gap);
 
 MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded);
 
