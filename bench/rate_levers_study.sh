@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 15, item 2 (encoder levers): where the bits go at the two operating points, before and
-# after the intra refresh by rate, the finer key-frame shares and the per-bone refinement
+# after the intra refresh by rate, the finer key-frame shares, key frames on the decoded motion
+# and the per-bone refinement
 # (conformance/SPEC.md §7.2), and the held-out check (the halves of CMU 01_01 at 30 fps, the
 # glTF clips). "before" is a bap_encode built from the commit before these levers (give its
 # path; skipped when absent), "after" the one in BIN_DIR. Writes bench/results-rate.md.
@@ -72,7 +73,8 @@ done
   echo "Made by \`bash bench/rate_levers_study.sh\` on $(uname -n) ($(nproc) cores), $(date -u '+%Y-%m-%d %H:%M UTC'),"
   echo "commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown). Each row: \`bap_encode IN --max-error E\`"
   echo "(lever allocation and the search of conformance/SPEC.md §7.2; \"after\" adds the intra period"
-  echo "sized by rate, key-frame shares 5E/8 and 3E/4 and the per-bone refinement). Shares of the file's"
+  echo "sized by rate, key-frame shares 5E/8 and 3E/4, key frames on the decoded motion and the per-bone"
+  echo "refinement). Shares of the file's"
   echo "bits: intra units, predicted units, the rest (container records: ~5 bytes per unit, header,"
   echo "skeleton model record). Error: world joints, End Sites included, max over frames."
   echo
