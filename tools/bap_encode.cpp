@@ -299,7 +299,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: searched %zu encodes: step scale %.4g, prediction order %d, key-frame tolerance %.4g, intra period %d, "
                    "%d bone(s) refined -> max error %.4g at %.2f kbit/s\n",
                    kTool, r.evaluations, settings.step_scale, settings.prediction_order, settings.keyframe_tolerance,
-                   settings.intra_period, refined, r.point.max_error, r.point.kbps);
+                   searched_report ? static_cast<int>(searched_report->file.header.intra_period) : settings.intra_period, refined,
+                   r.point.max_error, r.point.kbps);
     }
   } else if (auto_intra) {
     // one encode at one second sizes the period (SPEC.md §7.2), the second is the result
