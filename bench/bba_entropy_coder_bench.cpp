@@ -48,15 +48,19 @@ struct Coded {
   size_t bone_samples = 0;
 };
 
-const Coded& Get(int clip, Variant v, int quant) {
-  static std::map<std::tuple<int, int, int>, Coded> cache;
-  auto key = std::make_tuple(clip, static_cast<int>(v), quant);
+// keyframes: 0 every frame; 1 key frames at 0.5 % of the skeleton height (the issue's
+// setting: --keyframe-tolerance 0.13 on CMU 01_01, height 26.07; the decoder interpolates
+// the dropped frames)
+const Coded& Get(int clip, Variant v, int quant, int keyframes) {
+  static std::map<std::tuple<int, int, int, int>, Coded> cache;
+  auto key = std::make_tuple(clip, static_cast<int>(v), quant, keyframes);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   BbaEncodeSettings s;
   s.quant = quant;
   s.mode = v == kDct ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
   s.entropy_coder = v == kRans ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
+  if (keyframes) s.keyframe_tolerance = 0.005 * Clip(clip)->skeleton.Height();
   auto r = EncodeClipToBba(*Clip(clip), s);
   if (!r.ok()) {
     std::fprintf(stderr, "%s\n", r.error().ToString().c_str());
@@ -75,15 +79,16 @@ const Coded& Get(int clip, Variant v, int quant) {
   return cache[key] = std::move(c);
 }
 
-// Arguments: clip, variant, Q.
+// Arguments: clip, variant, Q, key frames (0 / 1).
 void BM_DecodeStream(benchmark::State& state) {
   const int clip = static_cast<int>(state.range(0));
   if (!Clip(clip)) {
     state.SkipWithError("clip not found");
     return;
   }
-  const Coded& c = Get(clip, static_cast<Variant>(state.range(1)), static_cast<int>(state.range(2)));
-  state.SetLabel(std::string(kClips[clip].name) + " " + kVariantNames[state.range(1)] + " Q" + std::to_string(state.range(2)));
+  const Coded& c = Get(clip, static_cast<Variant>(state.range(1)), static_cast<int>(state.range(2)), static_cast<int>(state.range(3)));
+  state.SetLabel(std::string(kClips[clip].name) + " " + kVariantNames[state.range(1)] + " Q" + std::to_string(state.range(2)) +
+                 (state.range(3) ? " keyframes 0.5%" : ""));
   codec::BbaDecoder d;
   codec::BbaDecodedFrame frame;
   size_t frames = 0;
@@ -107,10 +112,12 @@ void BM_DecodeStream(benchmark::State& state) {
 void Args(benchmark::internal::Benchmark* b) {
   for (int clip = 0; clip < 2; ++clip) {
     for (int q : {1, 8}) {
-      b->Args({clip, kFba, q});
-      b->Args({clip, kRans, q});
+      b->Args({clip, kFba, q, 0});
+      b->Args({clip, kRans, q, 0});
     }
-    b->Args({clip, kDct, 16});
+    b->Args({clip, kFba, 1, 1});
+    b->Args({clip, kRans, 1, 1});
+    b->Args({clip, kDct, 16, 0});
   }
 }
 

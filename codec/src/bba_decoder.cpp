@@ -171,7 +171,7 @@ void BbaDecoder::Enqueue(BbaFrameQueue& from) {
     }
     have_output_ = true;
     last_output_ = f.frame_number;
-    from.PopInto(&queue_.PushBack(0, 0));
+    from.MoveFrontTo(&queue_);
   }
 }
 

@@ -14,16 +14,18 @@ int64_t Predict(int order, int64_t last, int64_t before, uint8_t history) {
   return order == 2 && history >= 2 ? 2 * last - before : last;
 }
 
-Status SegmentEnd(const RansDecoder& d, const uint8_t* data, size_t size) {
-  switch (d.Finish()) {
+// Takes the decoder's results by value: a decoder whose address escapes would be kept in
+// memory instead of registers in the value loops.
+Status SegmentEnd(RansDecoder::End end, size_t consumed, size_t size) {
+  switch (end) {
     case RansDecoder::End::kOk: return Status::Ok();
     case RansDecoder::End::kTruncated:
       return MakeError(ErrorCode::kTruncated, "byte " + std::to_string(size) + " of the rANS segment: the data ends inside it");
     case RansDecoder::End::kBadState:
       return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(size) + " of the rANS segment: final state is not 2^23");
     case RansDecoder::End::kTrailing:
-      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: " +
-                                                std::to_string(size - d.consumed(data)) + " bytes of unexpected data after it");
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(consumed) + " of the rANS segment: " +
+                                                std::to_string(size - consumed) + " bytes of unexpected data after it");
   }
   return Status::Ok();
 }
@@ -91,29 +93,45 @@ Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHe
     levels[i] = r.min + static_cast<int64_t>(v);
     Start(i, levels[i]);
   }
-  return SegmentEnd(d, data, size);
+  return SegmentEnd(d.Finish(), d.consumed(data), size);
 }
 
-Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes,
-                                       const size_t* slot_of, int64_t* levels, size_t n) {
+namespace {
+
+// The per-value state of FastValueCoder, for the decoding loop.
+struct PredictedState {
+  int64_t* last;
+  int64_t* before;
+  uint8_t* history;
+  uint8_t* tokens;
+  RansModel* models;
+};
+
+// The values of a predicted frame. One instance per value coding and prediction order (the
+// loop carries no test of either); the rANS decoder is a local, so its state stays in
+// registers.
+template <bool kPerClass, bool kOrder2>
+Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedState& st, const int* classes,
+                             const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
   RansDecoder d;
   if (!d.Start(data, size)) return BadStart(size);
-  int64_t* last = last_.data();
-  int64_t* before = before_.data();
-  uint8_t* history = history_.data();
-  uint8_t* tokens = token_.data();
-  RansModel* models = models_.data();
-  const bool per_class = coding_ == kCodingMagnitude;
+  int64_t* last = st.last;
+  int64_t* before = st.before;
+  uint8_t* history = st.history;
+  uint8_t* tokens = st.tokens;
+  RansModel* models = st.models;
   for (size_t i = 0; i < n; ++i) {
     const size_t s = slot_of[i];
-    RansModel& model = models[per_class ? static_cast<size_t>(classes[i]) * 16 + tokens[s] : s];
-    const int token = d.Get(model);
+    RansModel& model = models[kPerClass ? static_cast<size_t>(classes[i]) * 16 + tokens[s] : s];
+    // far from the end of the segment: unchecked byte reads, branch-free renormalization
+    const bool fast = d.fast_ok();
+    const int token = fast ? d.GetFast(model) : d.Get(model);
     int64_t r = 0;
     if (token != 0) {
       uint64_t mag;
       uint32_t sign;
       if (token != kFastEscapeToken) [[likely]] {
-        const uint32_t bits = d.GetRaw(token);
+        const uint32_t bits = fast ? d.GetRawFast(token) : d.GetRaw(token);
         mag = (uint64_t{1} << (token - 1)) | (bits >> 1);
         sign = bits & 1u;
       } else {
@@ -125,19 +143,43 @@ Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int pre
         mag = (uint64_t{1} << (k - 1)) | d.GetWide(k - 1);
         sign = d.GetRaw(1);
       }
-      r = sign ? -static_cast<int64_t>(mag) : static_cast<int64_t>(mag);
+      // branch-free sign: (mag ^ -sign) + sign
+      const uint64_t neg = uint64_t{0} - sign;
+      r = static_cast<int64_t>((mag ^ neg) + sign);
     }
-    const int64_t level = (prediction_order == 2 && history[s] >= 2 ? 2 * last[s] - before[s] : last[s]) + r;
+    const int64_t l1 = last[s];
+    int64_t predicted = l1;
+    if constexpr (kOrder2) {
+      predicted = history[s] >= 2 ? 2 * l1 - before[s] : l1;
+      history[s] = static_cast<uint8_t>(history[s] < 2 ? history[s] + 1 : 2);
+    }
+    const int64_t level = predicted + r;
     if (level > kMaxLevel || level < -kMaxLevel) [[unlikely]] {
       return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: a decoded level beyond 2^30");
     }
     tokens[s] = static_cast<uint8_t>(token);
-    before[s] = last[s];
+    if constexpr (kOrder2) before[s] = l1;  // read by order 2 only
     last[s] = level;
-    history[s] = static_cast<uint8_t>(history[s] < 2 ? history[s] + 1 : 2);
     levels[i] = level;
+    // the output value here, off the decoder's dependency chain
+    if (sink.values) sink.values[i] = static_cast<double>(level) * sink.steps[i];
   }
-  return SegmentEnd(d, data, size);
+  return SegmentEnd(d.Finish(), d.consumed(data), size);
+}
+
+}  // namespace
+
+Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes,
+                                       const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
+  // history only matters to order 2 (prediction_order is the header's: fixed for the stream)
+  const PredictedState st{last_.data(), before_.data(), history_.data(), token_.data(), models_.data()};
+  const bool per_class = coding_ == kCodingMagnitude;
+  if (prediction_order == 2) {
+    return per_class ? DecodePredictedValues<true, true>(data, size, st, classes, slot_of, levels, n, sink)
+                     : DecodePredictedValues<false, true>(data, size, st, classes, slot_of, levels, n, sink);
+  }
+  return per_class ? DecodePredictedValues<true, false>(data, size, st, classes, slot_of, levels, n, sink)
+                   : DecodePredictedValues<false, false>(data, size, st, classes, slot_of, levels, n, sink);
 }
 
 }  // namespace bonestream::codec::bba

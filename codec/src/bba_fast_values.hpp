@@ -20,6 +20,13 @@ namespace bonestream::codec::bba {
 inline constexpr int kFastEscapeToken = 15;
 inline constexpr int kFastMaxEscape = 17;  // k <= 32
 
+// Where DecodePredicted also puts the values level * step (when `values` is not null),
+// computed in the decoding loop, off the rANS decoder's dependency chain.
+struct FastValueSink {
+  const double* steps = nullptr;
+  double* values = nullptr;
+};
+
 class FastValueCoder {
  public:
   // An intra frame of `slots` values; coding kCodingMagnitude (per class x previous token
@@ -36,8 +43,9 @@ class FastValueCoder {
   // Decoder: the segment is exactly [data, data + size). On error the state is unusable
   // until the next Begin.
   Status DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels, size_t n);
+  // Optionally also gives sink.values[i] = levels[i] * sink.steps[i] (FastValueSink).
   Status DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes, const size_t* slot_of,
-                         int64_t* levels, size_t n);
+                         int64_t* levels, size_t n, const FastValueSink& sink = {});
 
  private:
   RansModel& ModelFor(int cls, size_t slot) {
@@ -52,7 +60,8 @@ class FastValueCoder {
   ValueCoding coding_ = kCodingMagnitude;
   std::vector<int64_t> last_;
   std::vector<int64_t> before_;
-  std::vector<uint8_t> history_;  // levels since the intra frame, saturating at 2
+  std::vector<uint8_t> history_;  // levels since the intra frame, saturating at 2 (the decoder
+                                  // counts them under prediction order 2 only)
   std::vector<uint8_t> token_;    // the token of the value's last residual (0 after intra)
   std::vector<RansModel> models_;
 };

@@ -6,6 +6,13 @@
 namespace bonestream::codec {
 
 BbaDecodedFrame& BbaFrameQueue::PushBack(size_t bones, size_t muscles) {
+  BbaDecodedFrame& f = PushBackAsIs();
+  f.bones.resize(bones);
+  f.muscles.resize(muscles);
+  return f;
+}
+
+BbaDecodedFrame& BbaFrameQueue::PushBackAsIs() {
   if (count_ == slots_.size()) {
     // grow: keep the order (head first), then add a slot
     std::vector<BbaDecodedFrame> grown;
@@ -17,9 +24,12 @@ BbaDecodedFrame& BbaFrameQueue::PushBack(size_t bones, size_t muscles) {
   }
   BbaDecodedFrame& f = slots_[(head_ + count_) % slots_.size()];
   ++count_;
-  f.bones.resize(bones);
-  f.muscles.resize(muscles);
   return f;
+}
+
+void BbaFrameQueue::MoveFrontTo(BbaFrameQueue* to) {
+  std::swap(to->PushBackAsIs(), slots_[head_]);
+  DropFront();
 }
 
 void BbaFrameQueue::PopInto(BbaDecodedFrame* out) {

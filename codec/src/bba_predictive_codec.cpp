@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "bba_fast_values.hpp"
+#include "bba_frame_interpolator.hpp"
 #include "bba_syntax.hpp"
 #include "number_text.hpp"
 #include "bonestream/codec/bba_mode_codec.hpp"
@@ -627,6 +628,23 @@ class PredictiveDecoder final : public BbaModeDecoder {
   bool fast() const { return header_.entropy_coder == BbaEntropyCoder::kRans; }
   Status DecodeArith(BitReader& r, bool intra, bool per_key_ranges);
   Status DecodeFast(BitReader& r, const BbaUnitView& unit, bool intra);
+  // The decoded levels into current_: value = level * step (SPEC.md §6.2). Bone values go
+  // straight to their component (key = bone * 16 + component); muscles by key.
+  void StoreValues(const BbaFrameMask& mask) {
+    BoneValues* bones = current_.bones.data();
+    const uint32_t* keys = keys_.data();
+    const int64_t* levels = levels_.data();
+    const double* steps = steps_.data();
+    if (have_values_) {
+      const double* values = values_.data();
+      for (size_t i = 0; i < bone_keys_; ++i) bones[keys[i] >> 4][keys[i] & 15u] = values[i];
+    } else {
+      for (size_t i = 0; i < bone_keys_; ++i) bones[keys[i] >> 4][keys[i] & 15u] = static_cast<double>(levels[i]) * steps[i];
+    }
+    if (mask.muscles.empty()) return;
+    bba::SizeMuscles(current_, mask);
+    for (size_t i = bone_keys_; i < keys_.size(); ++i) bba::SetValue(current_, keys[i], static_cast<double>(levels[i]) * steps[i]);
+  }
 
   BbaHeader header_;
   BbaDecodeEvents events_;
@@ -638,6 +656,9 @@ class PredictiveDecoder final : public BbaModeDecoder {
   std::vector<uint32_t> keys_;       // of previous_mask_, in mask order
   std::vector<int> classes_;         // class of each key
   std::vector<double> steps_;        // level step of each key
+  size_t bone_keys_ = 0;             // keys_[0 .. bone_keys_) are bone values
+  std::vector<double> values_;       // scratch: level * step of each key (rANS predicted frames)
+  bool have_values_ = false;         // values_ holds this frame's values
   std::vector<size_t> slot_of_;      // slot of each key
   std::vector<int64_t> levels_;      // scratch
   std::vector<LevelRange> key_ranges_;  // scratch
@@ -648,6 +669,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
   bba::ValueCoding coding_ = bba::kCodingClassRanges;
   bba::MagnitudeModels magnitude_;
   bba::FastValueCoder fast_;  // rANS coder state (SPEC.md §10)
+  bba::FrameInterpolator interpolator_;  // scratch: a KeyFrameIndex gap (points into previous_, current_)
 };
 
 // values() through the FBA arithmetic coder (SPEC.md §5.4), and the padding after it.
@@ -716,9 +738,13 @@ Status PredictiveDecoder::DecodeFast(BitReader& r, const BbaUnitView& unit, bool
   const size_t at = static_cast<size_t>(r.position() / 8);
   const uint8_t* data = unit.data + at;
   const size_t size = unit.size - at;
+  // predicted frames: the values computed in the decoding loop (off its dependency chain)
+  values_.resize(keys_.size());
+  const bba::FastValueSink sink{steps_.data(), values_.data()};
   Status st = intra ? fast_.DecodeIntra(data, size, header_, classes_.data(), levels_.data(), keys_.size())
                     : fast_.DecodePredicted(data, size, header_.prediction_order, classes_.data(), slot_of_.data(),
-                                            levels_.data(), keys_.size());
+                                            levels_.data(), keys_.size(), sink);
+  have_values_ = !intra;
   if (!st.ok()) return MakeError(st.error().code, "byte " + std::to_string(at) + " of the unit: " + st.error().message);
   return Status::Ok();
 }
@@ -796,6 +822,9 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
       classes_[i] = bba::ClassOfKey(keys_[i]);
       steps_[i] = bba::KeyStep(header_, keys_[i]);
     }
+    // ValueKeys lists every bone value before the muscle values
+    bone_keys_ = static_cast<size_t>(std::partition_point(keys_.begin(), keys_.end(), [](uint32_t k) { return k < bba::kMuscleKeyBase; }) -
+                                     keys_.begin());
     slot_of_.resize(keys_.size());
     if (intra) {
       position_.clear();
@@ -823,6 +852,7 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
     }
   }
   levels_.resize(keys_.size());
+  have_values_ = false;
   if (fast()) {
     Status fs = DecodeFast(r, unit, intra);
     if (!fs.ok()) return fail(fs.error());
@@ -838,22 +868,20 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
     for (auto& b : current_.bones) b = BoneValues{};
     for (auto& m : current_.muscles) m = MuscleValues{};
   }
-  bba::SizeMuscles(current_, repeated ? previous_mask_ : mask_);
-  for (size_t i = 0; i < keys_.size(); ++i) {
-    bba::SetValue(current_, keys_[i], static_cast<double>(levels_[i]) * steps_[i]);
-  }
+  StoreValues(repeated ? previous_mask_ : mask_);
   current_.frame_number = unit.frame_number;
   current_.interpolated = false;
   current_.concealed = false;
 
   if (interpolate) {
+    interpolator_.Prepare(header_, previous_, current_);  // once per gap, not per frame
     for (uint32_t k = 1; k <= *kfi; ++k) {
       const double t = static_cast<double>(k) / static_cast<double>(*kfi + 1);
       BbaDecodedFrame& f = out->PushBack(current_.bones.size(), current_.muscles.size());
       f.frame_number = last_frame_number_ + k;
       f.interpolated = true;
       f.concealed = false;
-      bba::InterpolateFrame(header_, previous_, current_, t, &f);
+      interpolator_.Interpolate(t, &f);
     }
   }
   BbaDecodedFrame& key = out->PushBack(current_.bones.size(), current_.muscles.size());

@@ -156,27 +156,37 @@ Mat3 QuatToMat3(const Quat& q) {
 
 Euler QuatToEuler(const Quat& q, int order) { return Mat3ToEuler(QuatToMat3(q), order); }
 
-Quat Slerp(const Quat& a, const Quat& b0, double t) {
-  Quat b = b0;
-  double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+SlerpPlan PlanSlerp(const Quat& a, const Quat& b0) {
+  SlerpPlan p;
+  p.a = a;
+  p.b = b0;
+  double d = a[0] * b0[0] + a[1] * b0[1] + a[2] * b0[2] + a[3] * b0[3];
   if (d < 0) {  // shortest arc
-    for (double& c : b) c = -c;
+    for (double& c : p.b) c = -c;
     d = -d;
   }
-  double wa, wb;
   if (d > 1.0 - 1e-12) {
+    p.linear = true;
+  } else {
+    p.theta = std::acos(d);  // d <= 1 - 1e-12 here (SPEC.md §6.6.6)
+    p.sin_theta = std::sin(p.theta);
+  }
+  return p;
+}
+
+Quat Slerp(const SlerpPlan& p, double t) {
+  double wa, wb;
+  if (p.linear) {
     wa = 1.0 - t;
     wb = t;
   } else {
-    const double theta = std::acos(d);  // d <= 1 - 1e-12 here (SPEC.md §6.6.6)
-    const double st = std::sin(theta);
-    wa = std::sin((1.0 - t) * theta) / st;
-    wb = std::sin(t * theta) / st;
+    wa = std::sin((1.0 - t) * p.theta) / p.sin_theta;
+    wb = std::sin(t * p.theta) / p.sin_theta;
   }
   Quat r{};
   double n = 0;
   for (int c = 0; c < 4; ++c) {
-    r[c] = wa * a[c] + wb * b[c];
+    r[c] = wa * p.a[c] + wb * p.b[c];
     n += r[c] * r[c];
   }
   n = std::sqrt(n);
@@ -185,6 +195,8 @@ Quat Slerp(const Quat& a, const Quat& b0, double t) {
   }
   return r;
 }
+
+Quat Slerp(const Quat& a, const Quat& b0, double t) { return Slerp(PlanSlerp(a, b0), t); }
 
 Quat AxisAngleToQuat(double x, double y, double z, double angle) {
   const double len = std::sqrt(x * x + y * y + z * z);

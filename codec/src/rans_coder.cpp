@@ -33,14 +33,4 @@ void RansEncoder::Finish(std::vector<uint8_t>* out) {
   ops_.clear();
 }
 
-uint64_t RansDecoder::GetWide(int n) {
-  uint64_t v = 0;
-  while (n > 0) {
-    const int chunk = (n - 1) % kRansMaxRawBits + 1;
-    n -= chunk;
-    v = (v << chunk) | GetRaw(chunk);
-  }
-  return v;
-}
-
 }  // namespace bonestream::codec

@@ -26,12 +26,17 @@ class BbaFrameQueue {
   // A slot at the back, shaped for `bones` bones and `muscles` muscles; its old contents are
   // the caller's to overwrite.
   BbaDecodedFrame& PushBack(size_t bones, size_t muscles);
+  // A slot at the back as it is (whatever frame and shape it held last).
+  BbaDecodedFrame& PushBackAsIs();
   bool empty() const { return count_ == 0; }
   size_t size() const { return count_; }
   BbaDecodedFrame& Front() { return slots_[head_]; }
   BbaDecodedFrame& Back() { return slots_[(head_ + count_ - 1) % slots_.size()]; }
   // Swaps the front frame into *out (which gives its buffer back to the queue).
   void PopInto(BbaDecodedFrame* out);
+  // Moves the front frame to the back of *to (swapping buffers: nothing is copied or
+  // reshaped, so buffers keep their shape as they cycle).
+  void MoveFrontTo(BbaFrameQueue* to);
   void DropFront();
   void Clear() { head_ = count_ = 0; }
 

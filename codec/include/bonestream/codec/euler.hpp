@@ -29,6 +29,18 @@ Mat3 QuatToMat3(const Quat& q);
 
 // Shortest-arc spherical interpolation of unit quaternions (t in [0, 1]).
 Quat Slerp(const Quat& a, const Quat& b, double t);
+// Slerp split for many t between the same two quaternions: what depends only on a and b
+// (the shortest-arc sign, the angle and its sine), then one evaluation per t. Slerp(plan of
+// a, b; t) is bit for bit Slerp(a, b, t) (Slerp is written with them).
+struct SlerpPlan {
+  Quat a{};
+  Quat b{};          // b0, or -b0 for the shortest arc
+  bool linear = false;  // a and b (nearly) equal: weights 1 - t, t
+  double theta = 0;
+  double sin_theta = 0;
+};
+SlerpPlan PlanSlerp(const Quat& a, const Quat& b);
+Quat Slerp(const SlerpPlan& plan, double t);
 // VRML axis-angle (x, y, z, angle) -> quaternion; a zero axis is the identity.
 Quat AxisAngleToQuat(double x, double y, double z, double angle);
 // Quaternion -> axis-angle (angle in [0, pi], axis 0 0 1 for the identity).

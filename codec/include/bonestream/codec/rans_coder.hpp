@@ -18,6 +18,13 @@
 #include <emmintrin.h>
 #endif
 
+// The decoding loops keep the decoder's state in registers only when these are inlined.
+#if defined(__GNUC__) || defined(__clang__)
+#define BONESTREAM_RANS_INLINE [[gnu::always_inline]] inline
+#else
+#define BONESTREAM_RANS_INLINE inline
+#endif
+
 namespace bonestream::codec {
 
 inline constexpr int kRansScaleBits = 15;
@@ -26,6 +33,18 @@ inline constexpr uint32_t kRansLow = 1u << 23;                // state interval 
 inline constexpr int kRansSymbols = 16;                       // adaptive model alphabet
 inline constexpr int kRansRate = 4;                           // adaptation shift
 inline constexpr int kRansMaxRawBits = 15;
+
+// The adaptation targets of RansModel::Update: row s, lane i - 1 = t_i (i = 1..16).
+struct RansTargets {
+  alignas(16) uint16_t t[16][16];
+};
+inline constexpr RansTargets kTargets = [] {
+  RansTargets r{};
+  for (int s = 0; s < 16; ++s) {
+    for (int i = 1; i <= 16; ++i) r.t[s][i - 1] = static_cast<uint16_t>(i <= s ? i : 32768 - 16 + i);
+  }
+  return r;
+}();
 
 // One adaptive model over the symbols 0..15: a cumulative array C[0..16], C[0] = 0,
 // C[16] = 2^15, strictly increasing; symbol s occupies [C[s], C[s+1]).
@@ -41,7 +60,7 @@ struct RansModel {
   }
   // The symbol whose interval holds `slot` (< 2^15): the number of i in 1..15 with
   // C[i] <= slot (C[16] = 2^15 never counts). Branch-free; SSE2 when the target has it.
-  int Find(uint32_t slot) const {
+  BONESTREAM_RANS_INLINE int Find(uint32_t slot) const {
 #if defined(__SSE2__)
     const __m128i v = _mm_set1_epi16(static_cast<int16_t>(slot));
     const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cdf + 1));
@@ -62,23 +81,18 @@ struct RansModel {
   // After coding s: C[i] += (t_i - C[i]) >> 4 (arithmetic shift) for i = 1..15, with
   // t_i = i for i <= s and t_i = 2^15 - 16 + i for i > s. Keeps every interval >= 1.
   // (i = 16 has t = C[16] = 2^15: unchanged, so the vector form runs over 16 lanes.)
-  void Update(int s) {
+  BONESTREAM_RANS_INLINE void Update(int s) {
 #if defined(__SSE2__)
-    const __m128i idx_lo = _mm_setr_epi16(1, 2, 3, 4, 5, 6, 7, 8);
-    const __m128i idx_hi = _mm_setr_epi16(9, 10, 11, 12, 13, 14, 15, 16);
-    const __m128i top = _mm_set1_epi16(static_cast<int16_t>(kRansScale - kRansSymbols));  // 32752
-    const __m128i sv = _mm_set1_epi16(static_cast<int16_t>(s + 1));
+    // t_1..t_16 of symbol s from a table (16 rows of 16 lanes): two loads instead of
+    // building them from the lane indices
+    const __m128i* t = reinterpret_cast<const __m128i*>(kTargets.t[s]);
     __m128i* p_lo = reinterpret_cast<__m128i*>(cdf + 1);
     __m128i* p_hi = reinterpret_cast<__m128i*>(cdf + 9);
-    auto step = [&](__m128i* p, __m128i idx) {
-      const __m128i c = _mm_loadu_si128(p);
-      const __m128i below = _mm_cmpgt_epi16(sv, idx);  // i <= s
-      const __m128i t = _mm_add_epi16(idx, _mm_andnot_si128(below, top));
-      // t - c fits 16 bits (both in [1, 2^15], equal at i = 16)
-      _mm_storeu_si128(p, _mm_add_epi16(c, _mm_srai_epi16(_mm_sub_epi16(t, c), kRansRate)));
-    };
-    step(p_lo, idx_lo);
-    step(p_hi, idx_hi);
+    const __m128i c_lo = _mm_loadu_si128(p_lo);
+    const __m128i c_hi = _mm_loadu_si128(p_hi);
+    // t - c fits 16 bits (both in [1, 2^15], equal at i = 16)
+    _mm_storeu_si128(p_lo, _mm_add_epi16(c_lo, _mm_srai_epi16(_mm_sub_epi16(_mm_load_si128(t), c_lo), kRansRate)));
+    _mm_storeu_si128(p_hi, _mm_add_epi16(c_hi, _mm_srai_epi16(_mm_sub_epi16(_mm_load_si128(t + 1), c_hi), kRansRate)));
 #else
     for (int i = 1; i < kRansSymbols; ++i) {
       const int c = cdf[i];
@@ -132,7 +146,7 @@ class RansDecoder {
     p_ += 4;
     return x_ >= kRansLow && x_ < (1u << 31);
   }
-  int Get(RansModel& model) {
+  BONESTREAM_RANS_INLINE int Get(RansModel& model) {
     const uint32_t slot = x_ & (kRansScale - 1);
     const int s = model.Find(slot);
     const uint32_t start = model.cdf[s];
@@ -141,7 +155,7 @@ class RansDecoder {
     model.Update(s);
     return s;
   }
-  uint32_t GetRaw(int bits) {
+  BONESTREAM_RANS_INLINE uint32_t GetRaw(int bits) {
     const uint32_t slot = x_ & (kRansScale - 1);
     const int shift = kRansScaleBits - bits;
     const uint32_t v = slot >> shift;
@@ -149,7 +163,37 @@ class RansDecoder {
     Renormalize();
     return v;
   }
-  uint64_t GetWide(int n);
+  uint64_t GetWide(int n) {
+    uint64_t v = 0;
+    while (n > 0) {
+      const int chunk = (n - 1) % kRansMaxRawBits + 1;
+      n -= chunk;
+      v = (v << chunk) | GetRaw(chunk);
+    }
+    return v;
+  }
+
+  // The same three, for when at least kRansFastMargin bytes of the segment are left
+  // (fast_ok()): no end-of-data check per byte and a branch-free renormalization (the
+  // decoded symbols and state are those of Get / GetRaw / GetWide).
+  bool fast_ok() const { return end_ - p_ >= kFastMargin; }
+  BONESTREAM_RANS_INLINE int GetFast(RansModel& model) {
+    const uint32_t slot = x_ & (kRansScale - 1);
+    const int s = model.Find(slot);
+    const uint32_t start = model.cdf[s];
+    x_ = (model.cdf[s + 1] - start) * (x_ >> kRansScaleBits) + slot - start;
+    RenormalizeFast();
+    model.Update(s);
+    return s;
+  }
+  BONESTREAM_RANS_INLINE uint32_t GetRawFast(int bits) {
+    const uint32_t slot = x_ & (kRansScale - 1);
+    const int shift = kRansScaleBits - bits;
+    const uint32_t v = slot >> shift;
+    x_ = ((x_ >> kRansScaleBits) << shift) + (slot & ((1u << shift) - 1));
+    RenormalizeFast();
+    return v;
+  }
   // After the last symbol: the state must be back at 2^23 and every byte read, none past
   // the end.
   End Finish() const {
@@ -162,12 +206,28 @@ class RansDecoder {
   size_t consumed(const uint8_t* data) const { return static_cast<size_t>(p_ - data) + over_; }
 
  private:
-  uint32_t NextByte() {
+  BONESTREAM_RANS_INLINE uint32_t NextByte() {
     if (p_ < end_) return *p_++;
     ++over_;
     return 0;
   }
-  void Renormalize() {
+  // One value (token, raw bits or an escape's 5 + up to 3 x 15 + 1 bits: 6 symbols) reads
+  // at most 2 bytes a symbol.
+  static constexpr ptrdiff_t kFastMargin = 16;
+  BONESTREAM_RANS_INLINE void RenormalizeFast() {
+    // x in [2^8, 2^31): n = 0, 1 or 2 bytes bring it back to [2^23, 2^31); with z leading
+    // zeros (1..23), n = (z - 1) / 8. The next 4 bytes as a big-endian word w: the state
+    // becomes x * 256^n + (the first n bytes of w).
+    #if defined(__GNUC__) || defined(__clang__)
+    const int n = (__builtin_clz(x_) - 1) >> 3;  // x_ != 0; a bsr without the zero test
+#else
+    const int n = (std::countl_zero(x_) - 1) >> 3;
+#endif
+    const uint64_t w = (uint64_t{p_[0]} << 24) | (uint64_t{p_[1]} << 16) | (uint64_t{p_[2]} << 8) | p_[3];
+    x_ = (x_ << (8 * n)) | static_cast<uint32_t>(w >> (32 - 8 * n));
+    p_ += n;
+  }
+  BONESTREAM_RANS_INLINE void Renormalize() {
     // x >= 2^8 after any step, so at most two bytes
     if (x_ < kRansLow) {
       x_ = (x_ << 8) | NextByte();

@@ -1,0 +1,93 @@
+// Key-frame interpolation with per-pair precomputation (SPEC.md §6.5); the per-t arithmetic
+// is that of InterpolateBoneValues / bba::InterpolateFrame (bba_decoder.cpp), operation for
+// operation.
+#include "bba_frame_interpolator.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace bonestream::codec::bba {
+namespace {
+
+bool AllZero(const BoneValues& v) {
+  for (double c : v) {
+    if (c != 0.0 || std::signbit(c)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void FrameInterpolator::Prepare(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b) {
+  a_ = &a;
+  b_ = &b;
+  bones_.resize(b.bones.size());
+  for (size_t i = 0; i < b.bones.size(); ++i) {
+    const BoneValues& x = a.bones[i];
+    const BoneValues& y = b.bones[i];
+    Bone& p = bones_[i];
+    p.order = h.bones[i].rotation_order;
+    p.zero = AllZero(x) && AllZero(y);
+    if (p.zero) continue;
+    p.rotation = PlanSlerp(EulerToQuat({x[kRa], x[kRb], x[kRc]}, p.order), EulerToQuat({y[kRa], y[kRb], y[kRc]}, p.order));
+    const Quat sa = AxisAngleToQuat(x[kSoX], x[kSoY], x[kSoZ], x[kSoAngle]);
+    const Quat sb = AxisAngleToQuat(y[kSoX], y[kSoY], y[kSoZ], y[kSoAngle]);
+    p.scale_orientation_moves = sa != sb;
+    if (p.scale_orientation_moves) p.scale_orientation = PlanSlerp(sa, sb);
+  }
+}
+
+void FrameInterpolator::Interpolate(double t, BbaDecodedFrame* out) const {
+  const BbaDecodedFrame& a = *a_;
+  const BbaDecodedFrame& b = *b_;
+  out->bones.resize(b.bones.size());
+  // bones that are 0 in both frames: the same result for every such bone of one rotation
+  // order, computed once per order and t
+  std::array<bool, kEulerOrders> zero_done{};
+  std::array<BoneValues, kEulerOrders> zero_value;
+  for (size_t i = 0; i < b.bones.size(); ++i) {
+    const Bone& p = bones_[i];
+    BoneValues& r = out->bones[i];
+    if (p.zero) {
+      if (!zero_done[p.order]) {
+        zero_value[p.order] = InterpolateBoneValues(a.bones[i], b.bones[i], t, p.order);
+        zero_done[p.order] = true;
+      }
+      r = zero_value[p.order];
+      continue;
+    }
+    const BoneValues& x = a.bones[i];
+    const BoneValues& y = b.bones[i];
+    for (int c = 0; c < kBoneComponents; ++c) r[c] = x[c] + (y[c] - x[c]) * t;
+    const Euler e = QuatToEuler(Slerp(p.rotation, t), p.order);
+    r[kRa] = e[0];
+    r[kRb] = e[1];
+    r[kRc] = e[2];
+    if (p.scale_orientation_moves) {
+      const auto aa = QuatToAxisAngle(Slerp(p.scale_orientation, t));
+      r[kSoX] = aa[0];
+      r[kSoY] = aa[1];
+      r[kSoZ] = aa[2];
+      r[kSoAngle] = aa[3];
+    } else {
+      for (int c = kSoX; c <= kSoAngle; ++c) r[c] = x[c];
+    }
+  }
+  // muscles: as bba::InterpolateFrame
+  out->muscles.resize(b.muscles.size());
+  for (size_t m = 0; m < b.muscles.size(); ++m) {
+    const MuscleValues& x = a.muscles[m];
+    const MuscleValues& y = b.muscles[m];
+    MuscleValues& r = out->muscles[m];
+    r = y;
+    if (x.control_points.size() != y.control_points.size() || x.knots.size() != y.knots.size()) continue;
+    auto lerp = [t](const std::vector<double>& p, const std::vector<double>& q, std::vector<double>& o) {
+      for (size_t i = 0; i < o.size(); ++i) o[i] = p[i] + (q[i] - p[i]) * t;
+    };
+    lerp(x.control_points, y.control_points, r.control_points);
+    lerp(x.weights, y.weights, r.weights);
+    lerp(x.knots, y.knots, r.knots);
+  }
+}
+
+}  // namespace bonestream::codec::bba
