@@ -2,6 +2,7 @@
 #include "bba_fast_values.hpp"
 
 #include <bit>
+#include <cstring>
 #include <string>
 
 namespace bonestream::codec::bba {
@@ -98,6 +99,10 @@ Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHe
 
 namespace {
 
+// Zero bytes after the padded copy of a predicted frame's segment: the fast decoder calls
+// (RansDecoder::fast_ok: 16 bytes readable) then cover a valid segment to its last byte.
+constexpr size_t kPadding = 32;
+
 // The per-value state of FastValueCoder, for the decoding loop.
 struct PredictedState {
   int64_t* last;
@@ -114,7 +119,7 @@ template <bool kPerClass, bool kOrder2>
 Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedState& st, const int* classes,
                              const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
   RansDecoder d;
-  if (!d.Start(data, size)) return BadStart(size);
+  if (!d.Start(data, size, size + kPadding)) return BadStart(size);
   int64_t* last = st.last;
   int64_t* before = st.before;
   uint8_t* history = st.history;
@@ -173,6 +178,12 @@ Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int pre
                                        const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
   // history only matters to order 2 (prediction_order is the header's: fixed for the stream)
   const PredictedState st{last_.data(), before_.data(), history_.data(), token_.data(), models_.data()};
+  // decode from a zero-padded copy (a few dozen bytes): no end-of-data test per byte anywhere
+  // in a valid segment
+  padded_.resize(size + kPadding);
+  if (size > 0) std::memcpy(padded_.data(), data, size);
+  std::memset(padded_.data() + size, 0, kPadding);
+  data = padded_.data();
   const bool per_class = coding_ == kCodingMagnitude;
   if (prediction_order == 2) {
     return per_class ? DecodePredictedValues<true, true>(data, size, st, classes, slot_of, levels, n, sink)

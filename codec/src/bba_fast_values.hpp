@@ -64,6 +64,7 @@ class FastValueCoder {
                                   // counts them under prediction order 2 only)
   std::vector<uint8_t> token_;    // the token of the value's last residual (0 after intra)
   std::vector<RansModel> models_;
+  std::vector<uint8_t> padded_;  // scratch: a predicted segment + zero padding (decoder)
 };
 
 }  // namespace bonestream::codec::bba

@@ -137,9 +137,14 @@ class RansDecoder {
   enum class End { kOk, kTruncated, kTrailing, kBadState };
 
   // false if the data is shorter than 4 bytes or the initial state is outside [2^23, 2^31).
-  bool Start(const uint8_t* data, size_t size) {
+  bool Start(const uint8_t* data, size_t size) { return Start(data, size, size); }
+  // The same segment in a buffer of `readable` >= size bytes whose bytes past `size` are 0
+  // (a padded copy): the fast calls may then run up to the segment's end and past it (reading
+  // those zeros, counted as bytes past the end like the checked calls count theirs).
+  bool Start(const uint8_t* data, size_t size, size_t readable) {
     p_ = data;
     end_ = data + size;
+    limit_ = data + readable;
     over_ = 0;
     if (size < 4) return false;
     x_ = (uint32_t{data[0]} << 24) | (uint32_t{data[1]} << 16) | (uint32_t{data[2]} << 8) | data[3];
@@ -176,7 +181,7 @@ class RansDecoder {
   // The same three, for when at least kRansFastMargin bytes of the segment are left
   // (fast_ok()): no end-of-data check per byte and a branch-free renormalization (the
   // decoded symbols and state are those of Get / GetRaw / GetWide).
-  bool fast_ok() const { return end_ - p_ >= kFastMargin; }
+  bool fast_ok() const { return limit_ - p_ >= kFastMargin; }
   BONESTREAM_RANS_INLINE int GetFast(RansModel& model) {
     const uint32_t slot = x_ & (kRansScale - 1);
     const int s = model.Find(slot);
@@ -197,7 +202,7 @@ class RansDecoder {
   // After the last symbol: the state must be back at 2^23 and every byte read, none past
   // the end.
   End Finish() const {
-    if (over_ > 0) return End::kTruncated;
+    if (over_ > 0 || p_ > end_) return End::kTruncated;
     if (x_ != kRansLow) return End::kBadState;
     if (p_ != end_) return End::kTrailing;
     return End::kOk;
@@ -207,7 +212,7 @@ class RansDecoder {
 
  private:
   BONESTREAM_RANS_INLINE uint32_t NextByte() {
-    if (p_ < end_) return *p_++;
+    if (p_ < end_) return *p_++;  // (p_ may be past end_ after fast calls on padding)
     ++over_;
     return 0;
   }
@@ -237,6 +242,7 @@ class RansDecoder {
 
   const uint8_t* p_ = nullptr;
   const uint8_t* end_ = nullptr;
+  const uint8_t* limit_ = nullptr;  // end of the readable bytes (>= end_)
   size_t over_ = 0;
   uint32_t x_ = 0;
 };
