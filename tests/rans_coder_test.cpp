@@ -238,6 +238,54 @@ TEST(RansCoder, TruncatedSegmentsAreReportedNeverReadPastTheEnd) {
   EXPECT_EQ(DecodeOps(ops, models, longer), RansDecoder::End::kTrailing);
 }
 
+// The fast calls (GetFast / GetRawFast whenever fast_ok(), on a zero-padded copy: the
+// decoder's value loop) give the symbols, final state, end status and consumed count of the
+// checked calls on the bare segment: whole, cut at every length, and with trailing data.
+struct DecodeResult {
+  std::vector<uint64_t> symbols;
+  RansDecoder::End end;
+  size_t consumed;
+  bool operator==(const DecodeResult&) const = default;
+};
+DecodeResult DecodeOpsWith(const std::vector<Op>& ops, int models, const std::vector<uint8_t>& data, bool fast) {
+  std::vector<RansModel> m(static_cast<size_t>(models));
+  std::vector<uint8_t> padded = data;
+  padded.resize(data.size() + 32, 0);
+  const uint8_t* base = fast ? padded.data() : data.data();
+  RansDecoder d;
+  DecodeResult r;
+  if (!(fast ? d.Start(base, data.size(), padded.size()) : d.Start(base, data.size()))) return {{}, RansDecoder::End::kBadState, 0};
+  for (const Op& op : ops) {
+    const bool f = fast && d.fast_ok();
+    if (op.kind == 0) r.symbols.push_back(static_cast<uint64_t>(f ? d.GetFast(m[static_cast<size_t>(op.model_or_bits)]) : d.Get(m[static_cast<size_t>(op.model_or_bits)])));
+    if (op.kind == 1) r.symbols.push_back(f ? d.GetRawFast(op.model_or_bits) : d.GetRaw(op.model_or_bits));
+    if (op.kind == 2) r.symbols.push_back(d.GetWide(op.model_or_bits));
+  }
+  r.end = d.Finish();
+  r.consumed = d.consumed(base);
+  return r;
+}
+
+TEST(RansCoder, FastCallsOnAPaddedCopyDecodeAsTheCheckedCalls) {
+  std::mt19937_64 rng(7);
+  const int models = 8;
+  for (int pattern = 0; pattern < 2; ++pattern) {
+    const auto ops = RandomOps(rng, 300, models, pattern);
+    const auto bytes = EncodeOps(ops, models);
+    const DecodeResult whole = DecodeOpsWith(ops, models, bytes, false);
+    ASSERT_EQ(whole.end, RansDecoder::End::kOk);
+    EXPECT_EQ(DecodeOpsWith(ops, models, bytes, true), whole);
+    for (size_t n = 4; n < bytes.size(); ++n) {
+      const DecodeResult want = DecodeOpsWith(ops, models, Cut(bytes, n), false);
+      EXPECT_NE(want.end, RansDecoder::End::kOk);
+      EXPECT_EQ(DecodeOpsWith(ops, models, Cut(bytes, n), true), want) << n;
+    }
+    std::vector<uint8_t> longer = bytes;
+    longer.push_back(7);
+    EXPECT_EQ(DecodeOpsWith(ops, models, longer, true), DecodeOpsWith(ops, models, longer, false));
+  }
+}
+
 TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
   // Raw bits are stored as they are (a flipped raw bit is another valid value); a flip under
   // adaptive symbols changes the state for good, so the final-state check catches it.
