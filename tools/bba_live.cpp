@@ -1,5 +1,7 @@
 // bba_live: play a clip (BVH, glTF) or BVH frames from standard input in real time through the
-// live BBA encoder and publish every access unit on an MQTT topic (conformance/SPEC.md §11).
+// live BBA encoder and publish every access unit on an MQTT topic, or write a live DASH
+// presentation (init segment, media segments, dynamic MPD) into a folder that a web server
+// serves (conformance/SPEC.md §11).
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -15,6 +17,7 @@
 #include "output_plan.hpp"
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/scene/bba_clip_codec.hpp"
+#include "bonestream/transport/dash_live_writer.hpp"
 #include "bonestream/transport/mqtt_live.hpp"
 #include "tool_common.hpp"
 
@@ -38,9 +41,10 @@ Status Push(LiveRun& run, const scene::Pose& pose) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Play motion in real time through the live BBA encoder and publish it on an MQTT broker: one message per "
-               "access unit, the newest intra unit retained for receivers that join late (bba_recv)."};
-  std::string input, url_text, latency = "low", mode = "predictive", record, stats_path, client_id;
+  CLI::App app{"Play motion in real time through the live BBA encoder and publish it on an MQTT broker (one message per "
+               "access unit, the newest intra unit retained for receivers that join late) or as live DASH in a folder a web server "
+               "serves (bba_recv)."};
+  std::string input, url_text, dash_dir, latency = "low", mode = "predictive", record, stats_path, client_id;
   double rate = 1.0, seconds = 0.0, gltf_fps = 30.0;
   uint64_t max_frames = 0;
   bool loop = false;
@@ -49,9 +53,17 @@ int main(int argc, char** argv) {
   SetUpCommandLine(kTool, app, &common, true,
                    "  bba_live walk.bvh --mqtt mqtt://127.0.0.1:1883/avatar/walk\n"
                    "  bba_live walk.bvh --mqtt mqtt://127.0.0.1:1883/avatar/walk --loop --seconds 60 --latency normal\n"
-                   "  capture_to_bvh | bba_live - --mqtt mqtt://127.0.0.1:1883/avatar/live");
+                   "  capture_to_bvh | bba_live - --mqtt mqtt://127.0.0.1:1883/avatar/live\n"
+                   "  bba_live walk.bvh --dash /var/www/live/walk --loop --seconds 600   # nginx serves /var/www/live: live.mpd");
   app.add_option("input", input, "motion: .bvh, .gltf/.glb (first animation); - = BVH frames on standard input, sent as they arrive")->required();
-  app.add_option("--mqtt", url_text, "where to publish: mqtt://HOST[:PORT]/TOPIC (join messages go to TOPIC/join, retained)")->required();
+  auto* mqtt_opt = app.add_option("--mqtt", url_text, "where to publish: mqtt://HOST[:PORT]/TOPIC (join messages go to TOPIC/join, retained)");
+  auto* dash_opt = app.add_option("--dash", dash_dir, "or: the folder (created when missing) to write live DASH into: live.mpd, init.mp4, seg-N.m4s");
+  mqtt_opt->excludes(dash_opt);
+  transport::DashLiveOptions dash_options;
+  auto* segment_opt = app.add_option("--segment", dash_options.segment_seconds, "DASH: segment length in seconds (a segment ends at the first intra unit after it)")
+                          ->check(CLI::Range(0.0, 60.0));
+  auto* buffer_opt = app.add_option("--buffer", dash_options.time_shift_buffer_s, "DASH: seconds of segments kept (timeShiftBufferDepth); older ones are removed")
+                         ->check(CLI::Range(0.5, 86400.0));
   auto* rate_opt = app.add_option("--rate", rate, "playback speed factor (2 = twice real time)")->check(CLI::Range(1e-3, 1e3));
   auto* loop_opt = app.add_flag("--loop", loop, "play the clip again and again (frame numbers go on); stop with --seconds / --frames");
   app.add_option("--seconds", seconds, "stop after this many seconds of stream time (0: the clip's end)")->check(CLI::NonNegativeNumber);
@@ -69,6 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--client-id", client_id, "MQTT client identifier (default: chosen by the library)");
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
 
+  if (url_text.empty() && dash_dir.empty()) return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, "say where to publish: --mqtt URL or --dash DIR"));
   const bool from_stdin = IsStdio(input);
   const std::string in_ext = from_stdin ? "bvh" : Extension(input);
   OptionRules rules(kTool);
@@ -78,9 +91,15 @@ int main(int argc, char** argv) {
   rules.OnlyWith(embed_opt, in_ext == "gltf" || in_ext == "glb", "only a glTF input carries a skinned model");
   rules.Refuse(mode == "dct" && latency == "low", "--mode dct", "DCT segments are coded when 16 frames are known: use --latency normal",
                ErrorCode::kInvalidArgument);
+  for (auto* o : {segment_opt, buffer_opt}) rules.OnlyWith(o, !dash_dir.empty(), "it shapes the DASH output (--dash)");
   if (!rules.ok()) return rules.exit_code();
-  auto url = transport::ParseMqttUrl(url_text);
-  if (!url.ok()) return ReportError(kTool, url.error());
+  transport::MqttUrl mqtt_url;
+  if (!url_text.empty()) {
+    auto url = transport::ParseMqttUrl(url_text);
+    if (!url.ok()) return ReportError(kTool, url.error());
+    mqtt_url = *url;
+  }
+  const std::string destination = dash_dir.empty() ? mqtt_url.ToString() : dash_dir + "/" + dash_options.mpd_name;
   OutputPlan plan(kTool);
   plan.set_no_overwrite(common.no_overwrite);
   plan.AddInput(input);
@@ -116,13 +135,27 @@ int main(int argc, char** argv) {
   auto model = ModelChunkOf(clip, settings);
   if (!model.ok()) return ReportError(kTool, model.error());
 
-  auto client = transport::MqttClient::Connect(url->host, url->port, client_id);
-  if (!client.ok()) return ReportError(kTool, client.error());
-  transport::MqttLiveSink sink(client->get(), url->topic);
+  std::unique_ptr<transport::MqttClient> client;
+  std::unique_ptr<transport::LiveMessageSink> sink;
+  transport::DashLiveWriter dash;
+  transport::DashLiveSink* dash_sink = nullptr;
   codec::BbaEncoderOptions encoder_options;
   encoder_options.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
   transport::LivePublisher publisher(encoder_options);
-  if (Status st = publisher.Start(*header, *model, &sink); !st.ok()) return ReportError(kTool, InFile(clip.source, st.error()));
+  if (dash_dir.empty()) {
+    auto connected = transport::MqttClient::Connect(mqtt_url.host, mqtt_url.port, client_id);
+    if (!connected.ok()) return ReportError(kTool, connected.error());
+    client = std::move(*connected);
+    sink = std::make_unique<transport::MqttLiveSink>(client.get(), mqtt_url.topic);
+  } else {
+    auto s = std::make_unique<transport::DashLiveSink>(&dash);
+    dash_sink = s.get();
+    sink = std::move(s);
+  }
+  if (Status st = publisher.Start(*header, *model, sink.get()); !st.ok()) return ReportError(kTool, InFile(clip.source, st.error()));
+  if (dash_sink) {
+    if (Status st = dash.Start(dash_dir, publisher.header(), *model, dash_options); !st.ok()) return ReportError(kTool, st.error());
+  }
   codec::BbaMuxer muxer;
   std::vector<uint8_t> recorded;
   Status record_status = Status::Ok();
@@ -139,7 +172,7 @@ int main(int argc, char** argv) {
   auto done = [&]() {
     return (max_frames > 0 && run.frames >= max_frames) || (limit_by_time > 0 && run.frames >= limit_by_time);
   };
-  if (!Quiet()) std::fprintf(stderr, "%s: publishing %s on %s at %.4g fps\n", kTool, clip.source.c_str(), url->ToString().c_str(), fps);
+  if (!Quiet()) std::fprintf(stderr, "%s: publishing %s on %s at %.4g fps\n", kTool, clip.source.c_str(), destination.c_str(), fps);
   const auto t0 = std::chrono::steady_clock::now();
   Status st = Status::Ok();
   if (from_stdin) {
@@ -157,8 +190,9 @@ int main(int argc, char** argv) {
       st = Push(run, clip.motion.frames[run.frames % n]);
     }
   }
+  if (dash_sink) dash_sink->set_end_frame(static_cast<uint32_t>(run.frames));
   if (st.ok()) st = publisher.Finish(transport::WallClockMicros());
-  (*client)->Disconnect();
+  if (client) client->Disconnect();
   if (!st.ok()) return ReportError(kTool, InFile(clip.source, st.error()));
   const double duration = static_cast<double>(run.frames) / fps;
   const auto& s = publisher.stats();
@@ -167,6 +201,8 @@ int main(int argc, char** argv) {
     if (record_status.ok()) record_status = plan.Write(record, recorded);
     if (!record_status.ok()) return ReportError(kTool, record_status.error());
   }
+  // what leaves the publisher: MQTT PUBLISH packets, or the files written for the web server
+  const uint64_t wire_bytes = client ? client->sent_wire_bytes() : dash.stats().init_bytes + dash.stats().segment_bytes;
   if (!stats_path.empty()) {
     const double d = duration > 0 ? duration : 1.0;
     st = WriteJson(stats_path,
@@ -178,9 +214,11 @@ int main(int argc, char** argv) {
                     {"unit_bytes", s.unit_bytes},
                     {"unit_message_bytes", s.unit_messages_bytes},
                     {"join_message_bytes", s.join_messages_bytes},
-                    {"wire_bytes", (*client)->sent_wire_bytes()},
+                    {"wire_bytes", wire_bytes},
+                    {"dash_segments", dash.stats().segments},
+                    {"dash_segment_bytes", dash.stats().segment_bytes},
                     {"stream_kbps", static_cast<double>(s.unit_bytes) * 8.0 / d / 1000.0},
-                    {"wire_kbps", static_cast<double>((*client)->sent_wire_bytes()) * 8.0 / d / 1000.0}},
+                    {"wire_kbps", static_cast<double>(wire_bytes) * 8.0 / d / 1000.0}},
                    &plan);
     if (!st.ok()) return ReportError(kTool, st.error());
   }
@@ -189,6 +227,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %llu frames, %llu units (%llu intra), %llu unit bytes (%.2f kbit/s) on %s\n", kTool,
                  static_cast<unsigned long long>(run.frames), static_cast<unsigned long long>(s.units),
                  static_cast<unsigned long long>(s.intra_units), static_cast<unsigned long long>(s.unit_bytes),
-                 duration > 0 ? static_cast<double>(s.unit_bytes) * 8.0 / duration / 1000.0 : 0.0, url->ToString().c_str());
+                 duration > 0 ? static_cast<double>(s.unit_bytes) * 8.0 / duration / 1000.0 : 0.0, destination.c_str());
   return kExitOk;
 }

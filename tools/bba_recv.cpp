@@ -1,9 +1,12 @@
-// bba_recv: subscribe to a live BBA stream on an MQTT broker (bba_live), decode it and write
-// the motion (BVH or JSON, as bba_decode). Lost messages are concealed up to the next intra unit.
+// bba_recv: receive a live BBA stream (bba_live) from an MQTT broker or as live DASH from a web
+// server (http://…/live.mpd), decode it and write the motion (BVH or JSON, as bba_decode). Lost
+// messages / segments are concealed up to the next intra unit.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +19,7 @@
 #include "output_plan.hpp"
 #include "bonestream/scene/bba_clip_codec.hpp"
 #include "bonestream/scene/bvh.hpp"
+#include "bonestream/transport/dash_http_fetcher.hpp"
 #include "bonestream/transport/http_source.hpp"
 #include "bonestream/transport/mqtt_live.hpp"
 #include "tool_common.hpp"
@@ -75,10 +79,104 @@ int ReceiveHttp(const std::string& url, const std::string& output, const std::st
   return ReportError(kTool, MakeError(ErrorCode::kUnsupported, url + ": built without libcurl: no HTTP input"));
 #endif
 }
+// A live stream, whichever transport: polled for progress, frames out as they decode.
+class LiveSource {
+ public:
+  virtual ~LiveSource() = default;
+  // Waits up to timeout_ms for something to happen; true when it did (a message, a segment).
+  virtual Result<bool> Poll(int timeout_ms) = 0;
+  virtual bool joined() const = 0;
+  virtual bool ended() const = 0;
+  virtual const codec::BbaHeader& header() const = 0;
+  virtual const codec::BbaModelChunk& model() const = 0;
+  virtual bool ReceiveFrame(codec::BbaDecodedFrame* f, transport::LiveFrameInfo* info) = 0;
+  virtual uint64_t units_lost() const = 0;
+  virtual void AddStats(nlohmann::json* j, double stream_s) const = 0;
+  virtual void Close() {}
+};
+
+class MqttSource : public LiveSource {
+ public:
+  explicit MqttSource(std::unique_ptr<transport::MqttLiveReceiver> live) : live_(std::move(live)) {}
+  Result<bool> Poll(int timeout_ms) override { return live_->Poll(timeout_ms); }
+  bool joined() const override { return live_->receiver().joined(); }
+  bool ended() const override { return live_->receiver().ended(); }
+  const codec::BbaHeader& header() const override { return live_->receiver().header(); }
+  const codec::BbaModelChunk& model() const override { return live_->receiver().model(); }
+  bool ReceiveFrame(codec::BbaDecodedFrame* f, transport::LiveFrameInfo* info) override { return live_->receiver().ReceiveFrame(f, info); }
+  uint64_t units_lost() const override { return live_->receiver().stats().units_lost; }
+  void AddStats(nlohmann::json* j, double stream_s) const override {
+    const auto& st = live_->receiver().stats();
+    const uint64_t wire = wire_bytes_ ? wire_bytes_ : live_->client().received_wire_bytes();
+    (*j)["transport"] = "mqtt";
+    (*j)["join_frame"] = st.join_frame;
+    (*j)["units"] = st.units;
+    (*j)["units_lost"] = st.units_lost;
+    (*j)["units_failed"] = st.units_failed;
+    (*j)["unit_bytes"] = st.unit_bytes;
+    (*j)["wire_bytes"] = wire;
+    (*j)["stream_kbps"] = stream_s > 0 ? static_cast<double>(st.unit_bytes) * 8.0 / stream_s / 1000.0 : 0.0;
+    (*j)["wire_kbps"] = stream_s > 0 ? static_cast<double>(wire) * 8.0 / stream_s / 1000.0 : 0.0;
+  }
+  void Close() override {
+    wire_bytes_ = live_->client().received_wire_bytes();
+    live_->client().Disconnect();
+  }
+
+ private:
+  std::unique_ptr<transport::MqttLiveReceiver> live_;
+  uint64_t wire_bytes_ = 0;
+};
+
+#if BONESTREAM_HTTP
+class DashSource : public LiveSource {
+ public:
+  explicit DashSource(const std::string& url) : fetcher_(url), rx_(&fetcher_, fetcher_.mpd_name()) {}
+  Result<bool> Poll(int timeout_ms) override {
+    const auto before = rx_.stats().segments + rx_.stats().segments_lost + (rx_.joined() ? 1 : 0) + (rx_.ended() ? 1 : 0);
+    BS_ASSIGN_OR_RETURN(const double wait, rx_.Step(transport::WallClockMicros()));
+    const auto after = rx_.stats().segments + rx_.stats().segments_lost + (rx_.joined() ? 1 : 0) + (rx_.ended() ? 1 : 0);
+    if (after != before) return true;
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, timeout_ms / 1000.0)));
+    return false;
+  }
+  bool joined() const override { return rx_.joined(); }
+  bool ended() const override { return rx_.ended(); }
+  const codec::BbaHeader& header() const override { return rx_.header(); }
+  const codec::BbaModelChunk& model() const override { return rx_.model(); }
+  bool ReceiveFrame(codec::BbaDecodedFrame* f, transport::LiveFrameInfo* info) override { return rx_.ReceiveFrame(f, info); }
+  uint64_t units_lost() const override { return rx_.stats().segments_lost; }
+  void AddStats(nlohmann::json* j, double stream_s) const override {
+    const auto& st = rx_.stats();
+    (*j)["transport"] = "dash";
+    (*j)["join_frame"] = st.join_frame;
+    (*j)["join_segment"] = st.join_number;
+    (*j)["segments"] = st.segments;
+    (*j)["segments_lost"] = st.segments_lost;
+    (*j)["units"] = st.units;
+    (*j)["units_failed"] = st.units_failed;
+    (*j)["unit_bytes"] = st.unit_bytes;
+    (*j)["mpd_fetches"] = st.mpd_fetches;
+    (*j)["not_found"] = st.not_found;
+    (*j)["wire_bytes"] = fetcher_.wire_bytes();
+    (*j)["stream_kbps"] = stream_s > 0 ? static_cast<double>(st.unit_bytes) * 8.0 / stream_s / 1000.0 : 0.0;
+    (*j)["wire_kbps"] = stream_s > 0 ? static_cast<double>(fetcher_.wire_bytes()) * 8.0 / stream_s / 1000.0 : 0.0;
+  }
+
+ private:
+  transport::HttpDashFetcher fetcher_;
+  transport::DashLiveReceiver rx_;
+};
+#endif
+
+bool IsMpdUrl(const std::string& url) {
+  const std::string path = url.substr(0, url.find_first_of("?#"));
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".mpd") == 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Receive a live bone-based animation stream from an MQTT broker (bba_live) and decode it into motion."};
+  CLI::App app{"Receive a live bone-based animation stream (bba_live) from an MQTT broker or as live DASH from a web server, and decode it into motion."};
   std::string url_text, output, format, stats_path, client_id;
   uint64_t max_frames = 0;
   double seconds = 0.0, timeout = 10.0;
@@ -86,8 +184,10 @@ int main(int argc, char** argv) {
   CommonOptions common;
   SetUpCommandLine(kTool, app, &common, true,
                    "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o walk.bvh --seconds 30\n"
-                   "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o - --format json --frames 600 --stats recv.json");
-  app.add_option("url", url_text, "the stream: mqtt://HOST[:PORT]/TOPIC (live), or http://HOST[:PORT]/PATH.bba (a .bba on a web server)")->required();
+                   "  bba_recv mqtt://127.0.0.1:1883/avatar/walk -o - --format json --frames 600 --stats recv.json\n"
+                   "  bba_recv http://127.0.0.1:8080/live/walk/live.mpd -o walk.bvh --seconds 30");
+  app.add_option("url", url_text, "the stream: mqtt://HOST[:PORT]/TOPIC (live), http://HOST[:PORT]/PATH/live.mpd (live DASH, bba_live --dash), "
+                                  "or http://HOST[:PORT]/PATH.bba (a .bba on a web server)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json; - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json")
       ->check(CLI::IsMember({"bvh", "json"}));
@@ -103,23 +203,36 @@ int main(int argc, char** argv) {
   OptionRules rules(kTool);
   rules.OnlyWith(precision_opt, out_ext == "bvh", "it sets the decimals of a .bvh output; the output is ." + out_ext);
   rules.Refuse(out_ext != "bvh" && out_ext != "json", output, "the output must be .bvh or .json (or --format for -)", ErrorCode::kInvalidArgument);
-  const bool http = transport::IsHttpUrl(url_text);
+  const bool dash = transport::IsHttpUrl(url_text) && IsMpdUrl(url_text);
+  const bool http = transport::IsHttpUrl(url_text) && !dash;
   for (auto* o : {frames_opt, seconds_opt}) rules.OnlyWith(o, !http, "an http:// .bba is decoded whole");
   if (!rules.ok()) return rules.exit_code();
   if (http) return ReceiveHttp(url_text, output, out_ext, stats_path, decimals, common);
-  auto url = transport::ParseMqttUrl(url_text);
-  if (!url.ok()) return ReportError(kTool, url.error());
   OutputPlan plan(kTool);
   plan.set_no_overwrite(common.no_overwrite);
   plan.AddOutput(output, "-o");
   plan.AddOutput(stats_path, "--stats");
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  std::unique_ptr<LiveSource> source;
+  std::string name = url_text;
+  if (!dash) {
+    auto url = transport::ParseMqttUrl(url_text);
+    if (!url.ok()) return ReportError(kTool, url.error());
+    name = name;
+    auto opened = transport::MqttLiveReceiver::Open(*url, client_id);
+    if (!opened.ok()) return ReportError(kTool, opened.error());
+    source = std::make_unique<MqttSource>(std::move(*opened));
+  } else {
+#if BONESTREAM_HTTP
+    source = std::make_unique<DashSource>(url_text);
+#else
+    return ReportError(kTool, MakeError(ErrorCode::kUnsupported, url_text + ": built without libcurl: no DASH input"));
+#endif
+  }
 
   const auto t_start = Clock::now();
-  auto opened = transport::MqttLiveReceiver::Open(*url, client_id);
-  if (!opened.ok()) return ReportError(kTool, opened.error());
-  transport::MqttLiveReceiver& live = **opened;
-  if (!Quiet()) std::fprintf(stderr, "%s: subscribed to %s\n", kTool, url->ToString().c_str());
+  LiveSource& live = *source;
+  if (!Quiet()) std::fprintf(stderr, "%s: %s %s\n", kTool, dash ? "following" : "subscribed to", name.c_str());
   scene::Skeleton skeleton;
   scene::Motion motion;
   std::vector<int> target;
@@ -137,23 +250,24 @@ int main(int argc, char** argv) {
   };
   while (!limit_reached()) {
     auto polled = live.Poll(100);
+    if (!polled.ok() && dash) return ReportError(kTool, polled.error());
     if (!polled.ok()) {
       Warn(kTool, polled.error().message + " (message ignored)");
     } else if (*polled) {
       idle_since = Clock::now();
     } else if (Millis(Clock::now() - idle_since) >= timeout * 1000.0) {
-      if (!live.receiver().joined())
-        return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": no stream within " + Num(timeout) + " s"));
+      if (!live.joined())
+        return ReportError(kTool, MakeError(ErrorCode::kIo, name + ": no stream within " + Num(timeout) + " s"));
       stopped_idle = true;
       break;
     }
-    auto& rx = live.receiver();
+    auto& rx = live;
     if (rx.joined() && !have_skeleton) {
       auto sk = scene::SkeletonOfBbaModel(rx.model().type, rx.model().bytes.data(), rx.model().bytes.size());
-      if (!sk.ok()) return ReportError(kTool, InFile(url->ToString(), sk.error()));
+      if (!sk.ok()) return ReportError(kTool, InFile(name, sk.error()));
       skeleton = std::move(*sk);
       auto mapped = scene::MapBbaBones(rx.header(), skeleton);
-      if (!mapped.ok()) return ReportError(kTool, InFile(url->ToString(), mapped.error()));
+      if (!mapped.ok()) return ReportError(kTool, InFile(name, mapped.error()));
       target = std::move(*mapped);
       motion.frame_time = 1.0 / rx.header().frame_rate;
       have_skeleton = true;
@@ -170,13 +284,11 @@ int main(int argc, char** argv) {
     }
     if (rx.ended() && !rx.ReceiveFrame(&frame, &info)) break;
   }
-  const auto& rx = live.receiver();
-  const auto rx_stats = rx.stats();
-  const uint64_t wire_bytes = live.client().received_wire_bytes();
-  live.client().Disconnect();
-  if (!have_skeleton) return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": the stream ended before a join message came"));
-  if (motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kIo, url->ToString() + ": no frame decoded"));
-  if (stopped_idle) Warn(kTool, url->ToString() + ": no message for " + Num(timeout) + " s: stopped");
+  const auto& rx = live;
+  live.Close();
+  if (!have_skeleton) return ReportError(kTool, MakeError(ErrorCode::kIo, name + ": the stream ended before a join message came"));
+  if (motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kIo, name + ": no frame decoded"));
+  if (stopped_idle) Warn(kTool, name + ": no message for " + Num(timeout) + " s: stopped");
   // concealed frame ranges, as bba_decode names them
   for (size_t i = 0; i < concealed.size();) {
     size_t j = i;
@@ -198,28 +310,20 @@ int main(int argc, char** argv) {
   const double elapsed = Millis(Clock::now() - t_start) / 1000.0;
   const double stream_s = static_cast<double>(motion.frames.size()) * motion.frame_time;
   if (!stats_path.empty()) {
-    st = WriteJson(stats_path,
-                   {{"frames", motion.frames.size()},
-                    {"first_frame", frame_numbers.front()},
-                    {"join_frame", rx_stats.join_frame},
-                    {"concealed_frames", concealed.size()},
-                    {"units", rx_stats.units},
-                    {"units_lost", rx_stats.units_lost},
-                    {"units_failed", rx_stats.units_failed},
-                    {"unit_bytes", rx_stats.unit_bytes},
-                    {"wire_bytes", wire_bytes},
-                    {"stream_kbps", stream_s > 0 ? static_cast<double>(rx_stats.unit_bytes) * 8.0 / stream_s / 1000.0 : 0.0},
-                    {"wire_kbps", stream_s > 0 ? static_cast<double>(wire_bytes) * 8.0 / stream_s / 1000.0 : 0.0},
-                    {"time_to_first_frame_ms", first_frame_ms},
-                    {"elapsed_s", elapsed},
-                    {"latency", LatencyJson(latency_ms)}},
-                   &plan);
+    nlohmann::json j = {{"frames", motion.frames.size()},
+                        {"first_frame", frame_numbers.front()},
+                        {"concealed_frames", concealed.size()},
+                        {"time_to_first_frame_ms", first_frame_ms},
+                        {"elapsed_s", elapsed},
+                        {"latency", LatencyJson(latency_ms)}};
+    rx.AddStats(&j, stream_s);
+    st = WriteJson(stats_path, j, &plan);
     if (!st.ok()) return ReportError(kTool, st.error());
   }
   if (const int rc = plan.Commit(kTool); rc != kExitOk) return rc;
   if (!Quiet())
-    std::fprintf(stderr, "%s: %s -> %s: %zu frames from frame %u (%zu concealed, %llu units lost)\n", kTool, url->ToString().c_str(),
+    std::fprintf(stderr, "%s: %s -> %s: %zu frames from frame %u (%zu concealed, %llu %s lost)\n", kTool, name.c_str(),
                  output.c_str(), motion.frames.size(), frame_numbers.front(), concealed.size(),
-                 static_cast<unsigned long long>(rx_stats.units_lost));
-  return concealed.empty() && rx_stats.units_lost == 0 ? kExitOk : kExitRecovered;
+                 static_cast<unsigned long long>(rx.units_lost()), dash ? "segments" : "units");
+  return concealed.empty() && rx.units_lost() == 0 ? kExitOk : kExitRecovered;
 }

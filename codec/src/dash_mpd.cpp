@@ -24,8 +24,13 @@ std::string WriteDashMpd(const DashMpdInfo& m) {
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x += "<MPD xmlns=\"urn:mpeg:dash:schema:mpd:2011\" profiles=\"urn:mpeg:dash:profile:isoff-live:2011\"";
   if (m.dynamic) {
-    x += " type=\"dynamic\" availabilityStartTime=\"" + m.availability_start_time + "\" timeShiftBufferDepth=\"" + IsoDuration(m.time_shift_buffer_s) +
-         "\" minimumUpdatePeriod=\"" + IsoDuration(m.minimum_update_period_s) + "\"";
+    x += " type=\"dynamic\" availabilityStartTime=\"" + m.availability_start_time + "\" timeShiftBufferDepth=\"" + IsoDuration(m.time_shift_buffer_s) + "\"";
+    if (m.ended) {
+      const double end_s = m.segments.empty() ? 0.0 : static_cast<double>(m.segments.back().start + m.segments.back().duration) / m.timescale;
+      x += " mediaPresentationDuration=\"" + IsoDuration(end_s) + "\"";
+    } else {
+      x += " minimumUpdatePeriod=\"" + IsoDuration(m.minimum_update_period_s) + "\"";
+    }
   } else {
     x += " type=\"static\" mediaPresentationDuration=\"" + IsoDuration(seconds) + "\"";
   }

@@ -11,7 +11,7 @@ function(transport_test name)
     BONESTREAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 endfunction()
 
-foreach(name live_message_test live_receiver_test)
+foreach(name live_message_test live_receiver_test dash_live_test)
   transport_test(${name})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

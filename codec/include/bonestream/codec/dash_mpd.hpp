@@ -34,6 +34,9 @@ struct DashMpdInfo {
   double time_shift_buffer_s = 30;
   double minimum_update_period_s = 1;
   double min_buffer_s = 1;
+  // dynamic: the publisher has written its last segment; the MPD gets mediaPresentationDuration
+  // and no minimumUpdatePeriod (23009-1 §5.4: the MPD will not change any more)
+  bool ended = false;
 };
 
 // "mp4s.05.07" (BBA): RFC 6381 form, the objectTypeIndication in hex, then the AFX object
