@@ -53,11 +53,13 @@ bench-memory: tools
 	@bash bench/stream_memory.sh $(BUILD)/bin
 # The full live soak (transport/tests/live_soak.cpp; `make test` runs a 10 s version): 60 s of
 # the CMU clip through a mosquitto the program starts on loopback, 50 receivers joining at random
-# times, half of them behind a 5 % lossy relay; once per --latency mode. Figures: bench/RESULTS.md.
+# times, half of them behind a 5 % lossy relay; once per --latency mode; then the same through an
+# nginx it starts (live DASH, half the receivers losing 5 % of the segments). Figures: bench/RESULTS.md.
 soak: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS) --target live_soak
 	$(BUILD)/bin/live_soak --seconds 60 --receivers 50 --latency low --json $(BUILD)/soak_low.json
 	$(BUILD)/bin/live_soak --seconds 60 --receivers 50 --latency normal --json $(BUILD)/soak_normal.json
+	$(BUILD)/bin/live_soak --transport dash --seconds 60 --receivers 50 --json $(BUILD)/soak_dash.json
 
 fuzz: deps-extra
 	@bash scripts/fuzz.sh

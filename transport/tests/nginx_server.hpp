@@ -37,7 +37,7 @@ class NginxServer {
         << "events { worker_connections 64; }\nhttp {\n  access_log " << d << "/access.log;\n"
         << "  client_body_temp_path " << d << "/body;\n  proxy_temp_path " << d << "/proxy;\n  fastcgi_temp_path " << d << "/fastcgi;\n"
         << "  uwsgi_temp_path " << d << "/uwsgi;\n  scgi_temp_path " << d << "/scgi;\n"
-        << "  types { application/octet-stream bba; }\n"
+        << "  types { application/octet-stream bba; application/dash+xml mpd; application/mp4 mp4 m4s; }\n"
         << "  server {\n    listen 127.0.0.1:" << port_ << ";\n    root " << d << "/root;\n  }\n}\n";
     }
     if (!process_.Start({program, "-p", d, "-e", d + "/error.log", "-c", d + "/nginx.conf"})) {
