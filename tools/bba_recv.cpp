@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -112,6 +113,7 @@ class MqttSource : public LiveSource {
     (*j)["join_frame"] = st.join_frame;
     (*j)["units"] = st.units;
     (*j)["units_lost"] = st.units_lost;
+    (*j)["join_gap_units"] = st.join_gap_units;
     (*j)["units_failed"] = st.units_failed;
     (*j)["unit_bytes"] = st.unit_bytes;
     (*j)["wire_bytes"] = wire;
@@ -236,7 +238,7 @@ int main(int argc, char** argv) {
   scene::Skeleton skeleton;
   scene::Motion motion;
   std::vector<int> target;
-  std::vector<uint32_t> frame_numbers, concealed;
+  std::vector<uint32_t> frame_numbers, concealed, held;  // held: concealed in the MQTT join gap (not a loss)
   std::vector<double> latency_ms;
   double first_frame_ms = -1;
   codec::BbaDecodedFrame frame;
@@ -281,6 +283,7 @@ int main(int argc, char** argv) {
       motion.frames.push_back(std::move(pose));
       frame_numbers.push_back(frame.frame_number);
       if (frame.concealed) concealed.push_back(frame.frame_number);
+      if (frame.concealed && info.join_gap) held.push_back(frame.frame_number);
     }
     if (rx.ended() && !rx.ReceiveFrame(&frame, &info)) break;
   }
@@ -290,10 +293,18 @@ int main(int argc, char** argv) {
   if (motion.frames.empty()) return ReportError(kTool, MakeError(ErrorCode::kIo, name + ": no frame decoded"));
   if (stopped_idle) Warn(kTool, name + ": no message for " + Num(timeout) + " s: stopped");
   // concealed frame ranges, as bba_decode names them
+  const std::set<uint32_t> held_set(held.begin(), held.end());
   for (size_t i = 0; i < concealed.size();) {
     size_t j = i;
-    while (j + 1 < concealed.size() && concealed[j + 1] == concealed[j] + 1) ++j;
-    Warn(kTool, "frames " + std::to_string(concealed[i]) + "-" + std::to_string(concealed[j]) + " lost: concealed (last pose held)");
+    const bool h = held_set.count(concealed[i]) > 0;
+    while (j + 1 < concealed.size() && concealed[j + 1] == concealed[j] + 1 && (held_set.count(concealed[j + 1]) > 0) == h) ++j;
+    if (h) {
+      if (!Quiet())
+        std::fprintf(stderr, "%s: frames %u-%u: joined between intra units: the join frame held up to the next intra unit\n", kTool, concealed[i],
+                     concealed[j]);
+    } else {
+      Warn(kTool, "frames " + std::to_string(concealed[i]) + "-" + std::to_string(concealed[j]) + " lost: concealed (last pose held)");
+    }
     i = j + 1;
   }
   Status st;
@@ -304,6 +315,7 @@ int main(int argc, char** argv) {
     nlohmann::json doc = MotionJson(skeleton, motion);
     doc["frame_numbers"] = frame_numbers;
     doc["concealed"] = concealed;
+    doc["join_gap"] = held;
     st = plan.Write(output, doc.dump() + "\n");
   }
   if (!st.ok()) return ReportError(kTool, st.error());
@@ -313,6 +325,7 @@ int main(int argc, char** argv) {
     nlohmann::json j = {{"frames", motion.frames.size()},
                         {"first_frame", frame_numbers.front()},
                         {"concealed_frames", concealed.size()},
+                        {"join_gap_frames", held.size()},
                         {"time_to_first_frame_ms", first_frame_ms},
                         {"elapsed_s", elapsed},
                         {"latency", LatencyJson(latency_ms)}};
@@ -325,5 +338,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s -> %s: %zu frames from frame %u (%zu concealed, %llu %s lost)\n", kTool, name.c_str(),
                  output.c_str(), motion.frames.size(), frame_numbers.front(), concealed.size(),
                  static_cast<unsigned long long>(rx.units_lost()), dash ? "segments" : "units");
-  return concealed.empty() && rx.units_lost() == 0 ? kExitOk : kExitRecovered;
+  // frames held in the join gap are how a late MQTT join starts, not damage
+  return concealed.size() == held.size() && rx.units_lost() == 0 ? kExitOk : kExitRecovered;
 }

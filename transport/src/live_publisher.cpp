@@ -35,16 +35,10 @@ Status LivePublisher::SendUnits(std::vector<codec::BbaAccessUnit>* units) {
       captures_.pop_front();
     }
     const uint32_t seq = next_seq_++;
-    bool refresh = false;
-    if (u.intra) {
+    if (u.intra) {  // the join message: header, model and this intra unit (SPEC.md §11.2)
       BS_RETURN_IF_ERROR(join_.Start(seq, capture_us, encoder_.header(), model_, u));
-      have_join_ = refresh = true;
       ++stats_.intra_units;
-    } else if (have_join_ && join_.units() < kMaxJoinUnits) {
-      BS_RETURN_IF_ERROR(join_.Append(u));
-      refresh = true;
-    }
-    if (refresh) {
+      ++stats_.join_messages;
       stats_.join_messages_bytes += join_.bytes().size();
       BS_RETURN_IF_ERROR(sink_->Send(LiveMessageType::kJoin, join_.bytes()));
     }

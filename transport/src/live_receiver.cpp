@@ -35,7 +35,7 @@ Status LiveReceiver::OnMessage(const uint8_t* data, size_t size) {
         return Status::Ok();
       }
       if (Before(next_seq_, m.seq)) {
-        stats_.units_lost += m.seq - next_seq_;
+        (first_live_ || in_join_gap_ ? stats_.join_gap_units : stats_.units_lost) += m.seq - next_seq_;
         decoder_.SendLost();  // the last units: nothing follows to conceal up to
       }
       decoder_.Flush();
@@ -83,6 +83,7 @@ Status LiveReceiver::Join(const LiveMessage& m) {
     stats_.unit_bytes += unit.bytes.size();
   }
   next_seq_ = m.seq + static_cast<uint32_t>(units.size());
+  first_live_ = true;
   std::deque<std::vector<uint8_t>> early;
   early.swap(early_);
   for (const auto& bytes : early) {
@@ -98,8 +99,18 @@ void LiveReceiver::Unit(const LiveMessage& m) {
     return;
   }
   if (m.seq != next_seq_) {
-    stats_.units_lost += m.seq - next_seq_;
+    if (first_live_ || in_join_gap_) {  // the join gap (and whatever is lost before it closes)
+      stats_.join_gap_units += m.seq - next_seq_;
+      in_join_gap_ = true;
+    } else {
+      stats_.units_lost += m.seq - next_seq_;
+    }
     decoder_.SendLost();
+  }
+  first_live_ = false;
+  if (in_join_gap_ && m.intra) {
+    in_join_gap_ = false;
+    join_gap_end_ = m.frame_number;
   }
   next_seq_ = m.seq + 1;
   captures_[m.frame_number] = m.capture_us;
@@ -112,6 +123,7 @@ void LiveReceiver::Unit(const LiveMessage& m) {
 bool LiveReceiver::ReceiveFrame(codec::BbaDecodedFrame* frame, LiveFrameInfo* info) {
   if (!joined_ || decoder_.ReceiveFrame(frame) != codec::BbaReceiveStatus::kFrame) return false;
   *info = {};
+  info->join_gap = frame->concealed && (in_join_gap_ || frame->frame_number < join_gap_end_) && frame->frame_number > stats_.join_frame;
   auto it = captures_.find(frame->frame_number);
   if (it != captures_.end() && !frame->concealed && !frame->interpolated) info->capture_us = it->second;
   captures_.erase(captures_.begin(), captures_.upper_bound(frame->frame_number));

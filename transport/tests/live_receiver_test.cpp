@@ -19,6 +19,8 @@ struct Published {
   MemorySink sink;
   std::vector<codec::BbaAccessUnit> units;
   Reference ref;
+  codec::BbaHeader header;  // as the encoder filled it in
+  codec::BbaModelChunk model;
 };
 
 Published Publish(codec::BbaLatency latency) {
@@ -36,6 +38,8 @@ Published Publish(codec::BbaLatency latency) {
   for (const auto& f : clip.frames) EXPECT_TRUE(pub.PushFrame(f, t++).ok());
   EXPECT_TRUE(pub.Finish(t).ok());
   p.ref = MakeReference(pub.header(), p.units);
+  p.header = pub.header();
+  p.model = clip.model;
   return p;
 }
 
@@ -94,31 +98,97 @@ TEST(LiveReceiver, LateJoinerStartsAtTheJoinMessage) {
   EXPECT_EQ(rx.stats().units_lost, 0u);
 }
 
-TEST(LiveReceiver, JoinMessagesHoldTheUnitsSinceTheirIntraUnit) {
+TEST(LiveReceiver, JoinMessagesGoOutAtIntraUnitsOnly) {
   Published p = Publish(codec::BbaLatency::kLow);
-  // the join message sent just before the unit of frame 130: intra frame 120 and units 121..130
-  size_t join = 0;
+  size_t joins = 0;
   for (size_t i = 0; i + 1 < p.sink.sent.size(); ++i) {
+    if (p.sink.sent[i].type != LiveMessageType::kJoin) continue;
+    ++joins;
+    LiveMessage j, next;
+    ASSERT_TRUE(ParseLiveMessage(p.sink.sent[i].bytes.data(), p.sink.sent[i].bytes.size(), &j).ok());
+    ASSERT_TRUE(ParseLiveMessage(p.sink.sent[i + 1].bytes.data(), p.sink.sent[i + 1].bytes.size(), &next).ok());
+    // right before the unit message of the same intra unit
+    EXPECT_EQ(next.type, LiveMessageType::kUnit);
+    EXPECT_TRUE(next.intra);
+    EXPECT_EQ(next.seq, j.seq);
+  }
+  EXPECT_EQ(joins, 5u);  // intra frames 0, 120, 240, 360, 480
+}
+
+TEST(LiveReceiver, LateJoinerHoldsTheJoinFrameUntilTheNextIntraUnit) {
+  Published p = Publish(codec::BbaLatency::kLow);
+  // subscribed at frame 300: the retained join message is the one of intra frame 240, the
+  // first live unit the one of frame 300
+  size_t join = 0, live = 0;
+  for (size_t i = 0; i < p.sink.sent.size(); ++i) {
     LiveMessage m;
-    ASSERT_TRUE(ParseLiveMessage(p.sink.sent[i + 1].bytes.data(), p.sink.sent[i + 1].bytes.size(), &m).ok());
-    if (p.sink.sent[i].type == LiveMessageType::kJoin && m.type == LiveMessageType::kUnit && m.frame_number == 130) join = i;
+    ASSERT_TRUE(ParseLiveMessage(p.sink.sent[i].bytes.data(), p.sink.sent[i].bytes.size(), &m).ok());
+    if (m.type == LiveMessageType::kJoin && m.seq == 240) join = i;
+    if (m.type == LiveMessageType::kUnit && m.frame_number == 300) live = i;
   }
   ASSERT_GT(join, 0u);
-  // late: the join message comes after ten live unit messages (the broker may send the
-  // retained message after live ones); they are kept, those the join message holds dropped
-  std::vector<MemorySink::Sent> order;
-  for (size_t i = join + 1; i < p.sink.sent.size() && order.size() < 10; ++i)
-    if (p.sink.sent[i].type == LiveMessageType::kUnit) order.push_back(p.sink.sent[i]);
-  order.push_back(p.sink.sent[join]);
-  for (size_t i = join + 1; i < p.sink.sent.size(); ++i) order.push_back(p.sink.sent[i]);
+  ASSERT_GT(live, join);
+  for (bool join_first : {true, false}) {  // the broker may hand the retained message after live ones
+    std::vector<MemorySink::Sent> order;
+    if (join_first) order.push_back(p.sink.sent[join]);
+    for (size_t i = live; i < live + 3; ++i) order.push_back(p.sink.sent[i]);
+    if (!join_first) order.push_back(p.sink.sent[join]);
+    for (size_t i = live + 3; i < p.sink.sent.size(); ++i)
+      if (p.sink.sent[i].type != LiveMessageType::kJoin) order.push_back(p.sink.sent[i]);
+    LiveReceiver rx;
+    std::vector<FrameDigest> frames;
+    size_t gap_frames = 0;
+    codec::BbaDecodedFrame f;
+    LiveFrameInfo info;
+    for (const auto& m : order) {
+      ASSERT_TRUE(rx.OnMessage(m.bytes).ok());
+      while (rx.ReceiveFrame(&f, &info)) {
+        frames.push_back(DigestOf(f));
+        EXPECT_EQ(info.join_gap, f.frame_number > 240 && f.frame_number < 360) << f.frame_number;
+        gap_frames += info.join_gap;
+      }
+    }
+    const auto r = CheckFrames("late", frames, p.ref);
+    EXPECT_EQ(r.first, 240u);
+    EXPECT_EQ(r.last, 599u);
+    EXPECT_EQ(r.concealed, 119u);  // 241..359: the join frame held
+    EXPECT_EQ(gap_frames, 119u);
+    EXPECT_EQ(r.exact, 1u + 240u);  // 240, then 360..599
+    EXPECT_EQ(rx.stats().join_gap_units, 59u);  // 241..299 were published before it subscribed
+    EXPECT_EQ(rx.stats().units_lost, 0u);
+  }
+}
+
+TEST(LiveReceiver, JoinMessagesMayHoldTheUnitsSinceTheirIntraUnit) {
+  // SPEC.md §11.1 allows a join message with units after its intra unit (another publisher, or
+  // a relay that keeps a GOP): intra frame 120 and units 121..130, after ten live units
+  Published p = Publish(codec::BbaLatency::kLow);
+  JoinMessageBuilder jb;
+  ASSERT_TRUE(jb.Start(120, 0, p.header, p.model, p.units[120]).ok());
+  for (size_t k = 121; k <= 130; ++k) ASSERT_TRUE(jb.Append(p.units[k]).ok());
+  std::vector<std::vector<uint8_t>> order;
+  std::vector<std::vector<uint8_t>> units;  // the unit messages by seq
+  for (const auto& m : p.sink.sent)
+    if (m.type == LiveMessageType::kUnit) units.push_back(m.bytes);
+  for (size_t k = 131; k < 141; ++k) order.push_back(units[k]);
+  order.push_back(jb.bytes());
+  for (size_t k = 141; k < units.size(); ++k) order.push_back(units[k]);
+  order.push_back(p.sink.sent.back().bytes);  // end
   LiveReceiver rx;
-  const auto frames = Receive(order, 0, [](size_t) { return false; }, &rx);
+  std::vector<FrameDigest> frames;
+  codec::BbaDecodedFrame f;
+  LiveFrameInfo info;
+  for (const auto& m : order) {
+    ASSERT_TRUE(rx.OnMessage(m).ok());
+    while (rx.ReceiveFrame(&f, &info)) frames.push_back(DigestOf(f));
+  }
   const auto r = CheckFrames("replayed", frames, p.ref);
   EXPECT_EQ(r.first, 120u);
   EXPECT_EQ(r.last, 599u);
   EXPECT_EQ(r.exact, 480u);
   EXPECT_EQ(r.concealed, 0u);
   EXPECT_EQ(rx.stats().units_lost, 0u);
+  EXPECT_EQ(rx.stats().join_gap_units, 0u);
 }
 
 TEST(LiveReceiver, LostUnitsAreConcealedToTheNextIntraUnit) {
@@ -141,9 +211,9 @@ TEST(LiveReceiver, LostUnitsAreConcealedToTheNextIntraUnit) {
 
 TEST(LiveReceiver, LostLastUnitsConcealNothing) {
   Published p = Publish(codec::BbaLatency::kLow);
-  const size_t n = p.sink.sent.size();  // ..., join, unit 598, join, unit 599, end
+  const size_t n = p.sink.sent.size();  // ..., unit 598, unit 599, end
   LiveReceiver rx;
-  const auto frames = Receive(p.sink.sent, 0, [&](size_t i) { return i == n - 2 || i == n - 4; }, &rx);
+  const auto frames = Receive(p.sink.sent, 0, [&](size_t i) { return i == n - 2 || i == n - 3; }, &rx);
   const auto r = CheckFrames("tail lost", frames, p.ref);
   EXPECT_EQ(r.last, 597u);
   EXPECT_EQ(r.concealed, 0u);

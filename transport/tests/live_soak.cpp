@@ -66,6 +66,8 @@ struct ReceiverResult {
   std::vector<FrameDigest> frames;
   std::vector<double> latency_ms;
   double first_frame_ms = -1;  // from connecting to the first decoded frame
+  double first_live_ms = -1;   // ... to the first exact frame after the join frame (MQTT: after the join gap)
+  size_t join_gap_frames = 0;
   uint64_t wire_bytes = 0, unit_bytes = 0, units_lost = 0;
   std::string error;
 };
@@ -93,7 +95,9 @@ void RunReceiver(const std::string& topic, Clock::time_point start, ReceiverResu
     while (live.receiver().ReceiveFrame(&f, &info)) {
       const uint64_t now = WallClockMicros();
       if (r->first_frame_ms < 0) r->first_frame_ms = Ms(Clock::now() - t0);
+      if (r->first_live_ms < 0 && !f.concealed && !r->frames.empty()) r->first_live_ms = Ms(Clock::now() - t0);
       if (info.capture_us > 0 && now >= info.capture_us) r->latency_ms.push_back(static_cast<double>(now - info.capture_us) / 1000.0);
+      r->join_gap_frames += info.join_gap;
       r->frames.push_back(DigestOf(f));
     }
     if (live.receiver().ended()) break;
@@ -234,9 +238,9 @@ TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
 
   const Reference ref = MakeReference(publisher.header(), units);
   const uint32_t last_frame = total - 1;
-  std::vector<double> latency, ttff_late;
+  std::vector<double> latency, ttff_late, ttlf_late;
   double wire = 0, stream = 0;
-  size_t exact = 0, concealed = 0;
+  size_t exact = 0, concealed = 0, held = 0;
   for (size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     const std::string who = "receiver " + std::to_string(i) + (r.lossy ? " (lossy)" : "") + " joining at " + std::to_string(r.join_at_s) + " s";
@@ -244,8 +248,10 @@ TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
     const CheckReport c = CheckFrames(who, r.frames, ref);
     exact += c.exact;
     concealed += c.concealed;
+    held += r.join_gap_frames;
     if (!r.lossy) {
-      EXPECT_EQ(c.concealed, 0u) << who;
+      EXPECT_EQ(c.concealed, r.join_gap_frames) << who << ": concealed only in the join gap";
+      EXPECT_LT(r.join_gap_frames, static_cast<size_t>(fps)) << who << ": held for less than an intra period";
       EXPECT_EQ(r.units_lost, 0u) << who;
       EXPECT_EQ(c.last, last_frame) << who;
       latency.insert(latency.end(), r.latency_ms.begin(), r.latency_ms.end());
@@ -254,6 +260,7 @@ TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
       stream += static_cast<double>(r.unit_bytes) / span_s;
     }
     if (r.join_at_s > 0) ttff_late.push_back(r.first_frame_ms);
+    if (r.join_at_s > 0 && !r.lossy) ttlf_late.push_back(r.first_live_ms);
   }
   const LivePublisherStats& ps = publisher.stats();
   // what one receiver's connection carries per second for the unit messages alone (MQTT
@@ -268,14 +275,17 @@ TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
       {"relay_dropped_units", relay.dropped()},
       {"frames_checked_exact", exact},
       {"frames_concealed", concealed},
+      {"frames_held_in_join_gap", held},
       {"latency_ms", Summary(latency)},
       {"time_to_first_frame_ms_late_joiners", Summary(ttff_late)},
+      {"time_to_first_live_exact_frame_ms_late_clean_joiners", Summary(ttlf_late)},
       {"stream_bytes_per_s", static_cast<double>(ps.unit_bytes) / g_options.seconds},
       {"unit_messages_wire_bytes_per_s", static_cast<double>(unit_wire) / g_options.seconds},
       {"receiver_wire_bytes_per_s", results.size() > 0 ? wire / static_cast<double>((results.size() + 1) / 2) : 0.0},
       {"receiver_stream_bytes_per_s", results.size() > 0 ? stream / static_cast<double>((results.size() + 1) / 2) : 0.0},
       {"publisher_wire_bytes_per_s", static_cast<double>(published_wire) / g_options.seconds},
-      {"join_message_bytes_per_s", static_cast<double>(ps.join_messages_bytes) / g_options.seconds}};
+      {"join_message_bytes_per_s", static_cast<double>(ps.join_messages_bytes) / g_options.seconds},
+      {"publisher_wire_vs_stream", static_cast<double>(published_wire) / static_cast<double>(std::max<uint64_t>(1, ps.unit_bytes))}};
   std::printf("%s\n", out.dump(2).c_str());
   if (!g_options.json_path.empty()) std::ofstream(g_options.json_path) << out.dump(2) << "\n";
   EXPECT_GT(relay.dropped(), 0u);
@@ -365,8 +375,10 @@ TEST(LiveSoak, DashEveryReceiverGetsTheReconstructionFromItsJoinSegment) {
       {"segments_lost_lossy", lost},
       {"frames_checked_exact", exact},
       {"frames_concealed", concealed},
+      {"frames_held_in_join_gap", held},
       {"latency_ms", Summary(latency)},
       {"time_to_first_frame_ms_late_joiners", Summary(ttff_late)},
+      {"time_to_first_live_exact_frame_ms_late_clean_joiners", Summary(ttlf_late)},
       {"stream_bytes_per_s", static_cast<double>(ws.unit_bytes) / g_options.seconds},
       {"publisher_written_bytes_per_s", static_cast<double>(ws.segment_bytes + ws.init_bytes + ws.mpd_writes * ws.mpd_bytes) / g_options.seconds},
       {"receiver_wire_bytes_per_s", clean ? wire / static_cast<double>(clean) : 0.0},

@@ -1,6 +1,7 @@
 // bba_live -> mosquitto -> bba_recv on loopback, with a broker this test starts itself:
 // a receiver from the start decodes exactly what bba_decode gives for the .bba of the same
-// clip; a late joiner starts at the retained intra unit and is exact from there; through a
+// clip; a late joiner starts at the retained intra unit, holds it up to the next intra unit and
+// is exact from there; through a
 // relay that drops 5 % of the unit messages every frame is exact or marked concealed.
 // Exit code 77 (ctest: skipped) when mosquitto is not installed.
 #include <gtest/gtest.h>
@@ -133,8 +134,20 @@ TEST_F(MqttLive, LateJoinerStartsAtTheRetainedIntraUnit) {
   EXPECT_GT(first, 0u);
   EXPECT_EQ(first % 120, 0u);
   EXPECT_EQ(got["frame_numbers"].back(), 599);
-  EXPECT_EQ(CheckAgainst(got, ref), 600u - first);
-  EXPECT_EQ(ReadJson(Path("recv_stats.json"))["join_frame"], first);
+  // the join frame at once, held (concealed, listed as join gap) up to the next intra unit on
+  // the live topic, exact from there; not a loss (exit 0)
+  const size_t held = got["join_gap"].size();
+  EXPECT_EQ(got["concealed"], got["join_gap"]);
+  EXPECT_LT(held, 120u);
+  if (held > 0) {
+    EXPECT_EQ(got["join_gap"].front(), first + 1);
+    EXPECT_EQ((got["join_gap"].back().get<uint32_t>() + 1) % 120, 0u);
+  }
+  EXPECT_EQ(CheckAgainst(got, ref), 600u - first - held);
+  const nlohmann::json stats = ReadJson(Path("recv_stats.json"));
+  EXPECT_EQ(stats["join_frame"], first);
+  EXPECT_EQ(stats["units_lost"], 0);
+  EXPECT_EQ(stats["join_gap_frames"], held);
 }
 
 TEST_F(MqttLive, LossyRelayFramesAreExactOrConcealed) {

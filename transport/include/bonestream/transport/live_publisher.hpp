@@ -1,10 +1,10 @@
 // The sending side of a live BBA stream (conformance/SPEC.md §11): frames go through the
 // codec's live encoder (BbaEncoder Start / PushFrame / Finish, with its latency mode), every
 // access unit out of it becomes one unit message with the next sequence number and its
-// frame's capture time, preceded by a refreshed join message (header + model + the newest
-// intra unit and every unit since) that the transport keeps for late joiners: a receiver that
-// takes the newest join message and the unit messages after it has every unit from that intra
-// unit on. Where the messages go is the sink's business
+// frame's capture time; every intra unit is preceded by a join message (header + model + that
+// intra unit) that the transport keeps for late joiners: a receiver shows the join message's
+// intra frame at once and holds it (concealed frames, SPEC.md §11.3) until the next intra unit
+// on the live topic, exact from there. Where the messages go is the sink's business
 // (MQTT: mqtt_live_sink.hpp). No clock of its own: the caller says when each frame was captured.
 #pragma once
 
@@ -27,17 +27,13 @@ class LiveMessageSink {
   virtual Status Send(LiveMessageType type, const std::vector<uint8_t>& message) = 0;
 };
 
-// Units a join message holds at most (an intra period of 0, "first frame only", would grow it
-// without end): beyond, it is no longer refreshed until the next intra unit, and a receiver
-// joining meanwhile conceals up to that intra unit.
-inline constexpr size_t kMaxJoinUnits = 4096;
-
 struct LivePublisherStats {
   uint64_t units = 0;
   uint64_t intra_units = 0;
   uint64_t unit_bytes = 0;      // access-unit payloads (the stream's own rate)
   uint64_t unit_messages_bytes = 0;  // unit messages (payload + the §11 head)
-  uint64_t join_messages_bytes = 0;  // every refresh of the join message
+  uint64_t join_messages = 0;        // one per intra unit
+  uint64_t join_messages_bytes = 0;
 };
 
 class LivePublisher {
@@ -60,7 +56,6 @@ class LivePublisher {
   codec::BbaEncoder encoder_;
   codec::BbaModelChunk model_;
   JoinMessageBuilder join_;
-  bool have_join_ = false;
   LiveMessageSink* sink_ = nullptr;
   std::deque<std::pair<uint32_t, uint64_t>> captures_;  // frames pushed, not yet out of the encoder
   uint32_t next_seq_ = 0;
