@@ -19,6 +19,13 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "tool_common.hpp"
+#if BONESTREAM_HTTP
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "bonestream/codec/bba_demuxer.hpp"
+#include "bonestream/transport/http_source.hpp"
+#endif
 
 using namespace bonestream;
 using namespace bonestream::tools;
@@ -27,11 +34,114 @@ namespace {
 constexpr const char* kTool = "bba_decode";
 
 // The first byte of standard input, left unread (EOF: -1).
+bool IsHttpUrlName(const std::string& s) { return s.rfind("http://", 0) == 0 || s.rfind("https://", 0) == 0; }
+
 int PeekStdinByte() {
   const int c = std::getc(stdin);
   if (c != EOF) std::ungetc(c, stdin);
   return c;
 }
+
+#if BONESTREAM_HTTP
+// URL input (http://, https://; libcurl): the stream goes into a temporary file that the file
+// paths below read. Without --from-frame, or for MP4, the whole body. A .bba with --from-frame
+// is fetched with range requests, as a file read seeks (SPEC.md §2.5): the END record (the last
+// 14 bytes), the INDEX record it points at, the HEADER and MODEL records from the start, and
+// the bytes from the intra unit at or before the frame to the end; the file is sparse, the
+// ranges not fetched are never read. `*fetched` = body bytes transferred.
+class UrlInput {
+ public:
+  ~UrlInput() {
+    if (!path_.empty()) ::unlink(path_.c_str());
+  }
+  Status Fetch(const std::string& url, bool ranges, uint32_t from_frame) {
+    char name[] = "/tmp/bba_decode_http_XXXXXX";
+    const int fd = ::mkstemp(name);
+    if (fd < 0) return MakeError(ErrorCode::kIo, std::string("cannot create a temporary file: ") + std::strerror(errno));
+    ::close(fd);
+    path_ = name;
+    if (ranges && from_frame > 0) {
+      auto st = FetchRanges(url, from_frame);
+      if (st.ok() || st.error().code != ErrorCode::kUnsupported) return st;
+      fetched = 0;  // no index, no range support: the whole body
+    }
+    std::FILE* f = std::fopen(path_.c_str(), "wb");
+    if (!f) return MakeError(ErrorCode::kIo, path_ + ": cannot write");
+    Status st = transport::HttpGet(url, [&](const uint8_t* d, size_t n) {
+      fetched += n;
+      return std::fwrite(d, 1, n, f) == n ? Status::Ok() : MakeError(ErrorCode::kIo, path_ + ": cannot write");
+    });
+    if (std::fclose(f) != 0 && st.ok()) st = MakeError(ErrorCode::kIo, path_ + ": cannot write");
+    return st;
+  }
+  const std::string& path() const { return path_; }
+  uint64_t fetched = 0;
+  int requests = 0;
+
+ private:
+  Result<std::vector<uint8_t>> Range(const std::string& url, const transport::HttpRange& r, uint64_t* total) {
+    ++requests;
+    BS_ASSIGN_OR_RETURN(transport::HttpResponse got, transport::HttpFetch(url, &r));
+    if (got.status >= 400) return MakeError(ErrorCode::kIo, url + ": HTTP " + std::to_string(got.status));
+    if (got.status != 206 || got.total_size == 0) return MakeError(ErrorCode::kUnsupported, url + ": no range support");
+    fetched += got.body.size();
+    if (total) *total = got.total_size;
+    return std::move(got.body);
+  }
+  Status Put(uint64_t at, const std::vector<uint8_t>& bytes) {
+    const int fd = ::open(path_.c_str(), O_WRONLY);
+    if (fd < 0) return MakeError(ErrorCode::kIo, path_ + ": cannot write");
+    const bool ok = ::pwrite(fd, bytes.data(), bytes.size(), static_cast<off_t>(at)) == static_cast<ssize_t>(bytes.size());
+    ::close(fd);
+    return ok ? Status::Ok() : MakeError(ErrorCode::kIo, path_ + ": cannot write");
+  }
+  Status FetchRanges(const std::string& url, uint32_t from_frame) {
+    uint64_t size = 0;
+    BS_ASSIGN_OR_RETURN(const std::vector<uint8_t> end, Range(url, {0, codec::kBbaEndRecordSize, true}, &size));
+    auto index_at = codec::ParseBbaEndRecord(end.data(), end.size());
+    if (!index_at.ok() || *index_at == 0 || *index_at >= size - codec::kBbaEndRecordSize)
+      return MakeError(ErrorCode::kUnsupported, url + ": no INDEX");  // (the file path reports damage)
+    BS_ASSIGN_OR_RETURN(const std::vector<uint8_t> index_bytes, Range(url, {*index_at, size - codec::kBbaEndRecordSize - *index_at, false}, nullptr));
+    auto index = codec::ParseBbaIndexRecord(index_bytes.data(), index_bytes.size());
+    if (!index.ok()) return MakeError(ErrorCode::kUnsupported, url + ": INDEX unreadable");
+    const codec::BbaIndexEntry* e = index->Lookup(from_frame);
+    // in the first intra period the reader does not seek: it reads from the start
+    if (!e || e == &index->entries.front()) return MakeError(ErrorCode::kUnsupported, url + ": no seek needed");
+    // the start: up to the first unit record (HEADER, MODEL), rounded up so that the reader's
+    // 4 KiB reads before its seek see fetched bytes only
+    std::vector<uint8_t> head;
+    codec::BbaDemuxer demux;
+    uint64_t first_unit = 0;
+    while (first_unit == 0 && head.size() < size) {
+      const uint64_t want = std::min<uint64_t>(size - head.size(), std::max<uint64_t>(4096, head.size()));
+      BS_ASSIGN_OR_RETURN(const std::vector<uint8_t> more, Range(url, {head.size(), want, false}, nullptr));
+      if (more.empty()) break;
+      if (head.empty() && more.size() > 8 && more[8] == codec::kBbaFileVersionLegacy) return MakeError(ErrorCode::kUnsupported, url + ": legacy file");
+      head.insert(head.end(), more.begin(), more.end());
+      demux.Push(more.data(), more.size());
+      codec::BbaDemuxEvent ev;
+      while (first_unit == 0 && demux.Next(&ev) == codec::BbaDemuxStatus::kEvent)
+        if (ev.type == codec::BbaDemuxEventType::kUnit) first_unit = demux.offset();  // past HEADER, MODEL, one unit
+    }
+    if (first_unit == 0) return MakeError(ErrorCode::kUnsupported, url + ": no unit record");
+    const uint64_t head_end = std::min<uint64_t>(size, (first_unit / 4096 + 2) * 4096);
+    if (head.size() < head_end) {
+      BS_ASSIGN_OR_RETURN(const std::vector<uint8_t> more, Range(url, {head.size(), head_end - head.size(), false}, nullptr));
+      head.insert(head.end(), more.begin(), more.end());
+    }
+    if (::truncate(path_.c_str(), static_cast<off_t>(size)) != 0) return MakeError(ErrorCode::kIo, path_ + ": cannot size");
+    BS_RETURN_IF_ERROR(Put(0, head));
+    // from the intra unit to the end (the INDEX and END records included)
+    const uint64_t from = std::max<uint64_t>(e->byte_offset, head.size());
+    if (from < size) {
+      BS_ASSIGN_OR_RETURN(const std::vector<uint8_t> tail, Range(url, {from, 0, false}, nullptr));
+      BS_RETURN_IF_ERROR(Put(from, tail));
+    }
+    return Status::Ok();
+  }
+  std::string path_;
+};
+#endif
 
 }  // namespace
 
@@ -49,7 +159,8 @@ int main(int argc, char** argv) {
                    "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
   app.add_option("input", input, "stream: .bba, .mp4 (BBA track; also a DASH init segment + media segments concatenated) or .fba; "
-                                "- = standard input (.bba or .fba, told apart by the first byte)")->required();
+                                "- = standard input (.bba or .fba, told apart by the first byte); http(s)://…/X.bba or X.mp4: "
+                                "fetched with libcurl (a .bba with --from-frame by range requests through its INDEX)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json (.fba input: also bap, fap)")
       ->check(CLI::IsMember({"bvh", "json", "bap", "fap"}));
@@ -76,6 +187,19 @@ int main(int argc, char** argv) {
   plan.AddOutput(output, "-o");
   plan.AddOutput(stats_path, "--stats");
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  // a URL: fetched into a temporary file, then read as one (the name in messages stays the URL)
+  const bool url_input = IsHttpUrlName(input);
+#if BONESTREAM_HTTP
+  UrlInput url_in;
+  if (url_input) {
+    if (in_ext == "fba") return ReportError(kTool, MakeError(ErrorCode::kUnsupported, input + ": .fba over HTTP is not read (fetch it first)"));
+    if (Status st = url_in.Fetch(input, !IsMp4Name(input), from_frame); !st.ok()) return ReportError(kTool, st.error());
+  }
+  const std::string read_path = url_input ? url_in.path() : input;
+#else
+  if (url_input) return ReportError(kTool, MakeError(ErrorCode::kUnsupported, input + ": built without libcurl: no HTTP input"));
+  const std::string read_path = input;
+#endif
   // FBA-HOOK: .fba input dispatch
   if (in_ext == "fba") {
     const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .format = out_ext, .stats = stats_path,
@@ -89,8 +213,12 @@ int main(int argc, char** argv) {
   const std::unique_ptr<MotionSink> sink = MakeMotionSink(out_ext, &plan, output);
   const StreamDecodeOptions options{.strict = strict, .from_frame = from_frame, .sink = sink.get(), .bvh_decimals = decimals};
   auto decode = [&]() -> Result<StreamDecodeReport> {
-    if (IsMp4Name(input)) return DecodeMp4File(input, options);
-    std::FILE* in = IsStdio(input) ? stdin : std::fopen(input.c_str(), "rb");
+    if (IsMp4Name(input)) {
+      auto r = DecodeMp4File(read_path, options);
+      if (!r.ok() && url_input) return MakeError(r.error().code, input + ": " + r.error().message);
+      return r;
+    }
+    std::FILE* in = IsStdio(input) ? stdin : std::fopen(read_path.c_str(), "rb");
     if (!in) return MakeError(ErrorCode::kIo, input + ": cannot open: " + std::strerror(errno));
     auto r = DecodeBbaStream(in, IsStdio(input) ? "standard input" : input, options);
     if (in != stdin) std::fclose(in);
@@ -98,6 +226,9 @@ int main(int argc, char** argv) {
   };
   auto decoded = decode();
   if (!decoded.ok()) return ReportError(kTool, decoded.error());
+#if BONESTREAM_HTTP
+  if (url_input) decoded->bytes = url_in.fetched;  // what came over the network
+#endif
   if (from_frame > decoded->last_frame)
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, "--from-frame " + std::to_string(from_frame) + ": " + input +
                                                                          " has frames 0.." + std::to_string(decoded->last_frame)));

@@ -1,6 +1,7 @@
 // bba_recv http://... against an nginx this test starts itself on loopback: a .bba served by
 // nginx decodes to what bba_decode gives for the file; a missing file is an I/O error naming
-// the URL; live DASH (bba_live --dash into the served folder, bba_recv http://…/live.mpd):
+// the URL; bba_decode http://…/X.bba and X.mp4 decode like the files (a .bba with
+// --from-frame through range requests: fewer bytes); live DASH (bba_live --dash into the served folder, bba_recv http://…/live.mpd):
 // receivers joining at different times decode the stream sent from their join segment on,
 // the MPD read through nginx is a well-formed dynamic MPD. Exit code 77 (ctest: skipped) when
 // nginx is not installed.
@@ -56,6 +57,37 @@ bool WaitForFile(const std::string& path, int ms) {
   return false;
 }
 }  // namespace
+
+TEST(HttpNginx, BbaDecodeReadsUrlsWithRangeRequestsForFromFrame) {
+  const std::string clip = std::string(BONESTREAM_SOURCE_DIR) + "/data/cmu_01_01.bvh";
+  const std::string tmp = g_nginx->Root() + "/../";
+  const std::string bba = g_nginx->Root() + "/d.bba", mp4 = g_nginx->Root() + "/d.mp4";
+  ASSERT_EQ(RunCommand(Bin("bap_encode") + " " + clip + " -o " + bba + " -q"), 0);
+  ASSERT_EQ(RunCommand(Bin("bap_encode") + " " + clip + " -o " + mp4 + " -q"), 0);
+  const auto size = std::filesystem::file_size(bba);
+  for (const std::string from : {"0", "300", "500"}) {
+    for (const std::string file : {"d.bba", "d.mp4"}) {
+      const std::string opt = from == "0" ? "" : " --from-frame " + from;
+      ASSERT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Root() + "/" + file + " -o " + tmp + "f.json -q" + opt), 0);
+      ASSERT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Url(file) + " -o " + tmp + "u.json -q --stats " + tmp + "u_stats.json" + opt), 0)
+          << file << opt;
+      EXPECT_EQ(ReadText(tmp + "f.json"), ReadText(tmp + "u.json")) << file << opt;
+      const auto bytes = ReadJson(tmp + "u_stats.json")["bytes"].get<uint64_t>();
+      // a .bba from frame 500 (its last intra period) needs the END, the INDEX, the start and
+      // the last period: well under the file
+      if (file == "d.bba" && from == "500") {
+        EXPECT_LT(bytes, size / 2) << "bytes fetched for --from-frame 500";
+      }
+      if (from == "0") {
+        EXPECT_EQ(bytes, std::filesystem::file_size(g_nginx->Root() + "/" + file)) << file;
+      }
+    }
+  }
+  // 404: exit 3 naming the URL, no output
+  EXPECT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Url("none.bba") + " -o " + tmp + "n.json 2> " + tmp + "n.err"), 3);
+  EXPECT_NE(ReadText(tmp + "n.err").find("none.bba"), std::string::npos) << ReadText(tmp + "n.err");
+  EXPECT_FALSE(std::filesystem::exists(tmp + "n.json"));
+}
 
 TEST(HttpNginx, LiveDashJoinersDecodeTheStreamFromTheirSegment) {
   const std::string clip = std::string(BONESTREAM_SOURCE_DIR) + "/data/cmu_01_01.bvh";
