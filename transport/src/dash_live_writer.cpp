@@ -51,6 +51,9 @@ Status DashLiveWriter::Start(const std::string& dir, const codec::BbaHeader& hea
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) return MakeError(ErrorCode::kIo, dir_ + ": cannot create the folder: " + ec.message());
+  // an MPD left by an earlier stream would send receivers to its segments until ours is written
+  std::filesystem::remove(dir_ + "/" + options_.mpd_name, ec);
+  ec.clear();
   codec::BbaFile file;
   file.header = header;
   file.model = model;

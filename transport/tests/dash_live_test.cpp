@@ -144,7 +144,12 @@ TEST_F(DashLive, JoinersAtDifferentTimesGetTheReconstructionFromTheNewestSegment
   DashLiveOptions options;
   options.segment_seconds = 1.0;
   options.time_shift_buffer_s = 2.0;
-  std::vector<size_t> files_seen;
+  // an MPD left by an earlier stream: removed at Start (or receiver 0 would follow it to an
+  // init segment that is not there, an error)
+  std::filesystem::create_directories(dir_);
+  std::ofstream(dir_ / "live.mpd") << "<MPD type='static'><Period><AdaptationSet><Representation id='a'>"
+                                      "<SegmentTemplate media='old-$Number$.m4s' initialization='old-init.mp4'>"
+                                      "<SegmentTimeline><S t='0' d='1'/></SegmentTimeline></SegmentTemplate></Representation></AdaptationSet></Period></MPD>";
   Play(joiners, 600, options, [&](uint32_t k) {
     if (k != 550) return;
     // mid-stream: the MPD as a receiver reads it

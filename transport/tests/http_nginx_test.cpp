@@ -168,6 +168,12 @@ TEST(HttpNginx, LiveDashJoinersDecodeTheStreamFromTheirSegment) {
   for (const auto& e : std::filesystem::directory_iterator(live_dir)) segments += e.path().extension() == ".m4s";
   EXPECT_LE(segments, 5u);
   EXPECT_FALSE(std::filesystem::exists(live_dir + "/seg-1.m4s"));
+  // usage: one destination; DASH options only with --dash
+  EXPECT_EQ(RunCommand(Bin("bba_live") + " " + clip + " 2> " + tmp + "u.err"), 2);
+  EXPECT_NE(ReadText(tmp + "u.err").find("--dash"), std::string::npos) << ReadText(tmp + "u.err");
+  EXPECT_EQ(RunCommand(Bin("bba_live") + " " + clip + " --dash " + tmp + "x --mqtt mqtt://127.0.0.1:1/x 2>/dev/null"), 2);
+  EXPECT_EQ(RunCommand(Bin("bba_live") + " " + clip + " --mqtt mqtt://127.0.0.1:1/x --segment 2 2> " + tmp + "s.err"), 2);
+  EXPECT_NE(ReadText(tmp + "s.err").find("--segment"), std::string::npos) << ReadText(tmp + "s.err");
   // no such stream: exit 3 naming the URL
   EXPECT_EQ(RunCommand(Bin("bba_recv") + " " + g_nginx->Url("live/none/live.mpd") + " -o " + tmp + "none.json --timeout 1 2> " + tmp + "none.err"), 3);
   EXPECT_NE(ReadText(tmp + "none.err").find("live/none/live.mpd"), std::string::npos) << ReadText(tmp + "none.err");
