@@ -42,7 +42,8 @@ Status DashLiveReceiver::Join() {
   BS_RETURN_IF_ERROR(decoder_.Init(*header, options_.decoder));
   model_.type = demuxer_.track().model_type;
   model_.bytes = demuxer_.track().model;
-  next_ = mpd_.segments.back().number;  // the newest segment: it starts at an intra unit
+  // live: the newest segment (it starts at an intra unit); a static MPD (bba_package): the first
+  next_ = mpd_.dynamic ? mpd_.segments.back().number : mpd_.segments.front().number;
   stats_.join_number = next_;
   joined_ = true;
   return Status::Ok();
@@ -141,7 +142,8 @@ Result<double> DashLiveReceiver::Step(uint64_t now_us) {
 
 bool DashLiveReceiver::ReceiveFrame(codec::BbaDecodedFrame* frame, LiveFrameInfo* info) {
   if (!joined_ || decoder_.ReceiveFrame(frame) != codec::BbaReceiveStatus::kFrame) return false;
-  if (info) {
+  if (info && !mpd_.dynamic) *info = {};  // a file: no capture clock
+  if (info && mpd_.dynamic) {
     const double fps = decoder_.header().frame_rate;
     info->capture_us = mpd_.availability_start_us + static_cast<uint64_t>(std::llround(static_cast<double>(frame->frame_number) * 1e6 / fps));
   }

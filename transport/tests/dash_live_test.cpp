@@ -18,7 +18,9 @@
 #include "bonestream/transport/dash_live_writer.hpp"
 #include "bonestream/transport/dash_mpd_reader.hpp"
 #include "bonestream/transport/live_publisher.hpp"
+#include "bonestream/codec/mp4_track.hpp"
 #include "live_clip.hpp"
+#include "mp4_io.hpp"
 #include "live_reference.hpp"
 
 using namespace bonestream;
@@ -226,6 +228,48 @@ TEST_F(DashLive, MissingSegmentIsConcealedUpToTheNextSegmentsIntraUnit) {
   EXPECT_EQ(joiners[0].rx->stats().segments_lost, 1u);
   EXPECT_EQ(joiners[0].rx->stats().segments, 4u);
   for (const auto& f : joiners[0].frames) EXPECT_EQ(f.concealed, f.frame_number >= 240 && f.frame_number < 360) << f.frame_number;
+}
+
+TEST_F(DashLive, StaticMpdOfBbaPackageIsReadFromItsFirstSegment) {
+  // bba_package's presentation of a whole encode: a static MPD; the receiver starts at segment 1
+  clip_ = LoadLiveClip();
+  codec::BbaEncoderOptions eo;
+  eo.latency = codec::BbaLatency::kLow;
+  LivePublisher publisher(eo);
+  MemorySink sink;
+  publisher.set_unit_observer([&](const codec::BbaAccessUnit& u, uint32_t) { units_.push_back(u); });
+  ASSERT_TRUE(publisher.Start(clip_.header, clip_.model, &sink).ok());
+  for (const auto& f : clip_.frames) ASSERT_TRUE(publisher.PushFrame(f, 0).ok());
+  ASSERT_TRUE(publisher.Finish(0).ok());
+  codec::BbaFile file;
+  file.header = publisher.header();
+  file.model = clip_.model;
+  file.units = units_;
+  auto package = tools::PackageDash(file, 600, 1.0);
+  ASSERT_TRUE(package.ok()) << package.error().message;
+  std::filesystem::create_directories(dir_);
+  std::ofstream(dir_ / tools::kDashMpdName) << package->mpd;
+  std::ofstream(dir_ / tools::kDashInitName, std::ios::binary).write(reinterpret_cast<const char*>(package->init.data()), static_cast<std::streamsize>(package->init.size()));
+  for (size_t k = 0; k < package->segments.size(); ++k)
+    std::ofstream(dir_ / tools::DashSegmentName(k + 1), std::ios::binary)
+        .write(reinterpret_cast<const char*>(package->segments[k].data()), static_cast<std::streamsize>(package->segments[k].size()));
+  DirFetcher fetcher(dir_);
+  DashLiveReceiver rx(&fetcher, tools::kDashMpdName);
+  std::vector<FrameDigest> frames;
+  codec::BbaDecodedFrame f;
+  LiveFrameInfo info;
+  for (int i = 0; i < 100 && !rx.ended(); ++i) {
+    auto w = rx.Step(1);
+    ASSERT_TRUE(w.ok()) << w.error().message;
+    while (rx.ReceiveFrame(&f, &info)) {
+      frames.push_back(DigestOf(f));
+      EXPECT_EQ(info.capture_us, 0u);
+    }
+  }
+  EXPECT_TRUE(rx.ended());
+  const auto r = CheckFrames("static", frames, MakeReference(publisher.header(), units_));
+  EXPECT_EQ(r.first, 0u);
+  EXPECT_EQ(r.exact, 600u);
 }
 
 TEST(DashMpdReader, ReadsAnotherPackagersShape) {

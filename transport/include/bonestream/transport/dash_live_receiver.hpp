@@ -1,6 +1,6 @@
 // The receiving side of a live DASH presentation of a BBA stream (conformance/SPEC.md §11.4):
 // reads the MPD, the init segment (the BBA header from the esds DSI, the model), joins at the
-// newest segment listed (each starts at an intra unit) and follows the SegmentTemplate
+// newest segment listed (each starts at an intra unit; a static MPD: at the first) and follows the SegmentTemplate
 // ($Number$ + 1, ...) as segments appear: a segment is asked for once the MPD lists it or once
 // its expected availability (availabilityStartTime + the end of its media time, its length
 // guessed from the previous segment) has passed; a 404 then is retried, and the MPD is read
