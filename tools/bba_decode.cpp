@@ -193,6 +193,8 @@ int main(int argc, char** argv) {
   UrlInput url_in;
   if (url_input) {
     if (in_ext == "fba") return ReportError(kTool, MakeError(ErrorCode::kUnsupported, input + ": .fba over HTTP is not read (fetch it first)"));
+    if (in_ext == "mpd")
+      return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, input + ": a DASH MPD: follow it with bba_recv " + input + " (live receiver)"));
     if (Status st = url_in.Fetch(input, !IsMp4Name(input), from_frame); !st.ok()) return ReportError(kTool, st.error());
   }
   const std::string read_path = url_input ? url_in.path() : input;

@@ -83,6 +83,9 @@ TEST(HttpNginx, BbaDecodeReadsUrlsWithRangeRequestsForFromFrame) {
       }
     }
   }
+  // an MPD is bba_recv's
+  EXPECT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Url("x/live.mpd") + " -o " + tmp + "m.json 2> " + tmp + "m.err"), 2);
+  EXPECT_NE(ReadText(tmp + "m.err").find("bba_recv"), std::string::npos) << ReadText(tmp + "m.err");
   // 404: exit 3 naming the URL, no output
   EXPECT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Url("none.bba") + " -o " + tmp + "n.json 2> " + tmp + "n.err"), 3);
   EXPECT_NE(ReadText(tmp + "n.err").find("none.bba"), std::string::npos) << ReadText(tmp + "n.err");
