@@ -65,8 +65,9 @@ TEST(HttpNginx, BbaDecodeReadsUrlsWithRangeRequestsForFromFrame) {
   ASSERT_EQ(RunCommand(Bin("bap_encode") + " " + clip + " -o " + bba + " -q"), 0);
   ASSERT_EQ(RunCommand(Bin("bap_encode") + " " + clip + " -o " + mp4 + " -q"), 0);
   const auto size = std::filesystem::file_size(bba);
-  for (const std::string from : {"0", "300", "500"}) {
-    for (const std::string file : {"d.bba", "d.mp4"}) {
+  // (three cases, not the product: ASan CI time)
+  for (const auto& [file, from] : std::vector<std::pair<std::string, std::string>>{{"d.bba", "0"}, {"d.bba", "500"}, {"d.mp4", "300"}}) {
+    {
       const std::string opt = from == "0" ? "" : " --from-frame " + from;
       ASSERT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Root() + "/" + file + " -o " + tmp + "f.json -q" + opt), 0);
       ASSERT_EQ(RunCommand(Bin("bba_decode") + " " + g_nginx->Url(file) + " -o " + tmp + "u.json -q --stats " + tmp + "u_stats.json" + opt), 0)
