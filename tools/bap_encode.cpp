@@ -75,9 +75,10 @@ int main(int argc, char** argv) {
                    "  bap_encode walk.bvh -o walk.mp4                  # MP4 file (moov first), one BBA track\n"
                    "  bap_encode walk.bvh -o walk_frag.mp4 --fragment 2  # fragmented MP4, a fragment per >= 2 s\n"
                    "  bap_encode dance.bap -o dance.fba --q 2 --recon dance_recon.bap\n"
+                   "  bap_encode dance.bap -o dance.mp4                # MP4 file, one FBA track (a sample per plane)\n"
                    "  cat walk.bvh | bap_encode - -o - --latency low | bba_decode - -o out.bvh");
-  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap; - = BVH on standard input")->required();
-  app.add_option("-o,--output", output, "output stream: .bba or .mp4 (BVH / glTF input) or .fba (.bap or .fap input); - = standard output "
+  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap (or an .fba stream, to .mp4); - = BVH on standard input")->required();
+  app.add_option("-o,--output", output, "output stream: .bba or .mp4 (BVH / glTF input: a BBA track) or .fba or .mp4 (.bap / .fap / .fba input: an FBA track); - = standard output "
                                         "(.fba for .bap / .fap input, else .bba without its index; --format chooses)")->required();
   std::string format;
   auto* format_opt = app.add_option("--format", format, "the stream written to standard output (-o -): bba or fba")
@@ -144,18 +145,20 @@ int main(int argc, char** argv) {
   const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
   const bool bap_input = in_ext == "bap" || in_ext == "fap";
   const std::string out_ext = !IsStdio(output) ? Extension(output) : !format.empty() ? format : bap_input ? "fba" : "bba";
+  // an FBA stream: .fba output, or .mp4 from .bap / .fap / .fba (an FBA track)
+  const bool fba_out = out_ext == "fba" || (out_ext == "mp4" && (bap_input || in_ext == "fba"));
   // Every option must do something on this path, or be refused (option_checks.hpp).
   OptionRules rules(kTool);
   rules.OnlyWith(fps_opt, in_ext == "gltf" || in_ext == "glb", "it samples glTF animations; the input is ." + in_ext);
   rules.OnlyWith(recon_opt, in_ext == "bap" || in_ext == "fap", "the reconstruction is written as .bap / .fap, for .bap / .fap input only");
   rules.OnlyWith(strict_opt, in_ext == "bap", "it checks .bap mask lines; the input is ." + in_ext);
-  rules.OnlyWith(union_opt, out_ext == "fba", "it is an option of the .fba encoder");
+  rules.OnlyWith(union_opt, fba_out && in_ext == "bap", "it is an option of the .fba encoder");
   rules.OnlyWith(embed_opt, (out_ext == "bba" || out_ext == "mp4") && (in_ext == "gltf" || in_ext == "glb"),
                  "only a glTF input carries a skinned model and only .bba / .mp4 carry a model");
   for (auto* o : {fragment_opt, faststart_opt}) rules.OnlyWith(o, out_ext == "mp4", "it is an option of the .mp4 writer");
   rules.OnlyWith(faststart_opt, fragment_opt->count() == 0, "a fragmented file always has its moov first");
-  for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, out_ext != "fba", "the .fba (FBA) encoder has no such setting");
-  rules.OnlyWith(coder_opt, (out_ext == "bba" || out_ext == "mp4") && mode != "dct", "the rANS entropy coder is a profile of the predictive BBA stream");
+  for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, !fba_out, "the .fba (FBA) encoder has no such setting");
+  rules.OnlyWith(coder_opt, (out_ext == "bba" || out_ext == "mp4") && !fba_out && mode != "dct", "the rANS entropy coder is a profile of the predictive BBA stream");
   for (auto* o : {alloc_opt, max_error_opt, bitrate_opt})
     rules.OnlyWith(o, (out_ext == "bba" || out_ext == "mp4") && in_ext != "bap" && in_ext != "fap",
                    "it allocates skeleton steps: .bvh / glTF input to .bba / .mp4");
@@ -163,7 +166,7 @@ int main(int argc, char** argv) {
   rules.OnlyWith(bitrate_opt, settings.quant != 0, "--q 0 is lossless; a target rate needs --q 1 or more");
   rules.OnlyWith(clamp_opt, in_ext != "bap" && in_ext != "fap", "it clamps skeleton joints: .bvh / glTF input");
   rules.OnlyWith(repeat_opt, out_ext == "bba", "it is an option of the .bba container");
-  rules.OnlyWith(latency_opt, out_ext == "bba" || out_ext == "mp4", "it is an option of the BBA encoder (.bba / .mp4)");
+  rules.OnlyWith(latency_opt, (out_ext == "bba" || out_ext == "mp4") && !fba_out, "it is an option of the BBA encoder (.bba / .mp4)");
   rules.OnlyWith(format_opt, IsStdio(output), "it names the stream written to standard output; -o " + output + " names its own");
   (void)intra_opt;
   if (!rules.ok()) return rules.exit_code();
@@ -178,11 +181,22 @@ int main(int argc, char** argv) {
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
 
   // FBA-HOOK: .bap input or .fba output dispatch
+  fba.mp4 = out_ext == "mp4";  // .bap / .fap -> an MP4 FBA track (SPEC-FBA §10)
+  fba.mp4_options = {.faststart = faststart, .fragment_seconds = fragment_s};
+  if (in_ext == "fba") {  // .fba -> .mp4: the same stream as an MP4 FBA track
+    if (out_ext != "mp4") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba input is written as .mp4 (an FBA track)"));
+    auto fba_bytes = ReadInputBytes(input);
+    if (!fba_bytes.ok()) return ReportError(kTool, fba_bytes.error());
+    auto mp4 = FbaToMp4(*fba_bytes, fba.mp4_options);
+    if (!mp4.ok()) return ReportError(kTool, MakeError(mp4.error().code, input + ": " + mp4.error().message));
+    if (Status st = plan.Write(output, *mp4); !st.ok()) return ReportError(kTool, st.error());
+    return plan.Commit(kTool);
+  }
   if (in_ext == "fap") {  // MPEG-4 FAP text -> FAP-only .fba (SPEC-FBA §9)
     fba.input = input, fba.output = output, fba.stats = stats_path, fba.quant = settings.quant;
     fba.intra_period = settings.intra_period > 0 ? settings.intra_period : 0;
     fba.dct = mode == "dct";
-    if (out_ext != "fba") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": a .fap file is encoded to an .fba stream"));
+    if (out_ext != "fba" && out_ext != "mp4") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": a .fap file is encoded to an .fba stream"));
     fba.outputs = &plan;
     const int rc = RunFapToFba(fba);
     return rc == kExitOk ? plan.Commit(kTool) : rc;
@@ -193,12 +207,8 @@ int main(int argc, char** argv) {
     fba.dct = mode == "dct";
     fba.outputs = &plan;
     if (in_ext != "bap") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba stream is encoded from a .bap file"));
-    const int rc = out_ext == "fba" ? RunBapToFba(fba) : out_ext == "bba" ? RunBapToBba(fba, settings) : -1;
+    const int rc = out_ext == "fba" || out_ext == "mp4" ? RunBapToFba(fba) : out_ext == "bba" ? RunBapToBba(fba, settings) : -1;
     if (rc >= 0) return rc == kExitOk ? plan.Commit(kTool) : rc;
-  }
-  if (in_ext == "bap" && out_ext == "mp4") {
-    return ReportError(kTool, MakeError(ErrorCode::kUnsupported, output + ": an FBA track in MP4 is not written yet: encode the .bap to .fba, "
-                                                                          "or to a BBA track (.bvh / glTF input)"));
   }
   if (out_ext != "bba" && out_ext != "mp4") {
     return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": the output must be a .bba or .mp4 file for ." + in_ext + " input"));

@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
 
   // standard input: a .bba starts with its magic (0x89 'B' 'B' 'A'), an .fba with a start code (0x00 0x00 0x01)
   const std::string in_ext = IsStdio(input) ? (PeekStdinByte() == codec::kBbaMagic[0] ? "bba" : "fba") : Extension(input);
+  const bool fba_mp4 = !IsStdio(input) && IsMp4Name(input) && IsFbaMp4File(input);  // an MP4 FBA track: the .fba path
   const std::string out_ext = !format.empty() && (IsStdio(output) || Extension(output).empty()) ? format : Extension(output);
   OptionRules rules(kTool);
   rules.OnlyWith(strict_opt, in_ext != "fba", "an .fba stream has no units to conceal: any damage already stops it");
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
   plan.AddOutput(stats_path, "--stats");
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   // FBA-HOOK: .fba input dispatch
-  if (in_ext == "fba") {
+  if (in_ext == "fba" || fba_mp4) {
     const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .format = out_ext, .stats = stats_path,
                                  .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .from_frame = from_frame, .outputs = &plan});
     return rc == kExitOk ? plan.Commit(kTool) : rc;

@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   // FBA-HOOK: options of the .fba path
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   // FBA-HOOK: .fba input dispatch
-  if (Extension(input) == "fba") return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
+  if (Extension(input) == "fba" || (IsMp4Name(input) && IsFbaMp4File(input))) return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
 
   auto in = ReadStreamFile(input);
   if (!in.ok()) return ReportError(kTool, in.error());

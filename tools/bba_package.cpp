@@ -1,4 +1,4 @@
-// bba_package: a BBA stream (.bba or .mp4) -> a DASH presentation (ISO/IEC 23009-1): an
+// bba_package: a BBA or FBA stream (.bba, .fba or .mp4) -> a DASH presentation (ISO/IEC 23009-1): an
 // init segment, media segments that each start at an intra unit, and a static MPD.
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include "command_line.hpp"
+#include "bonestream/codec/fba_mp4_track.hpp"
+#include "bonestream/codec/file_io.hpp"
 #include "mp4_io.hpp"
 #include "output_plan.hpp"
 #include "tool_common.hpp"
@@ -27,15 +29,23 @@ int main(int argc, char** argv) {
   SetUpCommandLine(kTool, app, &common, true,
                    "  bba_package walk.bba -o walk_dash          # walk_dash/stream.mpd, init.mp4, seg-1.m4s ...\n"
                    "  bba_package walk.mp4 -o walk_dash --segment 4");
-  app.add_option("input", input, "stream: .bba or .mp4 (BBA track)")->required();
+  app.add_option("input", input, "stream: .bba, .fba or .mp4 (BBA or FBA track)")->required();
   app.add_option("-o,--output", dir, "output folder (created when missing): stream.mpd, init.mp4, seg-N.m4s")->required();
   app.add_option("--segment", segment_s, "segment length in seconds: a segment ends at the first intra unit after this much media (0: one per intra unit)")
       ->check(CLI::NonNegativeNumber);
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
 
-  auto in = ReadStreamFile(input);
-  if (!in.ok()) return ReportError(kTool, in.error());
-  auto package = PackageDash(in->file, 0, segment_s);
+  // An FBA stream (.fba, or an MP4 FBA track): a sample per plane (SPEC-FBA §10).
+  auto package = [&]() -> Result<DashPackage> {
+    if (Extension(input) == "fba" || (IsMp4Name(input) && IsFbaMp4File(input))) {
+      BS_ASSIGN_OR_RETURN(std::vector<uint8_t> read, ReadFileBytes(input));
+      BS_ASSIGN_OR_RETURN(std::vector<uint8_t> fba, FbaBytesOf(std::move(read), input));
+      BS_ASSIGN_OR_RETURN(codec::FbaMp4Track t, codec::SplitFbaForMp4(fba.data(), fba.size()));
+      return PackageDashTrack(t.track, t.samples, segment_s);
+    }
+    BS_ASSIGN_OR_RETURN(StreamFile in, ReadStreamFile(input));
+    return PackageDash(in.file, 0, segment_s);
+  }();
   if (!package.ok()) return ReportError(kTool, InFile(input, package.error()));
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -34,6 +34,7 @@
 #include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "skeleton_match.hpp"
+#include "fba_jobs.hpp"
 #include "mp4_io.hpp"
 #include "tool_common.hpp"
 
@@ -313,10 +314,19 @@ int Run(int argc, char** argv) {
     posed = poser->PoseDeltas(m.frames[static_cast<size_t>(frame)]);
     what = "frame " + std::to_string(frame) + " of its own stream";
   } else if (stream_opt->count() > 0 || scene_stream) {
-    auto file = ReadBbaOrMp4File(stream_path);
-    if (!file.ok()) return ReportError(kTool, file.error());
-    auto clip = DecodeBbaToClip(*file);
-    if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
+    // a BBA stream, or an MP4 FBA track (the body animation on the default H-Anim body)
+    auto clip = [&]() -> Result<scene::DecodedClip> {
+      if (IsMp4Name(stream_path) && IsFbaMp4File(stream_path)) {
+        BS_ASSIGN_OR_RETURN(std::vector<uint8_t> read, ReadFileBytes(stream_path));
+        BS_ASSIGN_OR_RETURN(std::vector<uint8_t> fba, FbaBytesOf(std::move(read), stream_path));
+        return DecodeFbaToClip(fba, stream_path);
+      }
+      BS_ASSIGN_OR_RETURN(codec::BbaFile file, ReadBbaOrMp4File(stream_path));
+      auto decoded = DecodeBbaToClip(file);
+      if (!decoded.ok()) return MakeError(decoded.error().code, stream_path + ": " + decoded.error().message);
+      return decoded;
+    }();
+    if (!clip.ok()) return ReportError(kTool, clip.error());
     if (scene_stream) {  // the frame at --time, the last one past the end
       const double f = clip->motion.frame_time > 0 ? std::floor(time / clip->motion.frame_time + 0.5) : 0.0;
       frame = static_cast<long>(std::min(f, static_cast<double>(clip->motion.frames.empty() ? 0 : clip->motion.frames.size() - 1)));

@@ -5,6 +5,7 @@
 
 #include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_demuxer.hpp"
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/mp4_demuxer.hpp"
 #include "c_api_handle.hpp"
 
@@ -23,9 +24,11 @@ struct bs_demuxer : HandleBase {
   codec::Mp4Demuxer mp4demux;
   bool mp4_header = false;      // the track was read: header is valid
   bool mp4_model_pending = false;
+  bool mp4_fba = false;         // the track is an FBA track (HEADER data = DSI, END data = end code)
+  bool mp4_end_sent = false;
   codec::BbaHeader header;
 
-  bool have_header() const { return mp4 ? mp4_header : demux.have_header(); }
+  bool have_header() const { return mp4 ? mp4_header && !mp4_fba : demux.have_header(); }
   const codec::BbaHeader& stream_header() const { return mp4 ? header : demux.header(); }
   void Feed(const uint8_t* data, size_t size) {
     if (mp4) {
@@ -74,7 +77,22 @@ bs_status NextMp4(bs_demuxer& h, bs_event* event) {
   auto r = h.mp4demux.Next(&ev);
   if (!r.ok()) return h.Fail(r.error());
   if (*r == codec::Mp4DemuxStatus::kAgain) return BS_AGAIN;
-  if (*r == codec::Mp4DemuxStatus::kEnd) return BS_END;
+  if (*r == codec::Mp4DemuxStatus::kEnd) {
+    if (!h.mp4_fba || h.mp4_end_sent) return BS_END;
+    h.mp4_end_sent = true;  // FBA: the end code closes the fba_object
+    event->type = BS_EVENT_END;
+    event->data = codec::kFbaEndCodeBytes;
+    event->data_size = sizeof codec::kFbaEndCodeBytes;
+    return BS_OK;
+  }
+  if (ev.type == codec::Mp4DemuxEventType::kTrack && t.kind == codec::Mp4StreamKind::kFba) {
+    h.mp4_header = true;
+    h.mp4_fba = true;
+    event->type = BS_EVENT_HEADER;
+    event->data = t.decoder_specific_info.data();
+    event->data_size = t.decoder_specific_info.size();
+    return BS_OK;
+  }
   if (ev.type == codec::Mp4DemuxEventType::kTrack) {
     auto header = codec::ParseBbaHeader(t.decoder_specific_info.data() + 1, t.decoder_specific_info.size() - 1);
     if (!header.ok()) return h.Fail(header.error());
@@ -195,7 +213,14 @@ bs_status bs_demuxer_seek_offset(const bs_demuxer* demuxer, uint32_t frame, uint
 }
 
 int bs_demuxer_has_header(const bs_demuxer* demuxer) {
-  return Get(demuxer, [](const bs_demuxer& h) { return h.have_header() ? 1 : 0; });
+  return Get(demuxer, [](const bs_demuxer& h) { return h.have_header() || h.mp4_fba ? 1 : 0; });
+}
+
+int bs_demuxer_track_kind(const bs_demuxer* demuxer) {
+  return Get(demuxer, [](const bs_demuxer& h) {
+    if (h.mp4_fba) return BS_TRACK_FBA;
+    return h.have_header() ? BS_TRACK_BBA : -1;
+  });
 }
 
 int bs_demuxer_truncated(const bs_demuxer* demuxer) {

@@ -7,6 +7,7 @@ namespace bonestream::codec {
 std::string Mp4CodecsString(Mp4StreamKind kind) {
   switch (kind) {
     case Mp4StreamKind::kBba: break;
+    case Mp4StreamKind::kFba: return "mp4v.20";
   }
   return "mp4s.05.07";
 }

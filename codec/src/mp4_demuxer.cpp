@@ -5,6 +5,7 @@
 #include <array>
 #include <cstring>
 
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/iso_box.hpp"
 
 namespace bonestream::codec {
@@ -253,8 +254,9 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
       if (n == 0) return b.Fail(ErrorCode::kCorrupt, "no sample entry");
       BoxCursor e(nullptr, 0, 0, "");
       BS_RETURN_IF_ERROR(b.Child(&t->entry, &e));
-      if (t->entry == FourCC("mp4s")) {
-        BS_RETURN_IF_ERROR(e.Skip(8));
+      if (t->entry == FourCC("mp4s") || t->entry == FourCC("mp4v")) {
+        // SampleEntry (8 bytes), and for mp4v the VisualSampleEntry fields (70 bytes)
+        BS_RETURN_IF_ERROR(e.Skip(t->entry == FourCC("mp4v") ? 78 : 8));
         while (e.remaining() > 0) {
           uint32_t et = 0;
           BoxCursor eb(nullptr, 0, 0, "");
@@ -383,6 +385,13 @@ bool IsBbaTrack(const TrakInfo& t) {
          !t.esds.dsi.empty() && t.esds.dsi[0] == kAfxObjectCodeBba;
 }
 
+// An MPEG-4 Visual track whose DSI starts with the fba_object start code (SPEC-FBA §10);
+// MPEG-4 Part 2 video has a visual_object_sequence start code (0x000001B0) there instead.
+bool IsFbaTrack(const TrakInfo& t) {
+  return t.entry == FourCC("mp4v") && t.esds.have && t.esds.stream_type == kMp4StreamTypeVisual && t.esds.object_type == kMp4ObjectTypeVisual &&
+         IsFbaDecoderSpecificInfo(t.esds.dsi);
+}
+
 }  // namespace
 
 bool LooksLikeMp4(const uint8_t* data, size_t size) {
@@ -459,35 +468,36 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
   const TrakInfo* ours = nullptr;
   std::string names;
   for (const TrakInfo& t : traks) {
-    if (!ours && IsBbaTrack(t)) ours = &t;
+    if (!ours && (IsBbaTrack(t) || IsFbaTrack(t))) ours = &t;
     std::string desc = "track " + std::to_string(t.id) + " (handler '" + FourCCName(t.handler) + "', sample entry '" + FourCCName(t.entry) + "'";
     if (t.esds.have) desc += ", streamType " + std::to_string(t.esds.stream_type) + ", objectTypeIndication " + std::to_string(t.esds.object_type);
     names += (names.empty() ? "" : "; ") + desc + ")";
   }
   if (!ours) {
-    return MakeError(ErrorCode::kUnsupported, "byte " + std::to_string(offset - 8) + ": box 'moov': no BBA track (mp4s, streamType 3, objectTypeIndication 5, AFX code 7); the file has " +
+    return MakeError(ErrorCode::kUnsupported, "byte " + std::to_string(offset - 8) + ": box 'moov': no BBA track (mp4s, streamType 3, objectTypeIndication 5, AFX code 7) and no FBA "
+                                                  "track (mp4v, streamType 4, objectTypeIndication 0x20, DSI an fba_object start code); the file has " +
                                                   (names.empty() ? std::string("no tracks") : names));
   }
   const TrakInfo& t = *ours;
-  auto header = ParseBbaHeader(t.esds.dsi.data() + 1, t.esds.dsi.size() - 1);
-  if (!header.ok()) return Fail(offset, "box moov/trak/mdia/minf/stbl/stsd/mp4s/esds: the BBA header in the DecoderSpecificInfo: " + header.error().message);
-  track_.kind = Mp4StreamKind::kBba;
-  track_.frame_rate = header->frame_rate;
+  if (t.media_timescale == 0) return Fail(offset, "box moov/trak/mdia/mdhd: missing, or its timescale is 0");
   track_.decoder_specific_info = t.esds.dsi;
   track_.model_type = t.model.model_type;
   track_.model = t.model.model;
   track_.track_id = t.id;
-  if (t.media_timescale == 0) return Fail(offset, "box moov/trak/mdia/mdhd: missing, or its timescale is 0");
-  // The frame duration in this track's timescale (recomputed from the frame rate, so that a
-  // re-packaged file with another timescale still maps times to frames).
-  timing_.timescale = t.media_timescale;
-  const double d = static_cast<double>(t.media_timescale) / header->frame_rate;
-  if (d < 0.5) return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(t.media_timescale) + " is finer than one frame");
-  BS_ASSIGN_OR_RETURN(const Mp4Timing own, Mp4TimingFor(header->frame_rate));
-  timing_.frame_duration = own.timescale == t.media_timescale ? own.frame_duration : static_cast<uint32_t>(d + 0.5);
-  const double movie_ts = movie_timescale ? movie_timescale : t.media_timescale;
-  track_.first_frame = static_cast<uint32_t>(static_cast<double>(t.empty_edit) / movie_ts * header->frame_rate + 0.5);
-  track_.duration_frames = (t.media_duration + timing_.frame_duration / 2) / timing_.frame_duration;
+  media_timescale_ = t.media_timescale;
+  media_duration_ = t.media_duration;
+  empty_edit_ = t.empty_edit;
+  movie_timescale_ = movie_timescale;
+  if (IsFbaTrack(t)) {
+    // The frame rate is in the first (intra) plane: timing waits for the first sample.
+    track_.kind = Mp4StreamKind::kFba;
+    rate_pending_ = true;
+  } else {
+    auto header = ParseBbaHeader(t.esds.dsi.data() + 1, t.esds.dsi.size() - 1);
+    if (!header.ok()) return Fail(offset, "box moov/trak/mdia/minf/stbl/stsd/mp4s/esds: the BBA header in the DecoderSpecificInfo: " + header.error().message);
+    track_.kind = Mp4StreamKind::kBba;
+    BS_RETURN_IF_ERROR(SetTiming(header->frame_rate, offset));
+  }
   fragmented_ = mvex;
   for (const auto& [id, trex] : trexes)
     if (id == t.id) trex_ = trex;
@@ -539,6 +549,21 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
   table_.clear();
   hold_from_ = ~0ull;
   have_track_ = true;
+  return Status::Ok();
+}
+
+// The frame duration in the track's timescale, recomputed from the frame rate (so that a
+// re-packaged file with another timescale still maps times to frames).
+Status Mp4Demuxer::SetTiming(double frame_rate, uint64_t offset) {
+  track_.frame_rate = frame_rate;
+  timing_.timescale = media_timescale_;
+  const double d = static_cast<double>(media_timescale_) / frame_rate;
+  if (d < 0.5) return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(media_timescale_) + " is finer than one frame");
+  BS_ASSIGN_OR_RETURN(const Mp4Timing own, Mp4TimingFor(frame_rate));
+  timing_.frame_duration = own.timescale == media_timescale_ ? own.frame_duration : static_cast<uint32_t>(d + 0.5);
+  const double movie_ts = movie_timescale_ ? movie_timescale_ : media_timescale_;
+  track_.first_frame = static_cast<uint32_t>(static_cast<double>(empty_edit_) / movie_ts * frame_rate + 0.5);
+  track_.duration_frames = (media_duration_ + timing_.frame_duration / 2) / timing_.frame_duration;
   return Status::Ok();
 }
 
@@ -640,13 +665,21 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
     return e;
   };
   while (true) {
-    if (have_track_ && !track_reported_) {
+    if (rate_pending_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= base_ + buf_.size()) {
+      const Pending& p = pending_.front();
+      auto fps = FbaSampleFrameRate(buf_.data() + (p.offset - base_), p.size);
+      if (!fps.ok()) return fail(Fail(p.offset, "box 'mdat': the FBA track's first sample: " + fps.error().message));
+      const Status st = SetTiming(*fps, p.offset);
+      if (!st.ok()) return fail(st.error());
+      rate_pending_ = false;
+    }
+    if (have_track_ && !rate_pending_ && !track_reported_) {
       track_reported_ = true;
       event->type = Mp4DemuxEventType::kTrack;
       return Mp4DemuxStatus::kEvent;
     }
     const uint64_t avail_end = base_ + buf_.size();
-    if (have_track_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= avail_end) {
+    if (have_track_ && !rate_pending_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= avail_end) {
       const Pending p = pending_.front();
       pending_.pop_front();
       if (p.offset < base_) return fail(Fail(p.offset, "internal: sample bytes dropped"));
@@ -710,6 +743,9 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
       if (base_ + buf_.size() == 0) return fail(MakeError(ErrorCode::kTruncated, "byte 0: empty input (no moov box)"));
       return fail(MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(avail_end) + ": the input ends without a moov box (an MP4 file, or a DASH init segment, must have one)"));
     }
+    if (rate_pending_ && pending_.empty()) {
+      return fail(MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(avail_end) + ": the FBA track has no samples (its frame rate is in the first one)"));
+    }
     if (!pending_.empty()) {
       const Pending& p = pending_.front();
       return fail(MakeError(ErrorCode::kTruncated, "byte " + std::to_string(p.offset) + ": box 'mdat': the input ends at byte " + std::to_string(avail_end) +
@@ -719,29 +755,48 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
   }
 }
 
-Result<BbaFile> ReadBbaFromMp4(const uint8_t* data, size_t size, const std::string& name) {
+Result<Mp4TrackSamples> ReadMp4Track(const uint8_t* data, size_t size, const std::string& name) {
   Mp4Demuxer d;
   d.Push(data, size);
   d.PushEnd();
-  BbaFile file;
+  Mp4TrackSamples out;
   Mp4DemuxEvent ev;
   while (true) {
     auto r = d.Next(&ev);
     if (!r.ok()) return MakeError(r.error().code, name + ": " + r.error().message);
     if (*r != Mp4DemuxStatus::kEvent) break;
     if (ev.type == Mp4DemuxEventType::kTrack) {
-      auto header = ParseBbaHeader(d.track().decoder_specific_info.data() + 1, d.track().decoder_specific_info.size() - 1);
-      if (!header.ok()) return MakeError(header.error().code, name + ": " + header.error().message);
-      file.header = std::move(*header);
-      file.model.type = d.track().model_type;
-      file.model.bytes = d.track().model;
+      out.track = d.track();
     } else {
-      BbaAccessUnit u;
-      u.frame_number = ev.sample.frame_number;
-      u.intra = ev.sample.sync;
-      u.bytes.assign(ev.sample.data, ev.sample.data + ev.sample.size);
-      file.units.push_back(std::move(u));
+      Mp4Sample s;
+      s.frame_number = ev.sample.frame_number;
+      s.duration_frames = ev.sample.duration_frames;
+      s.sync = ev.sample.sync;
+      s.bytes.assign(ev.sample.data, ev.sample.data + ev.sample.size);
+      out.samples.push_back(std::move(s));
     }
+  }
+  out.fragmented = d.fragmented();
+  return out;
+}
+
+Result<BbaFile> ReadBbaFromMp4(const uint8_t* data, size_t size, const std::string& name) {
+  BS_ASSIGN_OR_RETURN(Mp4TrackSamples t, ReadMp4Track(data, size, name));
+  if (t.track.kind != Mp4StreamKind::kBba) {
+    return MakeError(ErrorCode::kUnsupported, name + ": track " + std::to_string(t.track.track_id) + " is an FBA track (mp4v, MPEG-4 Visual), not a BBA track");
+  }
+  BbaFile file;
+  auto header = ParseBbaHeader(t.track.decoder_specific_info.data() + 1, t.track.decoder_specific_info.size() - 1);
+  if (!header.ok()) return MakeError(header.error().code, name + ": " + header.error().message);
+  file.header = std::move(*header);
+  file.model.type = t.track.model_type;
+  file.model.bytes = t.track.model;
+  for (Mp4Sample& s : t.samples) {
+    BbaAccessUnit u;
+    u.frame_number = s.frame_number;
+    u.intra = s.sync;
+    u.bytes = std::move(s.bytes);
+    file.units.push_back(std::move(u));
   }
   return file;
 }

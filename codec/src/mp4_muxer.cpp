@@ -42,8 +42,9 @@ std::vector<uint8_t> EsDescriptor(const Mp4TrackInfo& t, const Rates& r) {
   dsi.insert(dsi.end(), t.decoder_specific_info.begin(), t.decoder_specific_info.end());
   std::vector<uint8_t> dcd_body;
   BoxWriter d(&dcd_body);
-  d.U8(kMp4ObjectTypeAfx);
-  d.U8((kMp4StreamTypeScene << 2) | 0x01);  // upStream 0, reserved 1
+  const bool fba = t.kind == Mp4StreamKind::kFba;
+  d.U8(fba ? kMp4ObjectTypeVisual : kMp4ObjectTypeAfx);
+  d.U8(((fba ? kMp4StreamTypeVisual : kMp4StreamTypeScene) << 2) | 0x01);  // upStream 0, reserved 1
   d.U24(r.buffer);
   d.U32(r.max);
   d.U32(r.avg);
@@ -211,14 +212,20 @@ Status Moov(BoxWriter& w, const MoovPlan& p) {
   w.U16(0x55C4);  // 'und'
   w.U16(0);
   BS_RETURN_IF_ERROR(w.End());
+  const bool fba = t.kind == Mp4StreamKind::kFba;
   w.BeginFull(FourCC("hdlr"), 0, 0);
   w.U32(0);
-  w.U32(FourCC("sdsm"));
+  w.U32(fba ? FourCC("vide") : FourCC("sdsm"));  // FBA: a visual stream (SPEC-FBA §10)
   w.Zeros(12);
-  w.CString("bonestream BBA (AFX bone-based animation)");
+  w.CString(fba ? "bonestream FBA (MPEG-4 face and body animation)" : "bonestream BBA (AFX bone-based animation)");
   BS_RETURN_IF_ERROR(w.End());
   w.Begin(FourCC("minf"));
-  w.BeginFull(FourCC("nmhd"), 0, 0);
+  if (fba) {
+    w.BeginFull(FourCC("vmhd"), 0, 1);  // graphicsmode 0 (copy), opcolor 0
+    w.Zeros(8);
+  } else {
+    w.BeginFull(FourCC("nmhd"), 0, 0);
+  }
   BS_RETURN_IF_ERROR(w.End());
   w.Begin(FourCC("dinf"));
   w.BeginFull(FourCC("dref"), 0, 0);
@@ -230,9 +237,21 @@ Status Moov(BoxWriter& w, const MoovPlan& p) {
   w.Begin(FourCC("stbl"));
   w.BeginFull(FourCC("stsd"), 0, 0);
   w.U32(1);
-  w.Begin(FourCC("mp4s"));
+  w.Begin(fba ? FourCC("mp4v") : FourCC("mp4s"));
   w.Zeros(6);
   w.U16(1);  // data_reference_index
+  if (fba) {  // VisualSampleEntry fields (14496-12 §12.1.3): no picture, so 0 x 0
+    w.Zeros(16);
+    w.U16(0);           // width
+    w.U16(0);           // height
+    w.U32(0x00480000);  // 72 dpi
+    w.U32(0x00480000);
+    w.U32(0);
+    w.U16(1);           // frame_count
+    w.Zeros(32);        // compressorname
+    w.U16(0x0018);      // depth
+    w.U16(0xFFFF);      // pre_defined -1
+  }
   w.BeginFull(FourCC("esds"), 0, 0);
   w.Bytes(EsDescriptor(t, p.rates));
   BS_RETURN_IF_ERROR(w.End());

@@ -1,6 +1,7 @@
 #include "fba_jobs.hpp"
 
 #include "bba_stream_io.hpp"
+#include "mp4_io.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
+#include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/hanim_body.hpp"
 #include "tool_common.hpp"
@@ -115,12 +117,20 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   return r;
 }
 
+// The encoded stream as .fba, or as an MP4 FBA track (o.mp4).
+Status WriteFbaOutput(const FbaEncodeOptions& o, const std::vector<uint8_t>& fba) {
+  if (!o.mp4) return WriteOutput(o.outputs, o.output, fba);
+  auto mp4 = FbaToMp4(fba, o.mp4_options);
+  if (!mp4.ok()) return MakeError(mp4.error().code, o.output + ": " + mp4.error().message);
+  return WriteOutput(o.outputs, o.output, *mp4);
+}
+
 int RunBapToFba(const FbaEncodeOptions& o) {
   const char* tool = o.tool.c_str();
   auto r = EncodeBapToFba(o);
   if (!r.ok()) return ReportError(tool, r.error());
   for (const std::string& w : r->warnings) Warn(tool, w);
-  Status st = WriteOutput(o.outputs, o.output, r->encoded.bytes);
+  Status st = WriteFbaOutput(o, r->encoded.bytes);
   if (!st.ok()) return ReportError(tool, st.error());
   if (!o.recon.empty()) {
     st = WriteOutput(o.outputs, o.recon, codec::FormatBapText(ToText(r->encoded.recon, r->source.header.fps, Stem(o.recon))));
@@ -197,7 +207,7 @@ int RunFapToFba(const FbaEncodeOptions& o) {
   auto r = EncodeFapToFba(o);
   if (!r.ok()) return ReportError(tool, r.error());
   for (const std::string& w : r->warnings) Warn(tool, w);
-  Status st = WriteOutput(o.outputs, o.output, r->encoded.bytes);
+  Status st = WriteFbaOutput(o, r->encoded.bytes);
   if (!st.ok()) return ReportError(tool, st.error());
   if (!o.recon.empty()) {
     codec::FapText recon{r->source.header, r->encoded.face_recon};
@@ -215,6 +225,34 @@ int RunFapToFba(const FbaEncodeOptions& o) {
   return kExitOk;
 }
 
+namespace {
+// Only the components of BAPs the frames set are animated (the BBA encoder's masks).
+void MarkAnimated(const scene::HanimBody& body, const std::vector<codec::BapFrame>& frames, scene::Skeleton* skeleton) {
+  for (auto& b : skeleton->bones) b.animated = 0;
+  for (const codec::BapFrame& f : frames) {
+    for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
+      const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
+      if (f.has(n) && s.bone >= 0) {
+        auto& m = skeleton->bones[static_cast<size_t>(s.bone)].animated;
+        m = static_cast<codec::BoneMask>(m | (1u << s.component));
+      }
+    }
+  }
+}
+}  // namespace
+
+Result<scene::DecodedClip> DecodeFbaToClip(const std::vector<uint8_t>& fba, const std::string& name) {
+  auto d = codec::FbaDecoder().Decode(fba);
+  if (!d.ok()) return MakeError(d.error().code, name + ": " + d.error().message);
+  if ((d->object_mask & 2) == 0) return MakeError(ErrorCode::kInvalidArgument, name + ": the FBA stream carries only FAPs (face data), no body animation");
+  const scene::HanimBody body = scene::MakeDefaultHanimBody();
+  scene::DecodedClip clip;
+  clip.skeleton = body.skeleton;
+  clip.motion = scene::BapSequenceToMotion(body, codec::BapSequence{d->fps, d->frames});
+  MarkAnimated(body, d->frames, &clip.skeleton);
+  return clip;
+}
+
 Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings) {
   BS_ASSIGN_OR_RETURN(codec::BapText t, ReadSource(path, strict, warnings));
   const scene::HanimBody body = scene::MakeDefaultHanimBody();
@@ -222,17 +260,7 @@ Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vect
   clip.source = path;
   clip.skeleton = body.skeleton;
   clip.motion = scene::BapSequenceToMotion(body, t.ToSequence());
-  // only the components of BAPs the file sets are animated (the BBA encoder's masks)
-  for (auto& b : clip.skeleton.bones) b.animated = 0;
-  for (const codec::BapFrame& f : t.frames) {
-    for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
-      const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
-      if (f.has(n) && s.bone >= 0) {
-        auto& m = clip.skeleton.bones[static_cast<size_t>(s.bone)].animated;
-        m = static_cast<codec::BoneMask>(m | (1u << s.component));
-      }
-    }
-  }
+  MarkAnimated(body, t.frames, &clip.skeleton);
   clip.decimals = 5;  // 1e-5 rad
   if (warnings) clip.warnings = *warnings;
   return clip;
@@ -304,7 +332,9 @@ nlohmann::json FbaFramesJson(const codec::FbaDecoded& d) {
 
 int RunFbaDecode(const FbaDecodeOptions& o) {
   const char* tool = o.tool.c_str();
-  auto bytes = ReadInputBytes(o.input);  // "-": standard input
+  auto read = ReadInputBytes(o.input);  // "-": standard input
+  if (!read.ok()) return ReportError(tool, read.error());
+  auto bytes = FbaBytesOf(std::move(*read), o.input);  // an MP4 FBA track: its fba_object
   if (!bytes.ok()) return ReportError(tool, bytes.error());
   codec::FbaDecodeOptions dopt;
   dopt.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
@@ -367,7 +397,9 @@ int RunFbaDecode(const FbaDecodeOptions& o) {
 }
 
 Result<nlohmann::json> DescribeFba(const std::string& path) {
-  BS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, ReadFileBytes(path));
+  BS_ASSIGN_OR_RETURN(std::vector<uint8_t> read, ReadFileBytes(path));
+  const bool mp4 = codec::LooksLikeMp4(read.data(), read.size());
+  BS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, FbaBytesOf(std::move(read), path));
   auto d = codec::FbaDecoder().Decode(bytes);
   if (!d.ok()) return MakeError(d.error().code, path + ": " + d.error().message);
   nlohmann::json planes = nlohmann::json::array();
@@ -400,6 +432,7 @@ Result<nlohmann::json> DescribeFba(const std::string& path) {
   const double duration = Duration(d->frames, d->fps);
   const char* format = d->object_mask == 1 ? "MPEG-4 FBA (FAP)" : d->object_mask == 3 ? "MPEG-4 FBA (FAP+BAP)" : "MPEG-4 FBA (BAP)";
   return nlohmann::json{{"file", path},
+                        {"container", mp4 ? "mp4" : "fba"},
                         {"format", format},
                         {"fap_quant", d->fap_quant},
                         {"faps", faps_used},

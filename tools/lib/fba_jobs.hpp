@@ -13,6 +13,7 @@
 #include "bba_jobs.hpp"
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/codec/mp4_muxer.hpp"
 #include "bonestream/codec/status.hpp"
 #include "output_plan.hpp"
 
@@ -30,6 +31,8 @@ struct FbaEncodeOptions {
   bool standard_bqp = false;        // quantize with the "standard" BQP table (default: active)
   bool union_mask = false;          // one mask for the clip, unset BAPs hold (codec option)
   bool dct = false;                 // FBA DCT mode (coding_type 1, SPEC-FBA.md §7)
+  bool mp4 = false;                 // write the stream as an MP4 FBA track (SPEC-FBA §10)
+  codec::Mp4WriteOptions mp4_options;
   OutputPlan* outputs = nullptr;    // stages output, recon and stats (nullptr: write directly)
 };
 
@@ -59,6 +62,10 @@ Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vect
 
 int RunBapToFba(const FbaEncodeOptions& options);
 
+// An FBA stream's body animation as a clip of the default H-Anim body (sb_pose --stream on
+// an MP4 FBA track). Error for a FAP-only stream.
+Result<scene::DecodedClip> DecodeFbaToClip(const std::vector<uint8_t>& fba, const std::string& name);
+
 // .fap -> .fba (FAP-only stream, SPEC-FBA §9): options.quant is the fap_quant; --recon
 // writes a .fap file. The error is measured in FAP units over every low-level FAP and the
 // viseme blend / expression intensities the source sets.
@@ -78,7 +85,7 @@ int RunBapToBba(const FbaEncodeOptions& options, const BbaEncodeSettings& settin
 
 struct FbaDecodeOptions {
   std::string tool = "bba_decode";
-  std::string input;   // .fba
+  std::string input;   // .fba, or an MP4 file with an FBA track
   std::string output;  // .bap, .bvh, .json, or .fap (streams with FAPs)
   std::string format;  // the output format when `output` names none ("-"): bap, bvh, json, fap
   std::string stats;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "bonestream/codec/dash_mpd.hpp"
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/codec/mp4_demuxer.hpp"
 #include "tool_common.hpp"
@@ -46,6 +47,30 @@ Result<std::vector<uint8_t>> BbaToMp4(const codec::BbaFile& file, uint32_t end_f
   return codec::WriteMp4(track, codec::BbaSamples(file, end_frame), options);
 }
 
+bool IsFbaMp4File(const std::string& path) {
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok() || !codec::LooksLikeMp4(bytes->data(), bytes->size())) return false;
+  auto t = codec::ReadMp4Track(bytes->data(), bytes->size(), path);
+  return t.ok() && t->track.kind == codec::Mp4StreamKind::kFba;
+}
+
+Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name) {
+  if (!codec::LooksLikeMp4(bytes.data(), bytes.size())) return bytes;
+  BS_ASSIGN_OR_RETURN(codec::Mp4TrackSamples t, codec::ReadMp4Track(bytes.data(), bytes.size(), name));
+  if (t.track.kind != codec::Mp4StreamKind::kFba) {
+    return MakeError(ErrorCode::kUnsupported, name + ": track " + std::to_string(t.track.track_id) + " is a BBA track (mp4s, AFX), not an FBA track");
+  }
+  std::vector<std::vector<uint8_t>> samples;
+  samples.reserve(t.samples.size());
+  for (auto& s : t.samples) samples.push_back(std::move(s.bytes));
+  return codec::JoinFbaSamples(t.track.decoder_specific_info, samples);
+}
+
+Result<std::vector<uint8_t>> FbaToMp4(const std::vector<uint8_t>& fba, const codec::Mp4WriteOptions& options) {
+  BS_ASSIGN_OR_RETURN(const codec::FbaMp4Track t, codec::SplitFbaForMp4(fba.data(), fba.size()));
+  return codec::WriteMp4(t.track, t.samples, options);
+}
+
 std::string DashSegmentName(size_t number) { return "seg-" + std::to_string(number) + ".m4s"; }
 
 Result<DashPackage> PackageDash(const codec::BbaFile& file, uint32_t end_frame, double segment_seconds) {
@@ -53,6 +78,10 @@ Result<DashPackage> PackageDash(const codec::BbaFile& file, uint32_t end_frame, 
     BS_ASSIGN_OR_RETURN(end_frame, EndFrame(file));
   }
   BS_ASSIGN_OR_RETURN(const codec::Mp4TrackInfo track, codec::BbaTrackInfo(file));
+  return PackageDashTrack(track, codec::BbaSamples(file, end_frame), segment_seconds);
+}
+
+Result<DashPackage> PackageDashTrack(const codec::Mp4TrackInfo& track, const std::vector<codec::Mp4Sample>& samples, double segment_seconds) {
   BS_ASSIGN_OR_RETURN(const codec::Mp4Timing timing, codec::Mp4TimingFor(track.frame_rate));
   DashPackage out;
   codec::Mp4FragmentWriter writer;
@@ -62,9 +91,9 @@ Result<DashPackage> PackageDash(const codec::BbaFile& file, uint32_t end_frame, 
   mpd.codecs = codec::Mp4CodecsString(track.kind);
   mpd.init_name = kDashInitName;
   mpd.media_template = "seg-$Number$.m4s";
-  mpd.representation_id = "bba";
+  mpd.representation_id = track.kind == codec::Mp4StreamKind::kFba ? "fba" : "bba";
   double peak = 0;
-  for (const auto& group : codec::GroupSamples(codec::BbaSamples(file, end_frame), track.frame_rate, segment_seconds)) {
+  for (const auto& group : codec::GroupSamples(samples, track.frame_rate, segment_seconds)) {
     out.segments.emplace_back();
     BS_RETURN_IF_ERROR(writer.WriteFragment(group, true, &out.segments.back()));
     const uint32_t frames = group.back().frame_number + group.back().duration_frames - group.front().frame_number;

@@ -37,6 +37,15 @@ Result<uint32_t> EndFrame(const codec::BbaFile& file);
 // MP4 bytes of a BBA stream (end_frame 0: computed by decoding).
 Result<std::vector<uint8_t>> BbaToMp4(const codec::BbaFile& file, uint32_t end_frame, const codec::Mp4WriteOptions& options);
 
+// FBA tracks (SPEC-FBA §10). True when `path` is an MP4 file whose track is an FBA track
+// (false for any other file, or an MP4 file that does not parse: its reader reports that).
+bool IsFbaMp4File(const std::string& path);
+// The fba_object of a stream file's bytes: an .fba as it is, or an MP4 FBA track's DSI +
+// samples + end code. Errors name `name` (an MP4 BBA track: "not an FBA track").
+Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name);
+// MP4 bytes of an .fba stream (one FBA track, a sample per plane).
+Result<std::vector<uint8_t>> FbaToMp4(const std::vector<uint8_t>& fba, const codec::Mp4WriteOptions& options);
+
 struct DashPackage {
   std::vector<uint8_t> init;                   // init.mp4
   std::vector<std::vector<uint8_t>> segments;  // seg-1.m4s, seg-2.m4s, ...
@@ -47,5 +56,7 @@ inline constexpr const char* kDashMpdName = "stream.mpd";
 std::string DashSegmentName(size_t number);  // "seg-1.m4s" (numbers from 1)
 // Segments of at least `segment_seconds` (each starting at an intra unit; 0: one per intra unit).
 Result<DashPackage> PackageDash(const codec::BbaFile& file, uint32_t end_frame, double segment_seconds);
+// The same for any track (BBA or FBA) and its samples.
+Result<DashPackage> PackageDashTrack(const codec::Mp4TrackInfo& track, const std::vector<codec::Mp4Sample>& samples, double segment_seconds);
 
 }  // namespace bonestream::tools

@@ -161,8 +161,14 @@ typedef struct bs_event {
  * BS_DEMUX_MP4 (2): MP4 / DASH segments only. From MP4 the demuxer gives HEADER, MODEL (when
  * the track has a model item) and one UNIT per sample, then BS_END (no END record); an MP4
  * error (byte offset and box named in bs_demuxer_last_error) is a negative status and final;
- * bs_demuxer_reset and bs_demuxer_seek_offset are BS_ERR_UNSUPPORTED there. */
+ * bs_demuxer_reset and bs_demuxer_seek_offset are BS_ERR_UNSUPPORTED there.
+ * An MP4 file whose track is an FBA track (SPEC-FBA.md §10; bs_demuxer_track_kind =
+ * BS_TRACK_FBA): HEADER carries data/data_size = the decoder-specific info, each UNIT one
+ * fba_object_plane, and a last END event data/data_size = the end code: send the data of
+ * HEADER, of every UNIT and of END, in order, to a bs_fba_decoder (then flush it). */
 #define BS_DEMUX_MP4 2
+#define BS_TRACK_BBA 0
+#define BS_TRACK_FBA 1
 bs_status bs_demuxer_create(int join_mid_stream, bs_demuxer** out);
 void bs_demuxer_destroy(bs_demuxer* demuxer);
 bs_status bs_demuxer_push(bs_demuxer* demuxer, const uint8_t* data, size_t size);
@@ -176,6 +182,8 @@ bs_status bs_demuxer_reset(bs_demuxer* demuxer, uint64_t offset);
  * (BS_ERR_UNSUPPORTED when the stream has no index, or it was not read yet). */
 bs_status bs_demuxer_seek_offset(const bs_demuxer* demuxer, uint32_t frame, uint64_t* offset, uint32_t* unit_frame);
 int bs_demuxer_has_header(const bs_demuxer* demuxer);
+/* After HEADER: BS_TRACK_BBA or BS_TRACK_FBA (an MP4 FBA track); -1 before. */
+int bs_demuxer_track_kind(const bs_demuxer* demuxer);
 int bs_demuxer_truncated(const bs_demuxer* demuxer); /* after BS_END: no END record was seen */
 uint64_t bs_demuxer_damaged_bytes(const bs_demuxer* demuxer);
 const char* bs_demuxer_last_error(const bs_demuxer* demuxer);

@@ -1,4 +1,4 @@
-// Incremental MP4 reader for BBA tracks: push bytes in chunks of any size (one byte
+// Incremental MP4 reader for BBA and FBA tracks: push bytes in chunks of any size (one byte
 // works), pull the track description and then one sample (access unit) at a time. It takes
 //   * a progressive file (ftyp, moov, mdat; samples come out as their bytes arrive when moov
 //     is first; with mdat first they come out once moov has arrived, so the mdat is held),
@@ -74,6 +74,7 @@ class Mp4Demuxer {
   };
   Status ParseTopBox(uint32_t type, const uint8_t* payload, size_t size, uint64_t payload_offset, uint64_t box_offset);
   Status ParseMoov(const uint8_t* payload, size_t size, uint64_t offset);
+  Status SetTiming(double frame_rate, uint64_t offset);
   Status ParseMoof(const uint8_t* payload, size_t size, uint64_t offset, uint64_t moof_offset);
   Error Fail(uint64_t offset, const std::string& what);
   void Compact();
@@ -89,6 +90,9 @@ class Mp4Demuxer {
   Mp4TrackInfo track_;
   Mp4Timing timing_;
   Trex trex_;
+  uint32_t media_timescale_ = 0, movie_timescale_ = 0;
+  uint64_t media_duration_ = 0, empty_edit_ = 0;
+  bool rate_pending_ = false;    // FBA: timing waits for the first sample (its frame rate)
   uint64_t next_dts_ = 0;        // fragmented: decode time after the last fragment
   uint64_t hold_from_ = ~0ull;   // progressive with mdat before moov: keep bytes from here
   std::deque<Pending> pending_;
@@ -97,6 +101,14 @@ class Mp4Demuxer {
   bool failed_ = false;
   Error failure_;
 };
+
+// The whole of an MP4 file's BBA or FBA track: its description and every sample.
+struct Mp4TrackSamples {
+  Mp4TrackInfo track;
+  std::vector<Mp4Sample> samples;
+  bool fragmented = false;
+};
+Result<Mp4TrackSamples> ReadMp4Track(const uint8_t* data, size_t size, const std::string& name);
 
 // The whole of an MP4 BBA track as a BbaFile (header from the DSI, model from the meta item,
 // one unit per sample). `name` prefixes messages.

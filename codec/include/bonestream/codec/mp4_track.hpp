@@ -14,16 +14,18 @@
 
 namespace bonestream::codec {
 
-// The kinds of track written and read. (An FBA track — MPEG-4 Visual streamType 0x04,
-// objectTypeIndication 0x20 — is not written yet.)
+// The kinds of track written and read.
 enum class Mp4StreamKind : uint8_t {
   kBba = 0,  // AFX bone-based animation: streamType 0x03, objectTypeIndication 0x05, DSI[0] = 0x07
+  kFba = 1,  // MPEG-4 FBA object (SPEC-FBA §10): handler 'vide', 'mp4v', streamType 0x04, objectTypeIndication 0x20
 };
 
 // 14496-1 DecoderConfigDescriptor values (SPEC.md; GPAC constants.h names).
 inline constexpr uint8_t kMp4StreamTypeScene = 0x03;    // GF_STREAM_SCENE
 inline constexpr uint8_t kMp4ObjectTypeAfx = 0x05;      // GPAC_OTI_SCENE_AFX
 inline constexpr uint8_t kAfxObjectCodeBba = 0x07;      // GPAC_AFX_BBA
+inline constexpr uint8_t kMp4StreamTypeVisual = 0x04;   // GF_STREAM_VISUAL
+inline constexpr uint8_t kMp4ObjectTypeVisual = 0x20;   // GPAC_OTI_VIDEO_MPEG4_PART2 (14496-2 Visual, FBA included)
 
 // Media timescale and the duration of one frame in it: timescale / frame_duration is the
 // frame rate when that is a ratio of small integers (120 -> 120/1, 29.97 -> 30000/1001);
@@ -39,9 +41,9 @@ Result<Mp4Timing> Mp4TimingFor(double frame_rate);
 // What a track carries besides its samples.
 struct Mp4TrackInfo {
   Mp4StreamKind kind = Mp4StreamKind::kBba;
-  double frame_rate = 30.0;      // BBA: the header's frame_rate
+  double frame_rate = 30.0;      // BBA: the header's frame_rate; FBA: the first intra plane's
   uint32_t first_frame = 0;      // frame number of the first sample (an empty edit before it)
-  std::vector<uint8_t> decoder_specific_info;  // BBA: 0x07 + SerializeBbaHeader bytes
+  std::vector<uint8_t> decoder_specific_info;  // BBA: 0x07 + SerializeBbaHeader bytes; FBA: kFbaDsiBytes
   BbaModelType model_type = BbaModelType::kNone;  // the model item (trak/meta)
   std::vector<uint8_t> model;
   // Filled by the demuxer: the track's ID, its handler and sample entry types.
