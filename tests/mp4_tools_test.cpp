@@ -289,3 +289,79 @@ TEST_F(Mp4Tools, Mp4BoxJsReadsEveryFileTheToolsWrite) {
   ASSERT_EQ(RunTool("bba_decode " + files[0].bba + " -o " + Path("ref.bvh")), 0);
   EXPECT_EQ(Slurp(Path("by_mp4box.bvh")), Slurp(Path("ref.bvh")));
 }
+
+// FBA tracks (SPEC-FBA §10): bap_encode .bap -> .mp4 (progressive, moov last, fragmented),
+// .fba -> .mp4, bba_package .fba; mp4box.js reads each: handler vide, entry mp4v, streamType 4,
+// OTI 0x20, the DSI, one sample per plane of the .fba (bba_info --json), sync = intra planes,
+// durations from the frame numbers; bba_decode of every file = bba_decode of the .fba.
+TEST_F(Mp4Tools, FbaTracksReadByMp4BoxJsAndDecoded) {
+  const std::string bap = BONESTREAM_SOURCE_DIR "/data/cmu_01_01_walk.bap";
+  ASSERT_EQ(RunTool("bap_encode " + bap + " -o " + Path("w.fba") + " --intra-period 25"), 0);
+  ASSERT_EQ(RunTool("bba_decode " + Path("w.fba") + " -o " + Path("ref.json")), 0);
+  const std::string ref = Slurp(Path("ref.json"));
+  const auto info = RunToolCaptured("bba_info " + Path("w.fba") + " --json");
+  ASSERT_EQ(info.code, 0) << info.out;
+  const auto planes = nlohmann::json::parse(info.out.substr(info.out.find('{')))["planes"];
+  ASSERT_GT(planes.size(), 100u);
+  std::vector<std::string> files;
+  for (const std::string layout : {"", " --no-faststart", " --fragment 1"}) {
+    files.push_back(Path("w" + std::to_string(files.size()) + ".mp4"));
+    ASSERT_EQ(RunTool("bap_encode " + bap + " -o " + files.back() + " --intra-period 25" + layout), 0);
+  }
+  files.push_back(Path("remux.mp4"));
+  ASSERT_EQ(RunTool("bap_encode " + Path("w.fba") + " -o " + files.back()), 0);
+  ASSERT_EQ(RunTool("bba_package " + Path("w.fba") + " -o " + Path("dash") + " --segment 1"), 0);
+  EXPECT_NE(Slurp(Path("dash/stream.mpd")).find("codecs=\"mp4v.20\""), std::string::npos);
+  std::vector<std::string> parts = {Path("dash/init.mp4")};
+  for (int n = 1; fs::exists(Path("dash/seg-" + std::to_string(n) + ".m4s")); ++n) parts.push_back(Path("dash/seg-" + std::to_string(n) + ".m4s"));
+  ASSERT_GT(parts.size(), 3u);  // an intra plane every 25 frames, segments of >= 1 s
+  Concat(parts, Path("dash.mp4"));
+  files.push_back(Path("dash.mp4"));
+  for (const auto& f : files) {
+    SCOPED_TRACE(f);
+    const auto dec = RunToolCaptured("bba_decode " + f + " -o " + Path("got.json"));
+    ASSERT_EQ(dec.code, 0) << dec.out;
+    EXPECT_EQ(Slurp(Path("got.json")), ref);
+    const auto i = RunToolCaptured("bba_info " + f + " --json");
+    ASSERT_EQ(i.code, 0) << i.out;
+    EXPECT_EQ(nlohmann::json::parse(i.out.substr(i.out.find('{')))["container"], "mp4");
+  }
+  if (std::system("command -v node >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "node is not installed: mp4box.js cannot run (scripts/install-deps.sh installs npm and node)";
+  }
+  ASSERT_TRUE(fs::exists(kJs + "/node_modules/mp4box")) << "node is installed but mp4box is not: run scripts/install-deps.sh (npm ci in tests/js)";
+  std::string args;
+  for (const auto& f : files) args += " " + f;
+  const auto run = tool_test::RunShellCaptured("node " + kJs + "/check_mp4.js info" + args + " 2>/dev/null");
+  ASSERT_EQ(run.code, 0) << run.out;
+  std::istringstream lines(run.out);
+  std::string line;
+  size_t k = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    ASSERT_LT(k, files.size());
+    SCOPED_TRACE(files[k]);
+    const auto doc = nlohmann::json::parse(line);
+    ASSERT_EQ(doc["tracks"].size(), 1u);
+    const auto& t = doc["tracks"][0];
+    EXPECT_EQ(t["handler"], "vide");
+    EXPECT_EQ(t["sample_entry"], "mp4v");
+    EXPECT_EQ(t["stream_type"], 4);
+    EXPECT_EQ(t["object_type"], 0x20);
+    EXPECT_EQ(t["dsi"], "000001ba7f");  // fba_object start code + next_start_code() stuffing
+    EXPECT_EQ(t["timescale"], 30);       // the clip's 30 fps: one tick a frame
+    ASSERT_EQ(t["samples"], planes.size());
+    std::vector<size_t> sync;
+    for (size_t p = 0; p < planes.size(); ++p) {
+      if (planes[p]["intra"].get<bool>()) sync.push_back(p);
+      EXPECT_EQ(t["dts"][p], planes[p]["frame"]) << p;
+      if (p + 1 < planes.size()) {
+        EXPECT_EQ(t["durations"][p], planes[p + 1]["frame"].get<int>() - planes[p]["frame"].get<int>()) << p;
+      }
+    }
+    EXPECT_EQ(t["sync"].get<std::vector<size_t>>(), sync);
+    EXPECT_EQ(t["durations"][planes.size() - 1], 1);
+    ++k;
+  }
+  EXPECT_EQ(k, files.size());
+}
