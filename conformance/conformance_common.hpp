@@ -24,6 +24,7 @@
 #include "bonestream/codec/fap_table.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/iso_box.hpp"
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/codec/status.hpp"
 
@@ -449,8 +450,22 @@ inline Result<Decoded> DecodeFbaConformance(const std::vector<uint8_t>& bytes, c
   return out;
 }
 
+// An .mp4 stream with an FBA track (SPEC-FBA §10): the fba_object it carries (DSI + samples
+// + end code), its features prefixed like a BBA track's.
+inline Result<Decoded> DecodeFbaMp4Conformance(const codec::Mp4TrackSamples& t, const std::vector<uint8_t>& bytes, const std::string& name) {
+  std::vector<std::vector<uint8_t>> samples;
+  for (const auto& s : t.samples) samples.push_back(s.bytes);
+  BS_ASSIGN_OR_RETURN(Decoded out, DecodeFbaConformance(codec::JoinFbaSamples(t.track.decoder_specific_info, samples), name));
+  out.features = std::string(HasTopLevelBox(bytes, codec::FourCC("moof")) ? "mp4 mp4_fragmented " : "mp4 ") + out.features;
+  return out;
+}
+
 inline Result<Decoded> DecodeConformance(const std::vector<uint8_t>& bytes, const std::string& name) {
   if (EndsWith(name, ".fba")) return DecodeFbaConformance(bytes, name);
+  if (EndsWith(name, ".mp4")) {
+    BS_ASSIGN_OR_RETURN(codec::Mp4TrackSamples t, codec::ReadMp4Track(bytes.data(), bytes.size(), name));
+    if (t.track.kind == codec::Mp4StreamKind::kFba) return DecodeFbaMp4Conformance(t, bytes, name);
+  }
   return DecodeBbaConformance(bytes, name);
 }
 
