@@ -105,10 +105,7 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
   bool have_extent = false;
   std::vector<uint8_t> idat;
   BoxCursor iloc_at(nullptr, 0, 0, "");
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  BS_RETURN_IF_ERROR(c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     if (type == FourCC("hdlr")) {
       BS_RETURN_IF_ERROR(b.Skip(8));
       BS_RETURN_IF_ERROR(b.U32(&handler));
@@ -124,15 +121,12 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
     } else if (type == FourCC("iinf")) {
       BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
       BS_RETURN_IF_ERROR(b.Skip(version == 0 ? 2 : 4));
-      while (b.remaining() > 0) {
-        uint32_t etype = 0;
-        BoxCursor e(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&etype, &e));
-        if (etype != FourCC("infe")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t etype, BoxCursor& e) -> Status {
+        if (etype != FourCC("infe")) return Status::Ok();
         uint8_t ev = 0;
         uint32_t ef = 0;
         BS_RETURN_IF_ERROR(e.FullBoxHeader(&ev, &ef));
-        if (ev < 2) continue;
+        if (ev < 2) return Status::Ok();
         uint32_t id = 0, item_type = 0;
         if (ev == 2) {
           uint16_t id16 = 0;
@@ -147,13 +141,15 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
         BS_RETURN_IF_ERROR(e.CString(&name));
         BS_RETURN_IF_ERROR(e.CString(&ct));
         if (item_type == FourCC("mime") && (primary == 0 || id == primary)) content_type = ct;
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("iloc")) {
       iloc_at = b;
     } else if (type == FourCC("idat")) {
       BS_RETURN_IF_ERROR(b.Bytes(b.remaining(), &idat));
     }
-  }
+    return Status::Ok();
+  }));
   if (handler != FourCC("bsmo")) return Status::Ok();  // someone else's metadata
   BoxCursor b = iloc_at;
   if (b.path().empty()) return c.Fail(ErrorCode::kCorrupt, "the model meta box has no iloc box");
@@ -242,10 +238,7 @@ Status ReadCount(BoxCursor& b, uint32_t* n, size_t entry_bytes) {
 }
 
 Status ParseStbl(BoxCursor c, TrakInfo* t) {
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  return c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0, n = 0;
     if (type == FourCC("stsd")) {
@@ -257,12 +250,7 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
       if (t->entry == FourCC("mp4s") || t->entry == FourCC("mp4v")) {
         // SampleEntry (8 bytes), and for mp4v the VisualSampleEntry fields (70 bytes)
         BS_RETURN_IF_ERROR(e.Skip(t->entry == FourCC("mp4v") ? 78 : 8));
-        while (e.remaining() > 0) {
-          uint32_t et = 0;
-          BoxCursor eb(nullptr, 0, 0, "");
-          BS_RETURN_IF_ERROR(e.Child(&et, &eb));
-          if (et == FourCC("esds")) BS_RETURN_IF_ERROR(ParseEsds(eb, &t->esds));
-        }
+        BS_RETURN_IF_ERROR(e.ForEachChild([&](uint32_t et, BoxCursor& eb) { return et == FourCC("esds") ? ParseEsds(eb, &t->esds) : Status::Ok(); }));
       }
     } else if (type == FourCC("stts")) {
       BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
@@ -307,15 +295,12 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
         }
       }
     }
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 Status ParseTrak(BoxCursor c, TrakInfo* t) {
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  return c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0;
     if (type == FourCC("tkhd")) {
@@ -323,15 +308,12 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
       BS_RETURN_IF_ERROR(b.Skip(version == 1 ? 16 : 8));
       BS_RETURN_IF_ERROR(b.U32(&t->id));
     } else if (type == FourCC("edts")) {
-      uint32_t et = 0;
-      BoxCursor e(nullptr, 0, 0, "");
-      while (b.remaining() > 0) {
-        BS_RETURN_IF_ERROR(b.Child(&et, &e));
-        if (et != FourCC("elst")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t et, BoxCursor& e) -> Status {
+        if (et != FourCC("elst")) return Status::Ok();
         BS_RETURN_IF_ERROR(e.FullBoxHeader(&version, &flags));
         uint32_t n = 0;
         BS_RETURN_IF_ERROR(e.U32(&n));
-        if (n == 0) continue;
+        if (n == 0) return Status::Ok();
         uint64_t dur = 0, media_time = 0;
         if (version == 1) {
           BS_RETURN_IF_ERROR(e.U64(&dur));
@@ -344,12 +326,10 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
           media_time = m32 == 0xFFFFFFFFu ? ~0ull : m32;
         }
         if (media_time == ~0ull) t->empty_edit = dur;
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("mdia")) {
-      while (b.remaining() > 0) {
-        uint32_t mt = 0;
-        BoxCursor m(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&mt, &m));
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t mt, BoxCursor& m) -> Status {
         if (mt == FourCC("mdhd")) {
           BS_RETURN_IF_ERROR(m.FullBoxHeader(&version, &flags));
           BS_RETURN_IF_ERROR(m.Skip(version == 1 ? 16 : 8));
@@ -365,19 +345,15 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
           BS_RETURN_IF_ERROR(m.Skip(8));
           BS_RETURN_IF_ERROR(m.U32(&t->handler));
         } else if (mt == FourCC("minf")) {
-          while (m.remaining() > 0) {
-            uint32_t it = 0;
-            BoxCursor i(nullptr, 0, 0, "");
-            BS_RETURN_IF_ERROR(m.Child(&it, &i));
-            if (it == FourCC("stbl")) BS_RETURN_IF_ERROR(ParseStbl(i, t));
-          }
+          BS_RETURN_IF_ERROR(m.ForEachChild([&](uint32_t it, BoxCursor& i) { return it == FourCC("stbl") ? ParseStbl(i, t) : Status::Ok(); }));
         }
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("meta")) {
       BS_RETURN_IF_ERROR(ParseModelMeta(b, &t->model));
     }
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 bool IsBbaTrack(const TrakInfo& t) {
@@ -433,10 +409,7 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
   std::vector<TrakInfo> traks;
   bool mvex = false;
   std::vector<std::pair<uint32_t, Trex>> trexes;
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  BS_RETURN_IF_ERROR(c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0;
     if (type == FourCC("mvhd")) {
@@ -448,11 +421,8 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
       BS_RETURN_IF_ERROR(ParseTrak(b, &traks.back()));
     } else if (type == FourCC("mvex")) {
       mvex = true;
-      while (b.remaining() > 0) {
-        uint32_t xt = 0;
-        BoxCursor x(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&xt, &x));
-        if (xt != FourCC("trex")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t xt, BoxCursor& x) -> Status {
+        if (xt != FourCC("trex")) return Status::Ok();
         BS_RETURN_IF_ERROR(x.FullBoxHeader(&version, &flags));
         uint32_t id = 0, sdi = 0;
         Trex t;
@@ -462,9 +432,11 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
         BS_RETURN_IF_ERROR(x.U32(&t.size));
         BS_RETURN_IF_ERROR(x.U32(&t.flags));
         trexes.push_back({id, t});
-      }
+        return Status::Ok();
+      }));
     }
-  }
+    return Status::Ok();
+  }));
   const TrakInfo* ours = nullptr;
   std::string names;
   for (const TrakInfo& t : traks) {
@@ -570,11 +542,8 @@ Status Mp4Demuxer::SetTiming(double frame_rate, uint64_t offset) {
 Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offset, uint64_t moof_offset) {
   if (!have_track_) return Fail(moof_offset, "box 'moof' before the moov box (a fragment needs its init segment first)");
   BoxCursor c(payload, size, offset, "moof");
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor traf(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &traf));
-    if (type != FourCC("traf")) continue;
+  return c.ForEachChild([&](uint32_t traf_type, BoxCursor& traf) -> Status {
+    if (traf_type != FourCC("traf")) return Status::Ok();
     uint32_t track_id = 0, tf_flags = 0;
     uint64_t base = moof_offset;
     Trex def = trex_;
@@ -582,9 +551,7 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
     uint64_t dts = next_dts_;
     uint64_t data_at = 0;
     bool first_trun = true;
-    while (traf.remaining() > 0) {
-      BoxCursor b(nullptr, 0, 0, "");
-      BS_RETURN_IF_ERROR(traf.Child(&type, &b));
+    BS_RETURN_IF_ERROR(traf.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
       uint8_t version = 0;
       uint32_t flags = 0;
       if (type == FourCC("tfhd")) {
@@ -597,7 +564,7 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
         if (tf_flags & 0x10) BS_RETURN_IF_ERROR(b.U32(&def.size));
         if (tf_flags & 0x20) BS_RETURN_IF_ERROR(b.U32(&def.flags));
       } else if (!ours) {
-        continue;
+        return Status::Ok();
       } else if (type == FourCC("tfdt")) {
         BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
         if (version == 1) {
@@ -644,11 +611,12 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
           pending_.push_back(p);
         }
       }
-    }
+      return Status::Ok();
+    }));
     (void)have_tfdt;
     if (ours) next_dts_ = dts;
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 Status Mp4Demuxer::ParseTopBox(uint32_t type, const uint8_t* payload, size_t size, uint64_t payload_offset, uint64_t box_offset) {

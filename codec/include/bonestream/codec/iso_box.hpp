@@ -86,6 +86,18 @@ class BoxCursor {
   Status FullBoxHeader(uint8_t* version, uint32_t* flags);
   // The next child box: a cursor over its payload (path extended with its type).
   Status Child(uint32_t* type, BoxCursor* child);
+  // Every child box to the end of the payload, in order: fn(uint32_t type, BoxCursor& child)
+  // returns a Status; the first error (a malformed child or fn's) stops the walk.
+  template <typename Fn>
+  Status ForEachChild(Fn&& fn) {
+    while (remaining() > 0) {
+      uint32_t type = 0;
+      BoxCursor child(nullptr, 0, 0, "");
+      BS_RETURN_IF_ERROR(Child(&type, &child));
+      BS_RETURN_IF_ERROR(fn(type, child));
+    }
+    return Status::Ok();
+  }
 
   // Error at the current position ("byte N: path: what").
   Error Fail(ErrorCode code, const std::string& what) const;
