@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "bonestream/codec/file_io.hpp"
 #include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/codec/mp4_muxer.hpp"
+#include "../tools/lib/fba_jobs.hpp"
 #include "real_bap_files.hpp"
 
 namespace {
@@ -246,6 +248,32 @@ TEST(FbaMp4, TracksOfTheOtherKindAreNamed) {
   auto rb = ReadMp4Track(bad.data(), bad.size(), "bad.mp4");
   ASSERT_FALSE(rb.ok());
   EXPECT_NE(rb.error().message.find("the FBA track's first sample"), std::string::npos) << rb.error().message;
+}
+
+// sb_pose --stream on an MP4 FBA track: the track's body animation as a clip of the default
+// H-Anim body equals the .bap source's clip (LoadBapClip, no codec) within the quantizer step.
+TEST(FbaMp4, TrackAsHanimClipMatchesTheSource) {
+  const std::string bap = BONESTREAM_SOURCE_DIR "/data/cmu_01_01_walk.bap";
+  const FbaEncoded e = Encode(bap);
+  auto t = SplitFbaForMp4(e.bytes.data(), e.bytes.size());
+  ASSERT_TRUE(t.ok());
+  auto mp4 = WriteMp4(t->track, t->samples);
+  ASSERT_TRUE(mp4.ok());
+  auto clip = tools::DecodeFbaToClip(FbaOfMp4(*mp4), "walk.mp4");
+  ASSERT_TRUE(clip.ok()) << clip.error().ToString();
+  auto source = tools::LoadBapClip(bap, false, nullptr);
+  ASSERT_TRUE(source.ok()) << source.error().ToString();
+  ASSERT_EQ(clip->skeleton.bones.size(), source->skeleton.bones.size());
+  for (size_t b = 0; b < clip->skeleton.bones.size(); ++b) EXPECT_EQ(clip->skeleton.bones[b].animated, source->skeleton.bones[b].animated) << b;
+  ASSERT_EQ(clip->motion.frames.size(), source->motion.frames.size());
+  EXPECT_DOUBLE_EQ(clip->motion.frame_time, source->motion.frame_time);
+  double worst = 0;
+  for (size_t f = 0; f < clip->motion.frames.size(); ++f)
+    for (size_t b = 0; b < clip->motion.frames[f].size(); ++b)
+      for (size_t c = 0; c < clip->motion.frames[f][b].size(); ++c)
+        worst = std::max(worst, std::abs(clip->motion.frames[f][b][c] - source->motion.frames[f][b][c]));
+  EXPECT_LT(worst, 0.01);  // bap_quant 1: steps of a few 1e-5 rad
+  EXPECT_GT(worst, 0.0);   // (but not the source itself)
 }
 
 }  // namespace

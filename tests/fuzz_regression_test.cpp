@@ -1,7 +1,7 @@
 // Replays every input the fuzzers ever found (fuzz/regression/<target>/*) through the same
 // entry points as the libFuzzer targets (fuzz/fuzz_targets.hpp), in the normal test build and
 // under ASan+UBSan (make test). Also feeds every conformance stream, valid and malformed, to
-// the stream targets. None may crash, leak or hang.
+// the stream targets (.bba to bba and rans, .fba to fba, .mp4 to mp4). None may crash, leak or hang.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -49,6 +49,8 @@ TEST(FuzzSeeds, ConformanceStreamsRunThroughTheStreamTargets) {
   for (const char* d : {"streams", "negative"}) {
     n += ReplayDir(kRoot / "conformance" / d, FuzzBbaFile, ".bba");
     n += ReplayDir(kRoot / "conformance" / d, FuzzFba, ".fba");
+    n += ReplayDir(kRoot / "conformance" / d, FuzzMp4, ".mp4");
+    n += ReplayDir(kRoot / "conformance" / d, FuzzRansUnits, ".bba");  // the fuzzer's seeds are the rANS ones; any .bba is an input
   }
   EXPECT_GT(n, 50u);
 }
