@@ -17,7 +17,10 @@
 #include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/crc32.hpp"
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/fba_stream.hpp"
+#include "bonestream/codec/fba_stream_decoder.hpp"
+#include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/gltf_io.hpp"
 #include "bonestream/scene/sb_text.hpp"
@@ -131,6 +134,103 @@ inline void FuzzFba(const uint8_t* data, size_t size) {
   (void)decoder.Decode(data, size);
 }
 
+// MP4 (progressive, fragmented, DASH segments): the incremental demuxer fed in chunks of
+// `chunk` bytes, and whatever track it yields decoded as it comes: a BBA track's samples
+// through BbaDecoder (header from the DSI), an FBA track's DSI + samples + end code through
+// FbaStreamDecoder.
+inline void DemuxMp4Image(const uint8_t* data, size_t size, size_t chunk) {
+  codec::Mp4Demuxer demux;
+  codec::BbaDecoder bba;
+  bool bba_ready = false;
+  codec::FbaStreamDecoder fba;
+  codec::BbaDecodedFrame frame;
+  codec::BapFrame plane;
+  size_t frames = 0;
+  auto drain_fba = [&] {
+    while (frames < (1u << 16)) {
+      auto r = fba.Receive(&plane);
+      if (!r.ok() || *r != codec::FbaReceive::kFrame) break;
+      ++frames;
+    }
+  };
+  auto drain_bba = [&] {
+    while (frames < (1u << 16) && bba.ReceiveFrame(&frame) == codec::BbaReceiveStatus::kFrame) ++frames;
+  };
+  auto pull = [&]() -> bool {  // true at the end of the input
+    codec::Mp4DemuxEvent ev;
+    while (true) {
+      auto r = demux.Next(&ev);
+      if (!r.ok() || *r != codec::Mp4DemuxStatus::kEvent) return r.ok() && *r == codec::Mp4DemuxStatus::kEnd;
+      const codec::Mp4TrackInfo& t = demux.track();
+      const std::vector<uint8_t>& dsi = t.decoder_specific_info;
+      if (ev.type == codec::Mp4DemuxEventType::kTrack) {
+        if (t.kind == codec::Mp4StreamKind::kBba && dsi.size() > 1) {
+          auto h = codec::ParseBbaHeader(dsi.data() + 1, dsi.size() - 1);
+          bba_ready = h.ok() && bba.Init(*h).ok();
+        } else if (t.kind == codec::Mp4StreamKind::kFba) {
+          (void)fba.Send(dsi);
+        }
+      } else if (t.kind == codec::Mp4StreamKind::kBba) {
+        if (!bba_ready) continue;
+        (void)bba.SendUnit(codec::BbaUnitView{ev.sample.frame_number, ev.sample.sync, ev.sample.data, ev.sample.size});
+        drain_bba();
+      } else {
+        (void)fba.Send(ev.sample.data, ev.sample.size);
+        drain_fba();
+      }
+    }
+  };
+  for (size_t pos = 0; pos < size; pos += chunk) {
+    demux.Push(data + pos, std::min(chunk, size - pos));
+    if (pull()) break;
+  }
+  demux.PushEnd();
+  const bool end = pull();
+  if (end && demux.have_track() && demux.track().kind == codec::Mp4StreamKind::kFba) {
+    (void)fba.Send(codec::kFbaEndCodeBytes, sizeof codec::kFbaEndCodeBytes);
+    fba.Flush();
+    drain_fba();
+  }
+  if (bba_ready) {
+    bba.Flush();
+    drain_bba();
+  }
+}
+
+inline void FuzzMp4(const uint8_t* data, size_t size) {
+  DemuxMp4Image(data, size, size > 0 ? size : 1);  // one push
+  DemuxMp4Image(data, size, 7);                     // small chunks: every partial-box path
+  auto t = codec::ReadMp4Track(data, size, "fuzz.mp4");
+  if (t.ok() && t->track.kind == codec::Mp4StreamKind::kFba) {
+    std::vector<std::vector<uint8_t>> samples;
+    for (auto& s : t->samples) samples.push_back(std::move(s.bytes));
+    const std::vector<uint8_t> fba = codec::JoinFbaSamples(t->track.decoder_specific_info, samples);
+    // the writer's side: cutting the joined stream into samples again must not crash either
+    (void)codec::SplitFbaForMp4(fba.data(), fba.size());
+  }
+}
+
+// rANS-profile units (SPEC.md §10): a .bba image (CRCs rewritten) whose predictive header is
+// switched to the rANS entropy coder, so that every unit it carries, damaged or not, goes
+// through the rANS value decoder; seeded from the conformance rANS streams.
+inline void FuzzRansUnits(const uint8_t* data, size_t size) {
+  const std::vector<uint8_t> fixed = FixBbaCrcs(data, size);
+  auto file = codec::ParseBbaFile(fixed.data(), fixed.size(), "fuzz.bba");
+  if (!file.ok() || file->header.mode != codec::BbaCodingMode::kPredictive) return;
+  file->header.entropy_coder = codec::BbaEntropyCoder::kRans;
+  file->header.version = file->header.WrittenVersion();
+  if (!file->header.Validate().ok()) return;
+  for (const auto& u : file->units) (void)codec::InspectBbaUnit(file->header, u);
+  codec::BbaDecoder decoder;
+  if (!decoder.Init(file->header).ok()) return;
+  std::vector<codec::BbaDecodedFrame> frames;
+  for (const auto& u : file->units) {
+    (void)DecodeUnitInto(decoder, u, &frames);
+    if (frames.size() > 4096) frames.clear();
+  }
+  (void)codec::DecodeBbaUnits(*file, file->SeekUnit(file->units.empty() ? 0 : file->units.back().frame_number / 2));
+}
+
 inline std::string_view Text(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
 
 inline void FuzzBvh(const uint8_t* data, size_t size) { (void)scene::ParseBvh(Text(data, size), "fuzz.bvh"); }
@@ -172,7 +272,8 @@ struct Target {
 
 inline constexpr Target kTargets[] = {
     {"bba", FuzzBbaFile}, {"fba", FuzzFba}, {"bvh", FuzzBvh}, {"bap_text", FuzzBapText},
-    {"gltf", FuzzGltf},   {"sb_text", FuzzSbText}, {"sbm", FuzzSbm},
+    {"gltf", FuzzGltf},   {"sb_text", FuzzSbText}, {"sbm", FuzzSbm},    {"mp4", FuzzMp4},
+    {"rans", FuzzRansUnits},
 };
 
 }  // namespace bonestream::fuzz

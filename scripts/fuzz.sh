@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 SECONDS_EACH=${FUZZ_SECONDS:-60}
 BUILD=${FUZZ_BUILD:-build-fuzz}
-TARGETS=${FUZZ_TARGETS:-"bba fba bvh bap_text gltf sb_text sbm"}
+TARGETS=${FUZZ_TARGETS:-"bba fba bvh bap_text gltf sb_text sbm mp4 rans"}
 SHARED="$ROOT/../shared/data"
 
 if ! command -v clang++ >/dev/null; then
@@ -38,6 +38,8 @@ seeds() {
     gltf) ls tests/data/*.gl* tests/data/*/*.gl* data/*.gl* 2>/dev/null; ls "$SHARED"/gltf/* 2>/dev/null | head -10 ;;
     sb_text) ls tests/data/scenes/* data/*.bt data/*.wrl 2>/dev/null ;;
     sbm) ls tests/data/*.sbm tests/data/*/*.sbm data/*.sbm 2>/dev/null ;;
+    mp4) ls conformance/streams/*.mp4 conformance/negative/*.mp4 2>/dev/null ;;
+    rans) ls conformance/streams/*rans*.bba conformance/negative/*rans*.bba 2>/dev/null ;;
   esac
 }
 

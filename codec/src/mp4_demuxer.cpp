@@ -12,6 +12,10 @@ namespace bonestream::codec {
 namespace {
 
 constexpr uint64_t kMaxMetaBox = 64ull << 20;  // moov / moof held whole: 64 MiB at most
+// Samples of one track (a progressive table, or those of fragments waiting for their bytes):
+// 4 Mi = 9.7 hours at 120 frames/s. A table with no per-sample fields (a fixed stsz size, a
+// trun without sizes) could otherwise claim 2^32 samples in a few bytes.
+constexpr uint64_t kMaxSamples = 1ull << 22;
 
 // 14496-1 expandable descriptor size.
 Status DescriptorSize(BoxCursor& c, uint32_t* size) {
@@ -277,6 +281,7 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
       uint32_t fixed = 0;
       BS_RETURN_IF_ERROR(b.U32(&fixed));
       BS_RETURN_IF_ERROR(ReadCount(b, &n, fixed ? 0 : 4));
+      if (n > kMaxSamples) return b.Fail(ErrorCode::kLimit, std::to_string(n) + " samples (this reader takes at most " + std::to_string(kMaxSamples) + ")");
       t->sizes.assign(n, fixed);
       if (!fixed)
         for (auto& e : t->sizes) BS_RETURN_IF_ERROR(b.U32(&e));
@@ -531,10 +536,16 @@ Status Mp4Demuxer::SetTiming(double frame_rate, uint64_t offset) {
   timing_.timescale = media_timescale_;
   const double d = static_cast<double>(media_timescale_) / frame_rate;
   if (d < 0.5) return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(media_timescale_) + " is finer than one frame");
+  if (!(d < 4294967295.0)) {
+    return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(media_timescale_) + " at " + std::to_string(frame_rate) +
+                            " frames/s makes a frame over 2^32 time units");
+  }
   BS_ASSIGN_OR_RETURN(const Mp4Timing own, Mp4TimingFor(frame_rate));
   timing_.frame_duration = own.timescale == media_timescale_ ? own.frame_duration : static_cast<uint32_t>(d + 0.5);
   const double movie_ts = movie_timescale_ ? movie_timescale_ : media_timescale_;
-  track_.first_frame = static_cast<uint32_t>(static_cast<double>(empty_edit_) / movie_ts * frame_rate + 0.5);
+  const double first = static_cast<double>(empty_edit_) / movie_ts * frame_rate + 0.5;
+  if (!(first < 4294967296.0)) return Fail(offset, "box moov/trak/edts/elst: an empty edit of " + std::to_string(empty_edit_) + " time units starts the track beyond frame 2^32");
+  track_.first_frame = static_cast<uint32_t>(first);
   track_.duration_frames = (media_duration_ + timing_.frame_duration / 2) / timing_.frame_duration;
   return Status::Ok();
 }
@@ -590,6 +601,10 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
         if (flags & 0x04) BS_RETURN_IF_ERROR(b.U32(&first_flags));
         const size_t per = 4 * (((flags >> 8) & 1) + ((flags >> 9) & 1) + ((flags >> 10) & 1) + ((flags >> 11) & 1));
         if (static_cast<uint64_t>(count) * per > b.remaining()) return b.Fail(ErrorCode::kTruncated, std::to_string(count) + " samples do not fit the box");
+        if (pending_.size() + count > kMaxSamples) {
+          return b.Fail(ErrorCode::kLimit, std::to_string(count) + " samples, " + std::to_string(pending_.size()) + " waiting (this reader holds at most " +
+                                               std::to_string(kMaxSamples) + ")");
+        }
         for (uint32_t i = 0; i < count; ++i) {
           Pending p;
           p.duration = def.duration;
@@ -635,6 +650,7 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
   while (true) {
     if (rate_pending_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= base_ + buf_.size()) {
       const Pending& p = pending_.front();
+      if (p.offset < base_) return fail(Fail(p.offset, "box 'mdat': the FBA track's first sample lies before the bytes still held (a data offset pointing backwards)"));
       auto fps = FbaSampleFrameRate(buf_.data() + (p.offset - base_), p.size);
       if (!fps.ok()) return fail(Fail(p.offset, "box 'mdat': the FBA track's first sample: " + fps.error().message));
       const Status st = SetTiming(*fps, p.offset);

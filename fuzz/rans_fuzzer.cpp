@@ -1,0 +1,7 @@
+// libFuzzer target "rans": see fuzz/fuzz_targets.hpp and scripts/fuzz.sh.
+#include "fuzz_targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  bonestream::fuzz::FuzzRansUnits(data, size);
+  return 0;
+}
