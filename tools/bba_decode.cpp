@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
                    "  bba_decode walk.mp4 -o walk.bvh                 # the BBA track of an MP4 (progressive or fragmented)\n"
                    "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
-  app.add_option("input", input, "stream: .bba, .mp4 (BBA track; also a DASH init segment + media segments concatenated) or .fba; "
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA or FBA track; also a DASH init segment + media segments concatenated) or .fba; "
                                 "- = standard input (.bba or .fba, told apart by the first byte)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
   app.add_option("--format", format, "output format when the output name has no extension (or is -): bvh or json (.fba input: also bap, fap)")

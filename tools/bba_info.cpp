@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   bool json = false, frames = false;
   CommonOptions common;
   SetUpCommandLine(kTool, app, &common, false, "  bba_info walk.bba\n  bba_info walk.bba --frames\n  bba_info dance.fba --json");
-  app.add_option("input", input, "stream: .bba, .mp4 (BBA track) or .fba")->required();
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA or FBA track) or .fba")->required();
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--frames", frames, "list every access unit (text mode)");
   // FBA-HOOK: options of the .fba path

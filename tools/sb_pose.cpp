@@ -204,7 +204,7 @@ int Run(int argc, char** argv) {
   auto* time_opt = app.add_option("--time", time, "pose at this time (seconds): the model's own animation, or the stream a scene's SBVCAnimation names");
   auto* anim_opt = app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
-  auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
+  auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba, or an .mp4 BBA track; an .mp4 FBA track gives the body on the default H-Anim skeleton); bone IDs matched to the model");
   auto* frame_opt = app.add_option("--frame", frame,
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
