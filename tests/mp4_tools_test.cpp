@@ -317,6 +317,18 @@ TEST_F(Mp4Tools, FbaTracksReadByMp4BoxJsAndDecoded) {
   ASSERT_GT(parts.size(), 3u);  // an intra plane every 25 frames, segments of >= 1 s
   Concat(parts, Path("dash.mp4"));
   files.push_back(Path("dash.mp4"));
+  // a join at a later segment: the frames of the full decode from that segment's first (intra) plane on
+  Concat({parts[0], parts[3]}, Path("late.mp4"));
+  {
+    const auto dec = RunToolCaptured("bba_decode " + Path("late.mp4") + " -o " + Path("late.json"));
+    ASSERT_EQ(dec.code, 0) << dec.out;
+    const auto late = nlohmann::json::parse(Slurp(Path("late.json")))["frames"];
+    const auto full = nlohmann::json::parse(ref)["frames"];
+    ASSERT_FALSE(late.empty());
+    const int first = late[0]["frame"];
+    EXPECT_GT(first, 0);
+    for (size_t i = 0; i < late.size(); ++i) ASSERT_EQ(late[i], full[static_cast<size_t>(first) + i]) << i;
+  }
   for (const auto& f : files) {
     SCOPED_TRACE(f);
     const auto dec = RunToolCaptured("bba_decode " + f + " -o " + Path("got.json"));

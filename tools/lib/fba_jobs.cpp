@@ -334,12 +334,17 @@ int RunFbaDecode(const FbaDecodeOptions& o) {
   const char* tool = o.tool.c_str();
   auto read = ReadInputBytes(o.input);  // "-": standard input
   if (!read.ok()) return ReportError(tool, read.error());
-  auto bytes = FbaBytesOf(std::move(*read), o.input);  // an MP4 FBA track: its fba_object
+  uint32_t first_frame = 0;  // a DASH join at a later segment: its planes are numbered from there
+  auto bytes = FbaBytesOf(std::move(*read), o.input, &first_frame);  // an MP4 FBA track: its fba_object
   if (!bytes.ok()) return ReportError(tool, bytes.error());
   codec::FbaDecodeOptions dopt;
   dopt.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
   auto d = codec::FbaDecoder(dopt).Decode(*bytes);
   if (!d.ok()) return ReportError(tool, MakeError(d.error().code, o.input + ": " + d.error().message));
+  const int shift = static_cast<int>(first_frame);
+  for (auto& f : d->frames) f.number += shift;
+  for (auto& f : d->face_frames) f.number += shift;
+  for (auto& p : d->plane_info) p.number += shift;
   if (o.from_frame > 0) {
     const int last = d->frames.empty() ? 0 : d->frames.back().number;
     if (static_cast<int64_t>(o.from_frame) > last) {

@@ -54,12 +54,14 @@ bool IsFbaMp4File(const std::string& path) {
   return t.ok() && t->track.kind == codec::Mp4StreamKind::kFba;
 }
 
-Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name) {
+Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name, uint32_t* first_frame) {
+  if (first_frame) *first_frame = 0;
   if (!codec::LooksLikeMp4(bytes.data(), bytes.size())) return bytes;
   BS_ASSIGN_OR_RETURN(codec::Mp4TrackSamples t, codec::ReadMp4Track(bytes.data(), bytes.size(), name));
   if (t.track.kind != codec::Mp4StreamKind::kFba) {
     return MakeError(ErrorCode::kUnsupported, name + ": track " + std::to_string(t.track.track_id) + " is a BBA track (mp4s, AFX), not an FBA track");
   }
+  if (first_frame && !t.samples.empty()) *first_frame = t.samples.front().frame_number;
   std::vector<std::vector<uint8_t>> samples;
   samples.reserve(t.samples.size());
   for (auto& s : t.samples) samples.push_back(std::move(s.bytes));

@@ -42,7 +42,10 @@ Result<std::vector<uint8_t>> BbaToMp4(const codec::BbaFile& file, uint32_t end_f
 bool IsFbaMp4File(const std::string& path);
 // The fba_object of a stream file's bytes: an .fba as it is, or an MP4 FBA track's DSI +
 // samples + end code. Errors name `name` (an MP4 BBA track: "not an FBA track").
-Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name);
+// *first_frame (when not null): the frame number of the first sample (0 for an .fba, or an MP4
+// file read from its start; a DASH join at a later segment starts later, while the fba_object
+// numbers its planes from 0: add it to the decoded frame numbers).
+Result<std::vector<uint8_t>> FbaBytesOf(std::vector<uint8_t> bytes, const std::string& name, uint32_t* first_frame = nullptr);
 // MP4 bytes of an .fba stream (one FBA track, a sample per plane).
 Result<std::vector<uint8_t>> FbaToMp4(const std::vector<uint8_t>& fba, const codec::Mp4WriteOptions& options);
 
