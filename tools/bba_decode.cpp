@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
                    "  bba_decode walk.mp4 -o walk.bvh                 # the BBA track of an MP4 (progressive or fragmented)\n"
                    "  cat walk.bba | bba_decode - -o - --format bvh > walk.bvh");
   bool strict = false;
-  app.add_option("input", input, "stream: .bba, .mp4 (BBA track; also a DASH init segment + media segments concatenated) or .fba; "
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA or FBA track; also a DASH init segment + media segments concatenated) or .fba; "
                                 "- = standard input (.bba or .fba, told apart by the first byte); http(s)://…/X.bba or X.mp4: "
                                 "fetched with libcurl (a .bba with --from-frame by range requests through its INDEX)")->required();
   app.add_option("-o,--output", output, "output: .bvh or .json (.bap or .fap for .fba input); - = standard output")->required();
@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
 
   // standard input: a .bba starts with its magic (0x89 'B' 'B' 'A'), an .fba with a start code (0x00 0x00 0x01)
   const std::string in_ext = IsStdio(input) ? (PeekStdinByte() == codec::kBbaMagic[0] ? "bba" : "fba") : Extension(input);
+  const bool fba_mp4 = !IsStdio(input) && IsMp4Name(input) && IsFbaMp4File(input);  // an MP4 FBA track: the .fba path
   const std::string out_ext = !format.empty() && (IsStdio(output) || Extension(output).empty()) ? format : Extension(output);
   OptionRules rules(kTool);
   rules.OnlyWith(strict_opt, in_ext != "fba", "an .fba stream has no units to conceal: any damage already stops it");
@@ -203,7 +204,7 @@ int main(int argc, char** argv) {
   const std::string read_path = input;
 #endif
   // FBA-HOOK: .fba input dispatch
-  if (in_ext == "fba") {
+  if (in_ext == "fba" || fba_mp4) {
     const int rc = RunFbaDecode({.tool = kTool, .input = input, .output = output, .format = out_ext, .stats = stats_path,
                                  .decimals = decimals >= 0 ? decimals : BvhDecimalsForFba(), .from_frame = from_frame, .outputs = &plan});
     return rc == kExitOk ? plan.Commit(kTool) : rc;

@@ -114,13 +114,13 @@ int main(int argc, char** argv) {
   bool json = false, frames = false;
   CommonOptions common;
   SetUpCommandLine(kTool, app, &common, false, "  bba_info walk.bba\n  bba_info walk.bba --frames\n  bba_info dance.fba --json");
-  app.add_option("input", input, "stream: .bba, .mp4 (BBA track) or .fba")->required();
+  app.add_option("input", input, "stream: .bba, .mp4 (BBA or FBA track) or .fba")->required();
   app.add_flag("--json", json, "print JSON instead of text");
   app.add_flag("--frames", frames, "list every access unit (text mode)");
   // FBA-HOOK: options of the .fba path
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   // FBA-HOOK: .fba input dispatch
-  if (Extension(input) == "fba") return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
+  if (Extension(input) == "fba" || (IsMp4Name(input) && IsFbaMp4File(input))) return RunFbaInfo({.tool = kTool, .input = input, .json = json, .frames = frames});
 
   auto in = ReadStreamFile(input);
   if (!in.ok()) return ReportError(kTool, in.error());

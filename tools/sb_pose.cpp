@@ -34,6 +34,7 @@
 #include "option_rules.hpp"
 #include "output_plan.hpp"
 #include "skeleton_match.hpp"
+#include "fba_jobs.hpp"
 #include "mp4_io.hpp"
 #include "tool_common.hpp"
 
@@ -203,7 +204,7 @@ int Run(int argc, char** argv) {
   auto* time_opt = app.add_option("--time", time, "pose at this time (seconds): the model's own animation, or the stream a scene's SBVCAnimation names");
   auto* anim_opt = app.add_option("--animation", animation, "which animation --time uses (0-based)")->check(CLI::NonNegativeNumber);
   auto* set_opt = app.add_option("--set", sets, "new field values: \"bone:ID.FIELD=VALUES\" or \"muscle:ID.FIELD=VALUES\"");
-  auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba); bone IDs matched to the model");
+  auto* stream_opt = app.add_option("--stream", stream_path, "pose from a BBA stream (.bba, or an .mp4 BBA track; an .mp4 FBA track gives the body on the default H-Anim skeleton); bone IDs matched to the model");
   auto* frame_opt = app.add_option("--frame", frame,
                  "frame of --stream (0-based); without it a .glb / .gltf output gets the whole stream as an animation")
       ->check(CLI::NonNegativeNumber);
@@ -313,10 +314,19 @@ int Run(int argc, char** argv) {
     posed = poser->PoseDeltas(m.frames[static_cast<size_t>(frame)]);
     what = "frame " + std::to_string(frame) + " of its own stream";
   } else if (stream_opt->count() > 0 || scene_stream) {
-    auto file = ReadBbaOrMp4File(stream_path);
-    if (!file.ok()) return ReportError(kTool, file.error());
-    auto clip = DecodeBbaToClip(*file);
-    if (!clip.ok()) return ReportError(kTool, MakeError(clip.error().code, stream_path + ": " + clip.error().message));
+    // a BBA stream, or an MP4 FBA track (the body animation on the default H-Anim body)
+    auto clip = [&]() -> Result<scene::DecodedClip> {
+      if (IsMp4Name(stream_path) && IsFbaMp4File(stream_path)) {
+        BS_ASSIGN_OR_RETURN(std::vector<uint8_t> read, ReadFileBytes(stream_path));
+        BS_ASSIGN_OR_RETURN(std::vector<uint8_t> fba, FbaBytesOf(std::move(read), stream_path));
+        return DecodeFbaToClip(fba, stream_path);
+      }
+      BS_ASSIGN_OR_RETURN(codec::BbaFile file, ReadBbaOrMp4File(stream_path));
+      auto decoded = DecodeBbaToClip(file);
+      if (!decoded.ok()) return MakeError(decoded.error().code, stream_path + ": " + decoded.error().message);
+      return decoded;
+    }();
+    if (!clip.ok()) return ReportError(kTool, clip.error());
     if (scene_stream) {  // the frame at --time, the last one past the end
       const double f = clip->motion.frame_time > 0 ? std::floor(time / clip->motion.frame_time + 0.5) : 0.0;
       frame = static_cast<long>(std::min(f, static_cast<double>(clip->motion.frames.empty() ? 0 : clip->motion.frames.size() - 1)));

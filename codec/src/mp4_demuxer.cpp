@@ -5,12 +5,17 @@
 #include <array>
 #include <cstring>
 
+#include "bonestream/codec/fba_mp4_track.hpp"
 #include "bonestream/codec/iso_box.hpp"
 
 namespace bonestream::codec {
 namespace {
 
 constexpr uint64_t kMaxMetaBox = 64ull << 20;  // moov / moof held whole: 64 MiB at most
+// Samples of one track (a progressive table, or those of fragments waiting for their bytes):
+// 4 Mi = 9.7 hours at 120 frames/s. A table with no per-sample fields (a fixed stsz size, a
+// trun without sizes) could otherwise claim 2^32 samples in a few bytes.
+constexpr uint64_t kMaxSamples = 1ull << 22;
 
 // 14496-1 expandable descriptor size.
 Status DescriptorSize(BoxCursor& c, uint32_t* size) {
@@ -104,10 +109,7 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
   bool have_extent = false;
   std::vector<uint8_t> idat;
   BoxCursor iloc_at(nullptr, 0, 0, "");
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  BS_RETURN_IF_ERROR(c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     if (type == FourCC("hdlr")) {
       BS_RETURN_IF_ERROR(b.Skip(8));
       BS_RETURN_IF_ERROR(b.U32(&handler));
@@ -123,15 +125,12 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
     } else if (type == FourCC("iinf")) {
       BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
       BS_RETURN_IF_ERROR(b.Skip(version == 0 ? 2 : 4));
-      while (b.remaining() > 0) {
-        uint32_t etype = 0;
-        BoxCursor e(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&etype, &e));
-        if (etype != FourCC("infe")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t etype, BoxCursor& e) -> Status {
+        if (etype != FourCC("infe")) return Status::Ok();
         uint8_t ev = 0;
         uint32_t ef = 0;
         BS_RETURN_IF_ERROR(e.FullBoxHeader(&ev, &ef));
-        if (ev < 2) continue;
+        if (ev < 2) return Status::Ok();
         uint32_t id = 0, item_type = 0;
         if (ev == 2) {
           uint16_t id16 = 0;
@@ -146,13 +145,15 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
         BS_RETURN_IF_ERROR(e.CString(&name));
         BS_RETURN_IF_ERROR(e.CString(&ct));
         if (item_type == FourCC("mime") && (primary == 0 || id == primary)) content_type = ct;
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("iloc")) {
       iloc_at = b;
     } else if (type == FourCC("idat")) {
       BS_RETURN_IF_ERROR(b.Bytes(b.remaining(), &idat));
     }
-  }
+    return Status::Ok();
+  }));
   if (handler != FourCC("bsmo")) return Status::Ok();  // someone else's metadata
   BoxCursor b = iloc_at;
   if (b.path().empty()) return c.Fail(ErrorCode::kCorrupt, "the model meta box has no iloc box");
@@ -241,10 +242,7 @@ Status ReadCount(BoxCursor& b, uint32_t* n, size_t entry_bytes) {
 }
 
 Status ParseStbl(BoxCursor c, TrakInfo* t) {
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  return c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0, n = 0;
     if (type == FourCC("stsd")) {
@@ -253,14 +251,10 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
       if (n == 0) return b.Fail(ErrorCode::kCorrupt, "no sample entry");
       BoxCursor e(nullptr, 0, 0, "");
       BS_RETURN_IF_ERROR(b.Child(&t->entry, &e));
-      if (t->entry == FourCC("mp4s")) {
-        BS_RETURN_IF_ERROR(e.Skip(8));
-        while (e.remaining() > 0) {
-          uint32_t et = 0;
-          BoxCursor eb(nullptr, 0, 0, "");
-          BS_RETURN_IF_ERROR(e.Child(&et, &eb));
-          if (et == FourCC("esds")) BS_RETURN_IF_ERROR(ParseEsds(eb, &t->esds));
-        }
+      if (t->entry == FourCC("mp4s") || t->entry == FourCC("mp4v")) {
+        // SampleEntry (8 bytes), and for mp4v the VisualSampleEntry fields (70 bytes)
+        BS_RETURN_IF_ERROR(e.Skip(t->entry == FourCC("mp4v") ? 78 : 8));
+        BS_RETURN_IF_ERROR(e.ForEachChild([&](uint32_t et, BoxCursor& eb) { return et == FourCC("esds") ? ParseEsds(eb, &t->esds) : Status::Ok(); }));
       }
     } else if (type == FourCC("stts")) {
       BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
@@ -287,6 +281,7 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
       uint32_t fixed = 0;
       BS_RETURN_IF_ERROR(b.U32(&fixed));
       BS_RETURN_IF_ERROR(ReadCount(b, &n, fixed ? 0 : 4));
+      if (n > kMaxSamples) return b.Fail(ErrorCode::kLimit, std::to_string(n) + " samples (this reader takes at most " + std::to_string(kMaxSamples) + ")");
       t->sizes.assign(n, fixed);
       if (!fixed)
         for (auto& e : t->sizes) BS_RETURN_IF_ERROR(b.U32(&e));
@@ -305,15 +300,12 @@ Status ParseStbl(BoxCursor c, TrakInfo* t) {
         }
       }
     }
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 Status ParseTrak(BoxCursor c, TrakInfo* t) {
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  return c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0;
     if (type == FourCC("tkhd")) {
@@ -321,15 +313,12 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
       BS_RETURN_IF_ERROR(b.Skip(version == 1 ? 16 : 8));
       BS_RETURN_IF_ERROR(b.U32(&t->id));
     } else if (type == FourCC("edts")) {
-      uint32_t et = 0;
-      BoxCursor e(nullptr, 0, 0, "");
-      while (b.remaining() > 0) {
-        BS_RETURN_IF_ERROR(b.Child(&et, &e));
-        if (et != FourCC("elst")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t et, BoxCursor& e) -> Status {
+        if (et != FourCC("elst")) return Status::Ok();
         BS_RETURN_IF_ERROR(e.FullBoxHeader(&version, &flags));
         uint32_t n = 0;
         BS_RETURN_IF_ERROR(e.U32(&n));
-        if (n == 0) continue;
+        if (n == 0) return Status::Ok();
         uint64_t dur = 0, media_time = 0;
         if (version == 1) {
           BS_RETURN_IF_ERROR(e.U64(&dur));
@@ -342,12 +331,10 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
           media_time = m32 == 0xFFFFFFFFu ? ~0ull : m32;
         }
         if (media_time == ~0ull) t->empty_edit = dur;
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("mdia")) {
-      while (b.remaining() > 0) {
-        uint32_t mt = 0;
-        BoxCursor m(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&mt, &m));
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t mt, BoxCursor& m) -> Status {
         if (mt == FourCC("mdhd")) {
           BS_RETURN_IF_ERROR(m.FullBoxHeader(&version, &flags));
           BS_RETURN_IF_ERROR(m.Skip(version == 1 ? 16 : 8));
@@ -363,24 +350,27 @@ Status ParseTrak(BoxCursor c, TrakInfo* t) {
           BS_RETURN_IF_ERROR(m.Skip(8));
           BS_RETURN_IF_ERROR(m.U32(&t->handler));
         } else if (mt == FourCC("minf")) {
-          while (m.remaining() > 0) {
-            uint32_t it = 0;
-            BoxCursor i(nullptr, 0, 0, "");
-            BS_RETURN_IF_ERROR(m.Child(&it, &i));
-            if (it == FourCC("stbl")) BS_RETURN_IF_ERROR(ParseStbl(i, t));
-          }
+          BS_RETURN_IF_ERROR(m.ForEachChild([&](uint32_t it, BoxCursor& i) { return it == FourCC("stbl") ? ParseStbl(i, t) : Status::Ok(); }));
         }
-      }
+        return Status::Ok();
+      }));
     } else if (type == FourCC("meta")) {
       BS_RETURN_IF_ERROR(ParseModelMeta(b, &t->model));
     }
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 bool IsBbaTrack(const TrakInfo& t) {
   return t.entry == FourCC("mp4s") && t.esds.have && t.esds.stream_type == kMp4StreamTypeScene && t.esds.object_type == kMp4ObjectTypeAfx &&
          !t.esds.dsi.empty() && t.esds.dsi[0] == kAfxObjectCodeBba;
+}
+
+// An MPEG-4 Visual track whose DSI starts with the fba_object start code (SPEC-FBA §10);
+// MPEG-4 Part 2 video has a visual_object_sequence start code (0x000001B0) there instead.
+bool IsFbaTrack(const TrakInfo& t) {
+  return t.entry == FourCC("mp4v") && t.esds.have && t.esds.stream_type == kMp4StreamTypeVisual && t.esds.object_type == kMp4ObjectTypeVisual &&
+         IsFbaDecoderSpecificInfo(t.esds.dsi);
 }
 
 }  // namespace
@@ -424,10 +414,7 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
   std::vector<TrakInfo> traks;
   bool mvex = false;
   std::vector<std::pair<uint32_t, Trex>> trexes;
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor b(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &b));
+  BS_RETURN_IF_ERROR(c.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
     uint8_t version = 0;
     uint32_t flags = 0;
     if (type == FourCC("mvhd")) {
@@ -439,11 +426,8 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
       BS_RETURN_IF_ERROR(ParseTrak(b, &traks.back()));
     } else if (type == FourCC("mvex")) {
       mvex = true;
-      while (b.remaining() > 0) {
-        uint32_t xt = 0;
-        BoxCursor x(nullptr, 0, 0, "");
-        BS_RETURN_IF_ERROR(b.Child(&xt, &x));
-        if (xt != FourCC("trex")) continue;
+      BS_RETURN_IF_ERROR(b.ForEachChild([&](uint32_t xt, BoxCursor& x) -> Status {
+        if (xt != FourCC("trex")) return Status::Ok();
         BS_RETURN_IF_ERROR(x.FullBoxHeader(&version, &flags));
         uint32_t id = 0, sdi = 0;
         Trex t;
@@ -453,41 +437,44 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
         BS_RETURN_IF_ERROR(x.U32(&t.size));
         BS_RETURN_IF_ERROR(x.U32(&t.flags));
         trexes.push_back({id, t});
-      }
+        return Status::Ok();
+      }));
     }
-  }
+    return Status::Ok();
+  }));
   const TrakInfo* ours = nullptr;
   std::string names;
   for (const TrakInfo& t : traks) {
-    if (!ours && IsBbaTrack(t)) ours = &t;
+    if (!ours && (IsBbaTrack(t) || IsFbaTrack(t))) ours = &t;
     std::string desc = "track " + std::to_string(t.id) + " (handler '" + FourCCName(t.handler) + "', sample entry '" + FourCCName(t.entry) + "'";
     if (t.esds.have) desc += ", streamType " + std::to_string(t.esds.stream_type) + ", objectTypeIndication " + std::to_string(t.esds.object_type);
     names += (names.empty() ? "" : "; ") + desc + ")";
   }
   if (!ours) {
-    return MakeError(ErrorCode::kUnsupported, "byte " + std::to_string(offset - 8) + ": box 'moov': no BBA track (mp4s, streamType 3, objectTypeIndication 5, AFX code 7); the file has " +
+    return MakeError(ErrorCode::kUnsupported, "byte " + std::to_string(offset - 8) + ": box 'moov': no BBA track (mp4s, streamType 3, objectTypeIndication 5, AFX code 7) and no FBA "
+                                                  "track (mp4v, streamType 4, objectTypeIndication 0x20, DSI an fba_object start code); the file has " +
                                                   (names.empty() ? std::string("no tracks") : names));
   }
   const TrakInfo& t = *ours;
-  auto header = ParseBbaHeader(t.esds.dsi.data() + 1, t.esds.dsi.size() - 1);
-  if (!header.ok()) return Fail(offset, "box moov/trak/mdia/minf/stbl/stsd/mp4s/esds: the BBA header in the DecoderSpecificInfo: " + header.error().message);
-  track_.kind = Mp4StreamKind::kBba;
-  track_.frame_rate = header->frame_rate;
+  if (t.media_timescale == 0) return Fail(offset, "box moov/trak/mdia/mdhd: missing, or its timescale is 0");
   track_.decoder_specific_info = t.esds.dsi;
   track_.model_type = t.model.model_type;
   track_.model = t.model.model;
   track_.track_id = t.id;
-  if (t.media_timescale == 0) return Fail(offset, "box moov/trak/mdia/mdhd: missing, or its timescale is 0");
-  // The frame duration in this track's timescale (recomputed from the frame rate, so that a
-  // re-packaged file with another timescale still maps times to frames).
-  timing_.timescale = t.media_timescale;
-  const double d = static_cast<double>(t.media_timescale) / header->frame_rate;
-  if (d < 0.5) return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(t.media_timescale) + " is finer than one frame");
-  BS_ASSIGN_OR_RETURN(const Mp4Timing own, Mp4TimingFor(header->frame_rate));
-  timing_.frame_duration = own.timescale == t.media_timescale ? own.frame_duration : static_cast<uint32_t>(d + 0.5);
-  const double movie_ts = movie_timescale ? movie_timescale : t.media_timescale;
-  track_.first_frame = static_cast<uint32_t>(static_cast<double>(t.empty_edit) / movie_ts * header->frame_rate + 0.5);
-  track_.duration_frames = (t.media_duration + timing_.frame_duration / 2) / timing_.frame_duration;
+  media_timescale_ = t.media_timescale;
+  media_duration_ = t.media_duration;
+  empty_edit_ = t.empty_edit;
+  movie_timescale_ = movie_timescale;
+  if (IsFbaTrack(t)) {
+    // The frame rate is in the first (intra) plane: timing waits for the first sample.
+    track_.kind = Mp4StreamKind::kFba;
+    rate_pending_ = true;
+  } else {
+    auto header = ParseBbaHeader(t.esds.dsi.data() + 1, t.esds.dsi.size() - 1);
+    if (!header.ok()) return Fail(offset, "box moov/trak/mdia/minf/stbl/stsd/mp4s/esds: the BBA header in the DecoderSpecificInfo: " + header.error().message);
+    track_.kind = Mp4StreamKind::kBba;
+    BS_RETURN_IF_ERROR(SetTiming(header->frame_rate, offset));
+  }
   fragmented_ = mvex;
   for (const auto& [id, trex] : trexes)
     if (id == t.id) trex_ = trex;
@@ -542,14 +529,32 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
   return Status::Ok();
 }
 
+// The frame duration in the track's timescale, recomputed from the frame rate (so that a
+// re-packaged file with another timescale still maps times to frames).
+Status Mp4Demuxer::SetTiming(double frame_rate, uint64_t offset) {
+  track_.frame_rate = frame_rate;
+  timing_.timescale = media_timescale_;
+  const double d = static_cast<double>(media_timescale_) / frame_rate;
+  if (d < 0.5) return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(media_timescale_) + " is finer than one frame");
+  if (!(d < 4294967295.0)) {
+    return Fail(offset, "box moov/trak/mdia/mdhd: timescale " + std::to_string(media_timescale_) + " at " + std::to_string(frame_rate) +
+                            " frames/s makes a frame over 2^32 time units");
+  }
+  BS_ASSIGN_OR_RETURN(const Mp4Timing own, Mp4TimingFor(frame_rate));
+  timing_.frame_duration = own.timescale == media_timescale_ ? own.frame_duration : static_cast<uint32_t>(d + 0.5);
+  const double movie_ts = movie_timescale_ ? movie_timescale_ : media_timescale_;
+  const double first = static_cast<double>(empty_edit_) / movie_ts * frame_rate + 0.5;
+  if (!(first < 4294967296.0)) return Fail(offset, "box moov/trak/edts/elst: an empty edit of " + std::to_string(empty_edit_) + " time units starts the track beyond frame 2^32");
+  track_.first_frame = static_cast<uint32_t>(first);
+  track_.duration_frames = (media_duration_ + timing_.frame_duration / 2) / timing_.frame_duration;
+  return Status::Ok();
+}
+
 Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offset, uint64_t moof_offset) {
   if (!have_track_) return Fail(moof_offset, "box 'moof' before the moov box (a fragment needs its init segment first)");
   BoxCursor c(payload, size, offset, "moof");
-  while (c.remaining() > 0) {
-    uint32_t type = 0;
-    BoxCursor traf(nullptr, 0, 0, "");
-    BS_RETURN_IF_ERROR(c.Child(&type, &traf));
-    if (type != FourCC("traf")) continue;
+  return c.ForEachChild([&](uint32_t traf_type, BoxCursor& traf) -> Status {
+    if (traf_type != FourCC("traf")) return Status::Ok();
     uint32_t track_id = 0, tf_flags = 0;
     uint64_t base = moof_offset;
     Trex def = trex_;
@@ -557,9 +562,7 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
     uint64_t dts = next_dts_;
     uint64_t data_at = 0;
     bool first_trun = true;
-    while (traf.remaining() > 0) {
-      BoxCursor b(nullptr, 0, 0, "");
-      BS_RETURN_IF_ERROR(traf.Child(&type, &b));
+    BS_RETURN_IF_ERROR(traf.ForEachChild([&](uint32_t type, BoxCursor& b) -> Status {
       uint8_t version = 0;
       uint32_t flags = 0;
       if (type == FourCC("tfhd")) {
@@ -572,7 +575,7 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
         if (tf_flags & 0x10) BS_RETURN_IF_ERROR(b.U32(&def.size));
         if (tf_flags & 0x20) BS_RETURN_IF_ERROR(b.U32(&def.flags));
       } else if (!ours) {
-        continue;
+        return Status::Ok();
       } else if (type == FourCC("tfdt")) {
         BS_RETURN_IF_ERROR(b.FullBoxHeader(&version, &flags));
         if (version == 1) {
@@ -598,6 +601,10 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
         if (flags & 0x04) BS_RETURN_IF_ERROR(b.U32(&first_flags));
         const size_t per = 4 * (((flags >> 8) & 1) + ((flags >> 9) & 1) + ((flags >> 10) & 1) + ((flags >> 11) & 1));
         if (static_cast<uint64_t>(count) * per > b.remaining()) return b.Fail(ErrorCode::kTruncated, std::to_string(count) + " samples do not fit the box");
+        if (pending_.size() + count > kMaxSamples) {
+          return b.Fail(ErrorCode::kLimit, std::to_string(count) + " samples, " + std::to_string(pending_.size()) + " waiting (this reader holds at most " +
+                                               std::to_string(kMaxSamples) + ")");
+        }
         for (uint32_t i = 0; i < count; ++i) {
           Pending p;
           p.duration = def.duration;
@@ -619,11 +626,12 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
           pending_.push_back(p);
         }
       }
-    }
+      return Status::Ok();
+    }));
     (void)have_tfdt;
     if (ours) next_dts_ = dts;
-  }
-  return Status::Ok();
+    return Status::Ok();
+  });
 }
 
 Status Mp4Demuxer::ParseTopBox(uint32_t type, const uint8_t* payload, size_t size, uint64_t payload_offset, uint64_t box_offset) {
@@ -640,13 +648,22 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
     return e;
   };
   while (true) {
-    if (have_track_ && !track_reported_) {
+    if (rate_pending_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= base_ + buf_.size()) {
+      const Pending& p = pending_.front();
+      if (p.offset < base_) return fail(Fail(p.offset, "box 'mdat': the FBA track's first sample lies before the bytes still held (a data offset pointing backwards)"));
+      auto fps = FbaSampleFrameRate(buf_.data() + (p.offset - base_), p.size);
+      if (!fps.ok()) return fail(Fail(p.offset, "box 'mdat': the FBA track's first sample: " + fps.error().message));
+      const Status st = SetTiming(*fps, p.offset);
+      if (!st.ok()) return fail(st.error());
+      rate_pending_ = false;
+    }
+    if (have_track_ && !rate_pending_ && !track_reported_) {
       track_reported_ = true;
       event->type = Mp4DemuxEventType::kTrack;
       return Mp4DemuxStatus::kEvent;
     }
     const uint64_t avail_end = base_ + buf_.size();
-    if (have_track_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= avail_end) {
+    if (have_track_ && !rate_pending_ && !pending_.empty() && pending_.front().offset + pending_.front().size <= avail_end) {
       const Pending p = pending_.front();
       pending_.pop_front();
       if (p.offset < base_) return fail(Fail(p.offset, "internal: sample bytes dropped"));
@@ -710,6 +727,9 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
       if (base_ + buf_.size() == 0) return fail(MakeError(ErrorCode::kTruncated, "byte 0: empty input (no moov box)"));
       return fail(MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(avail_end) + ": the input ends without a moov box (an MP4 file, or a DASH init segment, must have one)"));
     }
+    if (rate_pending_ && pending_.empty()) {
+      return fail(MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(avail_end) + ": the FBA track has no samples (its frame rate is in the first one)"));
+    }
     if (!pending_.empty()) {
       const Pending& p = pending_.front();
       return fail(MakeError(ErrorCode::kTruncated, "byte " + std::to_string(p.offset) + ": box 'mdat': the input ends at byte " + std::to_string(avail_end) +
@@ -719,29 +739,48 @@ Result<Mp4DemuxStatus> Mp4Demuxer::Next(Mp4DemuxEvent* event) {
   }
 }
 
-Result<BbaFile> ReadBbaFromMp4(const uint8_t* data, size_t size, const std::string& name) {
+Result<Mp4TrackSamples> ReadMp4Track(const uint8_t* data, size_t size, const std::string& name) {
   Mp4Demuxer d;
   d.Push(data, size);
   d.PushEnd();
-  BbaFile file;
+  Mp4TrackSamples out;
   Mp4DemuxEvent ev;
   while (true) {
     auto r = d.Next(&ev);
     if (!r.ok()) return MakeError(r.error().code, name + ": " + r.error().message);
     if (*r != Mp4DemuxStatus::kEvent) break;
     if (ev.type == Mp4DemuxEventType::kTrack) {
-      auto header = ParseBbaHeader(d.track().decoder_specific_info.data() + 1, d.track().decoder_specific_info.size() - 1);
-      if (!header.ok()) return MakeError(header.error().code, name + ": " + header.error().message);
-      file.header = std::move(*header);
-      file.model.type = d.track().model_type;
-      file.model.bytes = d.track().model;
+      out.track = d.track();
     } else {
-      BbaAccessUnit u;
-      u.frame_number = ev.sample.frame_number;
-      u.intra = ev.sample.sync;
-      u.bytes.assign(ev.sample.data, ev.sample.data + ev.sample.size);
-      file.units.push_back(std::move(u));
+      Mp4Sample s;
+      s.frame_number = ev.sample.frame_number;
+      s.duration_frames = ev.sample.duration_frames;
+      s.sync = ev.sample.sync;
+      s.bytes.assign(ev.sample.data, ev.sample.data + ev.sample.size);
+      out.samples.push_back(std::move(s));
     }
+  }
+  out.fragmented = d.fragmented();
+  return out;
+}
+
+Result<BbaFile> ReadBbaFromMp4(const uint8_t* data, size_t size, const std::string& name) {
+  BS_ASSIGN_OR_RETURN(Mp4TrackSamples t, ReadMp4Track(data, size, name));
+  if (t.track.kind != Mp4StreamKind::kBba) {
+    return MakeError(ErrorCode::kUnsupported, name + ": track " + std::to_string(t.track.track_id) + " is an FBA track (mp4v, MPEG-4 Visual), not a BBA track");
+  }
+  BbaFile file;
+  auto header = ParseBbaHeader(t.track.decoder_specific_info.data() + 1, t.track.decoder_specific_info.size() - 1);
+  if (!header.ok()) return MakeError(header.error().code, name + ": " + header.error().message);
+  file.header = std::move(*header);
+  file.model.type = t.track.model_type;
+  file.model.bytes = t.track.model;
+  for (Mp4Sample& s : t.samples) {
+    BbaAccessUnit u;
+    u.frame_number = s.frame_number;
+    u.intra = s.sync;
+    u.bytes = std::move(s.bytes);
+    file.units.push_back(std::move(u));
   }
   return file;
 }
