@@ -4,46 +4,76 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <streambuf>
 
 #include "bonestream/codec/file_io.hpp"
 
 namespace bonestream::codec {
 namespace {
 
+// One non-empty, non-comment line: its 1-based number in the file and its whitespace-separated
+// tokens (space, tab, form feed, vertical tab), views into `text`.
 struct Line {
-  int number = 0;                       // 1-based line number in the file
+  int number = 0;
+  std::string text;
   std::vector<std::string_view> tokens;
 };
 
-// Splits into non-empty, non-comment lines of whitespace-separated tokens (space, tab, CR).
-std::vector<Line> Tokenize(std::string_view text) {
-  std::vector<Line> lines;
-  int line_no = 0;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    size_t end = pos;
-    while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
-    ++line_no;
-    std::string_view raw = text.substr(pos, end - pos);
-    // "\r\n" is one line end; a lone '\r' is one too.
-    if (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') ++end;
-    pos = end + 1;
-    Line line;
-    line.number = line_no;
-    size_t i = 0;
-    while (i < raw.size()) {
-      while (i < raw.size() && (raw[i] == ' ' || raw[i] == '\t' || raw[i] == '\f' || raw[i] == '\v')) ++i;
-      size_t j = i;
-      while (j < raw.size() && !(raw[j] == ' ' || raw[j] == '\t' || raw[j] == '\f' || raw[j] == '\v')) ++j;
-      if (j > i) line.tokens.push_back(raw.substr(i, j - i));
-      i = j;
+// Reads lines from a stream buffer one at a time. Line ends: '\n', "\r\n" and a lone '\r'.
+class LineReader {
+ public:
+  explicit LineReader(std::streambuf* buf) : buf_(buf) {}
+
+  // The next line with a token whose first token does not start with '#'; false at the end.
+  bool Next(Line* line) {
+    while (!eof_) {
+      line->text.clear();
+      for (;;) {
+        const int c = buf_->sbumpc();
+        if (c == std::char_traits<char>::eof()) {
+          eof_ = true;
+          break;
+        }
+        if (c == '\n') break;
+        if (c == '\r') {
+          if (buf_->sgetc() == '\n') buf_->sbumpc();
+          break;
+        }
+        line->text.push_back(static_cast<char>(c));
+      }
+      ++line_no_;
+      line->number = line_no_;
+      line->tokens.clear();
+      const std::string_view raw = line->text;
+      auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\f' || ch == '\v'; };
+      size_t i = 0;
+      while (i < raw.size()) {
+        while (i < raw.size() && blank(raw[i])) ++i;
+        size_t j = i;
+        while (j < raw.size() && !blank(raw[j])) ++j;
+        if (j > i) line->tokens.push_back(raw.substr(i, j - i));
+        i = j;
+      }
+      if (!line->tokens.empty() && line->tokens[0][0] != '#') return true;
     }
-    if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
-    lines.push_back(std::move(line));
-    if (end >= text.size()) break;
+    return false;
   }
-  return lines;
-}
+  int line() const { return line_no_; }
+
+ private:
+  std::streambuf* buf_;
+  int line_no_ = 0;
+  bool eof_ = false;
+};
+
+// A read-only stream buffer over text in memory (ParseBapText / ParseFapText).
+class ViewBuf : public std::streambuf {
+ public:
+  explicit ViewBuf(std::string_view text) {
+    char* p = const_cast<char*>(text.data());  // never written: the get area only
+    setg(p, p, p + text.size());
+  }
+};
 
 bool ParseInt(std::string_view s, int64_t* out) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
@@ -121,85 +151,128 @@ struct RawFrame {
   std::vector<int32_t> values;
 };
 
-// The common reader: returns the frames as raw masks + value lists. `extra_values(mask)` is
-// the number of values beyond the popcount (FAP 1 and 2).
-template <typename ExtraFn>
-Result<std::vector<RawFrame>> ParseFrames(const std::vector<Line>& lines, const std::string& file, AnimTextHeader* h,
-                                          Kind kind, const TextReadOptions& options, std::vector<std::string>* warnings,
-                                          ExtraFn extra_values) {
-  const std::vector<int> allowed = AllowedMaskLengths(*h, kind);
-  std::vector<RawFrame> frames;
-  int dropped = 0;
-  int64_t last_number = -1;
-  for (size_t i = 1; i < lines.size(); i += 2) {
-    const Line& ml = lines[i];
-    if (i + 1 >= lines.size()) {
-      return MakeError(ErrorCode::kParse, Where(file, ml.number) + "expected a value line after this mask line; the file ends");
-    }
-    const Line& vl = lines[i + 1];
-    RawFrame f;
-    f.mask_line = ml.number;
-    f.value_line = vl.number;
-    f.mask.reserve(ml.tokens.size());
-    for (size_t t = 0; t < ml.tokens.size(); ++t) {
-      if (ml.tokens[t] == "0") {
-        f.mask.push_back(0);
-      } else if (ml.tokens[t] == "1") {
-        f.mask.push_back(1);
-      } else {
-        return MakeError(ErrorCode::kParse, Where(file, ml.number) + "expected a mask flag 0 or 1 at token " +
-                                                std::to_string(t + 1) + ", found '" + std::string(ml.tokens[t]) + "'");
-      }
-    }
-    int64_t number = 0;
-    if (!ParseInt(vl.tokens[0], &number) || number < 0 || number > 100000000) {
-      return MakeError(ErrorCode::kParse, Where(file, vl.number) + "expected a frame number, found '" +
-                                              std::string(vl.tokens[0]) + "'");
-    }
-    const int len = static_cast<int>(f.mask.size());
-    bool allowed_len = false;
-    for (int a : allowed) allowed_len = allowed_len || a == len;
-    if (!allowed_len) {
-      std::string msg = Where(file, ml.number) + "frame " + std::to_string(number) + ": mask line has " + std::to_string(len) +
-                        " flags, expected " + ListLengths(allowed) + " (version " + h->version + ")";
-      if (options.strict) return MakeError(ErrorCode::kParse, msg);
-      if (warnings) warnings->push_back(msg + "; frame dropped");
-      ++dropped;
-      continue;
-    }
-    if (number <= last_number) {
-      return MakeError(ErrorCode::kParse, Where(file, vl.number) + "frame number " + std::to_string(number) +
-                                              " does not follow frame " + std::to_string(last_number));
-    }
-    size_t expected = 0;
-    for (uint8_t m : f.mask) expected += m;
-    expected += static_cast<size_t>(extra_values(f.mask));
-    if (vl.tokens.size() - 1 != expected) {
-      return MakeError(ErrorCode::kParse, Where(file, vl.number) + "frame " + std::to_string(number) + ": expected " +
-                                              std::to_string(expected) + " value(s) for the mask of line " +
-                                              std::to_string(ml.number) + ", found " + std::to_string(vl.tokens.size() - 1));
-    }
-    f.number = number;
-    f.values.reserve(expected);
-    for (size_t t = 1; t < vl.tokens.size(); ++t) {
-      int64_t v = 0;
-      if (!ParseInt(vl.tokens[t], &v) || v < INT32_MIN || v > INT32_MAX) {
-        return MakeError(ErrorCode::kParse, Where(file, vl.number) + "expected an integer value at token " +
-                                                std::to_string(t + 1) + ", found '" + std::string(vl.tokens[t]) + "'");
-      }
-      f.values.push_back(static_cast<int32_t>(v));
-    }
-    last_number = number;
-    if (h->mask_tokens == 0 || len > h->mask_tokens) h->mask_tokens = len;
-    frames.push_back(std::move(f));
+// FAP 1 carries 4 values instead of 1, FAP 2 carries 6 instead of 1.
+int FapExtraValues(const std::vector<uint8_t>& m) { return (m.size() > 0 && m[0] ? 3 : 0) + (m.size() > 1 && m[1] ? 5 : 0); }
+
+// The one .bap / .fap reader: the header, then (mask, values) pairs one at a time.
+class FrameReader {
+ public:
+  FrameReader(std::streambuf* buf, std::string file, Kind kind, TextReadOptions options, std::vector<std::string>* warnings)
+      : lines_(buf), file_(std::move(file)), kind_(kind), options_(options), warnings_(warnings) {}
+
+  Status ReadHeader() {
+    if (!lines_.Next(&ml_)) return MakeError(ErrorCode::kParse, file_ + ": expected a header line, the file is empty");
+    BS_ASSIGN_OR_RETURN(header_, ParseHeader(ml_, file_, kind_));
+    allowed_ = AllowedMaskLengths(header_, kind_);
+    return Status::Ok();
   }
-  const int total = static_cast<int>(frames.size()) + dropped;
-  if (warnings && total != h->declared_frames) {
-    warnings->push_back(file + ": the header declares " + std::to_string(h->declared_frames) + " frame(s), the file has " +
-                        std::to_string(total));
+
+  // The next frame with an allowed mask length: true, or false at the end.
+  Result<bool> Next(RawFrame* f) {
+    for (;;) {
+      if (!lines_.Next(&ml_)) {
+        Finish();
+        return false;
+      }
+      const Line& ml = ml_;
+      if (!lines_.Next(&vl_)) {
+        return MakeError(ErrorCode::kParse, Where(file_, ml.number) + "expected a value line after this mask line; the file ends");
+      }
+      const Line& vl = vl_;
+      f->mask_line = ml.number;
+      f->value_line = vl.number;
+      f->mask.clear();
+      f->values.clear();
+      for (size_t t = 0; t < ml.tokens.size(); ++t) {
+        if (ml.tokens[t] == "0") {
+          f->mask.push_back(0);
+        } else if (ml.tokens[t] == "1") {
+          f->mask.push_back(1);
+        } else {
+          return MakeError(ErrorCode::kParse, Where(file_, ml.number) + "expected a mask flag 0 or 1 at token " +
+                                                  std::to_string(t + 1) + ", found '" + std::string(ml.tokens[t]) + "'");
+        }
+      }
+      int64_t number = 0;
+      if (!ParseInt(vl.tokens[0], &number) || number < 0 || number > 100000000) {
+        return MakeError(ErrorCode::kParse, Where(file_, vl.number) + "expected a frame number, found '" +
+                                                std::string(vl.tokens[0]) + "'");
+      }
+      const int len = static_cast<int>(f->mask.size());
+      bool allowed_len = false;
+      for (int a : allowed_) allowed_len = allowed_len || a == len;
+      if (!allowed_len) {
+        std::string msg = Where(file_, ml.number) + "frame " + std::to_string(number) + ": mask line has " + std::to_string(len) +
+                          " flags, expected " + ListLengths(allowed_) + " (version " + header_.version + ")";
+        if (options_.strict) return MakeError(ErrorCode::kParse, msg);
+        if (warnings_) warnings_->push_back(msg + "; frame dropped");
+        ++dropped_;
+        continue;
+      }
+      if (number <= last_number_) {
+        return MakeError(ErrorCode::kParse, Where(file_, vl.number) + "frame number " + std::to_string(number) +
+                                                " does not follow frame " + std::to_string(last_number_));
+      }
+      size_t expected = 0;
+      for (uint8_t m : f->mask) expected += m;
+      if (kind_ == Kind::kFap) expected += static_cast<size_t>(FapExtraValues(f->mask));
+      if (vl.tokens.size() - 1 != expected) {
+        return MakeError(ErrorCode::kParse, Where(file_, vl.number) + "frame " + std::to_string(number) + ": expected " +
+                                                std::to_string(expected) + " value(s) for the mask of line " +
+                                                std::to_string(ml.number) + ", found " + std::to_string(vl.tokens.size() - 1));
+      }
+      f->number = number;
+      for (size_t t = 1; t < vl.tokens.size(); ++t) {
+        int64_t v = 0;
+        if (!ParseInt(vl.tokens[t], &v) || v < INT32_MIN || v > INT32_MAX) {
+          return MakeError(ErrorCode::kParse, Where(file_, vl.number) + "expected an integer value at token " +
+                                                  std::to_string(t + 1) + ", found '" + std::string(vl.tokens[t]) + "'");
+        }
+        f->values.push_back(static_cast<int32_t>(v));
+      }
+      last_number_ = number;
+      ++kept_;
+      if (header_.mask_tokens == 0 || len > header_.mask_tokens) header_.mask_tokens = len;
+      return true;
+    }
   }
-  if (h->mask_tokens == 0) h->mask_tokens = allowed.front();
-  return frames;
+
+  const AnimTextHeader& header() const { return header_; }
+  int line() const { return lines_.line(); }
+
+ private:
+  void Finish() {
+    if (finished_) return;
+    finished_ = true;
+    const int total = kept_ + dropped_;
+    if (warnings_ && total != header_.declared_frames) {
+      warnings_->push_back(file_ + ": the header declares " + std::to_string(header_.declared_frames) + " frame(s), the file has " +
+                           std::to_string(total));
+    }
+    if (header_.mask_tokens == 0) header_.mask_tokens = allowed_.front();
+  }
+
+  LineReader lines_;
+  std::string file_;
+  Kind kind_;
+  TextReadOptions options_;
+  std::vector<std::string>* warnings_;
+  AnimTextHeader header_;
+  std::vector<int> allowed_;
+  Line ml_, vl_;
+  int kept_ = 0;
+  int dropped_ = 0;
+  bool finished_ = false;
+  int64_t last_number_ = -1;
+};
+
+void ToBapFrame(const RawFrame& r, BapFrame* f) {
+  *f = BapFrame{};
+  f->number = static_cast<int>(r.number);
+  size_t k = 0;
+  for (size_t i = 0; i < r.mask.size(); ++i) {
+    if (r.mask[i]) f->set(static_cast<int>(i) + 1, r.values[k++]);
+  }
 }
 
 std::string FormatFps(double fps) {
@@ -214,24 +287,40 @@ std::string FormatFps(double fps) {
 
 }  // namespace
 
+struct BapTextReader::Impl {
+  Impl(std::streambuf* buf, std::string file, TextReadOptions options, std::vector<std::string>* warnings)
+      : reader(buf, std::move(file), Kind::kBap, options, warnings) {}
+  FrameReader reader;
+  RawFrame raw;
+};
+
+BapTextReader::BapTextReader(std::istream* in, std::string file_name, TextReadOptions options, std::vector<std::string>* warnings)
+    : impl_(std::make_unique<Impl>(in->rdbuf(), std::move(file_name), options, warnings)) {}
+BapTextReader::~BapTextReader() = default;
+Status BapTextReader::ReadHeader() { return impl_->reader.ReadHeader(); }
+const AnimTextHeader& BapTextReader::header() const { return impl_->reader.header(); }
+int BapTextReader::line() const { return impl_->reader.line(); }
+
+Result<bool> BapTextReader::Next(BapFrame* frame) {
+  BS_ASSIGN_OR_RETURN(bool got, impl_->reader.Next(&impl_->raw));
+  if (got) ToBapFrame(impl_->raw, frame);
+  return got;
+}
+
 Result<BapText> ParseBapText(std::string_view text, const std::string& file_name, const TextReadOptions& options,
                              std::vector<std::string>* warnings) {
-  const std::vector<Line> lines = Tokenize(text);
-  if (lines.empty()) return MakeError(ErrorCode::kParse, file_name + ": expected a header line, the file is empty");
+  ViewBuf buf(text);
+  std::istream in(&buf);
+  BapTextReader reader(&in, file_name, options, warnings);
+  BS_RETURN_IF_ERROR(reader.ReadHeader());
   BapText out;
-  BS_ASSIGN_OR_RETURN(out.header, ParseHeader(lines[0], file_name, Kind::kBap));
-  BS_ASSIGN_OR_RETURN(std::vector<RawFrame> raw, ParseFrames(lines, file_name, &out.header, Kind::kBap, options, warnings,
-                                                             [](const std::vector<uint8_t>&) { return 0; }));
-  out.frames.reserve(raw.size());
-  for (const RawFrame& r : raw) {
-    BapFrame f;
-    f.number = static_cast<int>(r.number);
-    size_t k = 0;
-    for (size_t i = 0; i < r.mask.size(); ++i) {
-      if (r.mask[i]) f.set(static_cast<int>(i) + 1, r.values[k++]);
-    }
+  BapFrame f;
+  for (;;) {
+    BS_ASSIGN_OR_RETURN(bool got, reader.Next(&f));
+    if (!got) break;
     out.frames.push_back(f);
   }
+  out.header = reader.header();
   return out;
 }
 
@@ -242,15 +331,14 @@ Result<BapText> ReadBapFile(const std::string& path, const TextReadOptions& opti
 
 Result<FapText> ParseFapText(std::string_view text, const std::string& file_name, const TextReadOptions& options,
                              std::vector<std::string>* warnings) {
-  const std::vector<Line> lines = Tokenize(text);
-  if (lines.empty()) return MakeError(ErrorCode::kParse, file_name + ": expected a header line, the file is empty");
+  ViewBuf buf(text);
+  FrameReader reader(&buf, file_name, Kind::kFap, options, warnings);
+  BS_RETURN_IF_ERROR(reader.ReadHeader());
   FapText out;
-  BS_ASSIGN_OR_RETURN(out.header, ParseHeader(lines[0], file_name, Kind::kFap));
-  // FAP 1 has 4 values instead of 1, FAP 2 has 6 instead of 1.
-  auto extra = [](const std::vector<uint8_t>& m) { return (m.size() > 0 && m[0] ? 3 : 0) + (m.size() > 1 && m[1] ? 5 : 0); };
-  BS_ASSIGN_OR_RETURN(std::vector<RawFrame> raw,
-                      ParseFrames(lines, file_name, &out.header, Kind::kFap, options, warnings, extra));
-  for (const RawFrame& r : raw) {
+  RawFrame r;
+  for (;;) {
+    BS_ASSIGN_OR_RETURN(bool got, reader.Next(&r));
+    if (!got) break;
     FapFrame f;
     f.number = static_cast<int>(r.number);
     size_t k = 0;
@@ -267,6 +355,7 @@ Result<FapText> ParseFapText(std::string_view text, const std::string& file_name
     }
     out.frames.push_back(f);
   }
+  out.header = reader.header();
   return out;
 }
 

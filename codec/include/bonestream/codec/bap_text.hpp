@@ -14,6 +14,8 @@
 // CRLF / CR line ends and tabs are accepted.
 #pragma once
 
+#include <istream>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +46,34 @@ struct FapText {
 
 struct TextReadOptions {
   bool strict = false;  // reject (instead of dropping) frames with a mask of the wrong length
+};
+
+// Reads a .bap text frame by frame from a stream (a file or a pipe): memory is two lines,
+// never the clip. ParseBapText / ReadBapFile (and the .fap parser) are built on the same
+// line and frame reader, so the errors and warnings are the same, with the same line numbers.
+//   BapTextReader r(&in, "walk.bap", {}, &warnings);
+//   BS_RETURN_IF_ERROR(r.ReadHeader());
+//   BapFrame f;
+//   for (;;) { BS_ASSIGN_OR_RETURN(bool got, r.Next(&f)); if (!got) break; ... }
+// header().mask_tokens is final (the widest mask read) once Next has returned false; the
+// warning on a declared frame count that differs from the file's is added then too.
+class BapTextReader {
+ public:
+  BapTextReader(std::istream* in, std::string file_name, TextReadOptions options, std::vector<std::string>* warnings);
+  ~BapTextReader();
+  BapTextReader(const BapTextReader&) = delete;
+  BapTextReader& operator=(const BapTextReader&) = delete;
+  Status ReadHeader();
+  const AnimTextHeader& header() const;
+  // The next frame (frames with a wrong-length mask are dropped with a warning, or an error
+  // when strict): true, or false at the end of the text. An error ends the reading.
+  Result<bool> Next(BapFrame* frame);
+  // The 1-based line number of the last line read (for progress and messages).
+  int line() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // `file_name` only names the input in messages. Warnings ("file:12: ...") are appended to
