@@ -2,7 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <sstream>
 #include <streambuf>
 
@@ -307,11 +310,11 @@ Result<bool> BapTextReader::Next(BapFrame* frame) {
   return got;
 }
 
-Result<BapText> ParseBapText(std::string_view text, const std::string& file_name, const TextReadOptions& options,
-                             std::vector<std::string>* warnings) {
-  ViewBuf buf(text);
-  std::istream in(&buf);
-  BapTextReader reader(&in, file_name, options, warnings);
+namespace {
+
+Result<BapText> ReadAll(std::istream* in, const std::string& file_name, const TextReadOptions& options,
+                        std::vector<std::string>* warnings) {
+  BapTextReader reader(in, file_name, options, warnings);
   BS_RETURN_IF_ERROR(reader.ReadHeader());
   BapText out;
   BapFrame f;
@@ -324,9 +327,23 @@ Result<BapText> ParseBapText(std::string_view text, const std::string& file_name
   return out;
 }
 
+}  // namespace
+
+Result<BapText> ParseBapText(std::string_view text, const std::string& file_name, const TextReadOptions& options,
+                             std::vector<std::string>* warnings) {
+  ViewBuf buf(text);
+  std::istream in(&buf);
+  return ReadAll(&in, file_name, options, warnings);
+}
+
+// Read from the file frame by frame (the text is never held whole); open and read errors as
+// ReadFileText words them.
 Result<BapText> ReadBapFile(const std::string& path, const TextReadOptions& options, std::vector<std::string>* warnings) {
-  BS_ASSIGN_OR_RETURN(std::string text, ReadFileText(path));
-  return ParseBapText(text, path, options, warnings);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(ErrorCode::kIo, path + ": cannot open: " + std::strerror(errno));
+  BS_ASSIGN_OR_RETURN(BapText text, ReadAll(&in, path, options, warnings));
+  if (in.bad()) return MakeError(ErrorCode::kIo, path + ": read failed");
+  return text;
 }
 
 Result<FapText> ParseFapText(std::string_view text, const std::string& file_name, const TextReadOptions& options,
