@@ -35,3 +35,18 @@ measure "cat long.bvh \| bap_encode - -o - (whole clip)" sh -c "cat '$long' | '$
 measure "bba_decode long.bba -o long.bvh" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.bvh" -y -q
 measure "bba_decode long.bba -o long.json" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.json" -y -q
 measure "bba_decode - -o - (pipe)" sh -c "cat '$out/long.bba' | '$BIN/bba_decode' - -o - --format bvh -q > '$out/pipe_out.bvh'"
+# .bap text input (issue 9 item 7): data/cmu_01_01_walk.bap's 120 frames repeated to 72 000,
+# renumbered 0..71999, declared at 120 fps (made here, never committed). The .bap is read
+# frame by frame (codec::BapTextReader); the FBA and BBA encoders still take the whole clip.
+bap="$out/long_10min.bap"
+awk -v total="$frames" '
+  /^#/ { next }
+  !hdr { print $1, "long_10min", 120, total; hdr = 1; next }
+  { lines[n++] = $0 }
+  END { for (i = 0; i < total; ++i) { m = lines[(2 * i) % n]; v = lines[(2 * i + 1) % n]; sub(/^[^ ]+/, i, v); print m; print v } }' \
+  "$here/../data/cmu_01_01_walk.bap" > "$bap"
+echo
+echo "| run (72 000 frames, $(du -m "$bap" | cut -f1) MB of .bap) | peak RSS | wall |"
+echo "|---|---|---|"
+measure "bap_encode long.bap -o long.fba" "$BIN/bap_encode" "$bap" -o "$out/long.fba" -y -q
+measure "bap_encode long.bap -o long.bba" "$BIN/bap_encode" "$bap" -o "$out/long_bap.bba" -y -q
