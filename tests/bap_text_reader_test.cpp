@@ -4,7 +4,10 @@
 // delivering the frames before it.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <streambuf>
@@ -160,4 +163,17 @@ TEST(BapTextReader, StrictRejectsAWrongLengthMaskWithItsLine) {
   const Streamed t = ReadStreamed(&strict, "x.bap", {.strict = true});
   ASSERT_FALSE(t.status.ok());
   EXPECT_NE(t.status.error().message.find("x.bap:5: "), std::string::npos);
+}
+
+TEST(BapTextReader, ADirectoryIsAReadErrorNotACrash) {
+  const auto dir = std::filesystem::temp_directory_path() / ("bap_text_reader_dir_" + std::to_string(::getpid()) + ".bap");
+  std::filesystem::create_directories(dir);
+  auto bap = ReadBapFile(dir.string(), {}, nullptr);
+  auto fap = ReadFapFile(dir.string(), {}, nullptr);
+  std::filesystem::remove(dir);
+  ASSERT_FALSE(bap.ok());
+  EXPECT_EQ(bap.error().code, bs::ErrorCode::kIo);
+  EXPECT_NE(bap.error().message.find(dir.string() + ": read failed"), std::string::npos) << bap.error().message;
+  ASSERT_FALSE(fap.ok());
+  EXPECT_EQ(fap.error().code, bs::ErrorCode::kIo);
 }

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <streambuf>
@@ -31,18 +32,24 @@ class LineReader {
   bool Next(Line* line) {
     while (!eof_) {
       line->text.clear();
-      for (;;) {
-        const int c = buf_->sbumpc();
-        if (c == std::char_traits<char>::eof()) {
-          eof_ = true;
-          break;
+      try {  // a file buffer throws on a read error (a directory, an I/O error)
+        for (;;) {
+          const int c = buf_->sbumpc();
+          if (c == std::char_traits<char>::eof()) {
+            eof_ = true;
+            break;
+          }
+          if (c == '\n') break;
+          if (c == '\r') {
+            if (buf_->sgetc() == '\n') buf_->sbumpc();
+            break;
+          }
+          line->text.push_back(static_cast<char>(c));
         }
-        if (c == '\n') break;
-        if (c == '\r') {
-          if (buf_->sgetc() == '\n') buf_->sbumpc();
-          break;
-        }
-        line->text.push_back(static_cast<char>(c));
+      } catch (const std::exception& e) {
+        eof_ = true;
+        error_ = e.what();
+        return false;
       }
       ++line_no_;
       line->number = line_no_;
@@ -62,9 +69,12 @@ class LineReader {
     return false;
   }
   int line() const { return line_no_; }
+  // Non-empty when reading stopped on a read error (Next returned false).
+  const std::string& error() const { return error_; }
 
  private:
   std::streambuf* buf_;
+  std::string error_;
   int line_no_ = 0;
   bool eof_ = false;
 };
@@ -164,7 +174,10 @@ class FrameReader {
       : lines_(buf), file_(std::move(file)), kind_(kind), options_(options), warnings_(warnings) {}
 
   Status ReadHeader() {
-    if (!lines_.Next(&ml_)) return MakeError(ErrorCode::kParse, file_ + ": expected a header line, the file is empty");
+    if (!lines_.Next(&ml_)) {
+      BS_RETURN_IF_ERROR(ReadError());
+      return MakeError(ErrorCode::kParse, file_ + ": expected a header line, the file is empty");
+    }
     BS_ASSIGN_OR_RETURN(header_, ParseHeader(ml_, file_, kind_));
     allowed_ = AllowedMaskLengths(header_, kind_);
     return Status::Ok();
@@ -174,11 +187,13 @@ class FrameReader {
   Result<bool> Next(RawFrame* f) {
     for (;;) {
       if (!lines_.Next(&ml_)) {
+        BS_RETURN_IF_ERROR(ReadError());
         Finish();
         return false;
       }
       const Line& ml = ml_;
       if (!lines_.Next(&vl_)) {
+        BS_RETURN_IF_ERROR(ReadError());
         return MakeError(ErrorCode::kParse, Where(file_, ml.number) + "expected a value line after this mask line; the file ends");
       }
       const Line& vl = vl_;
@@ -244,6 +259,11 @@ class FrameReader {
   int line() const { return lines_.line(); }
 
  private:
+  Status ReadError() const {
+    if (lines_.error().empty()) return Status::Ok();
+    const std::string where = lines_.line() > 0 ? " after line " + std::to_string(lines_.line()) : "";
+    return MakeError(ErrorCode::kIo, file_ + ": read failed" + where + ": " + lines_.error());
+  }
   void Finish() {
     if (finished_) return;
     finished_ = true;

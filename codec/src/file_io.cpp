@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <iterator>
 
@@ -21,7 +22,12 @@ Result<std::vector<uint8_t>> ReadFileBytes(const std::string& path) {
 Result<std::string> ReadFileText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return MakeError(ErrorCode::kIo, path + ": cannot open: " + std::strerror(errno));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text;
+  try {  // the file buffer throws on a read error (e.g. the path is a directory)
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception& e) {
+    return MakeError(ErrorCode::kIo, path + ": read failed: " + e.what());
+  }
   if (in.bad()) return MakeError(ErrorCode::kIo, path + ": read failed");
   return text;
 }
