@@ -121,9 +121,32 @@ class PlanEncoder {
         level[k] = L;
         rec[k] = FbaDequantize(L, step_[k]);
       }
-      // the P frames that follow under this intra frame
-      std::vector<std::array<int64_t, kNumBaps>> diffs;
-      std::vector<std::array<int64_t, kNumBaps>> recs{rec};
+      // the reconstruction, frame by frame as the run is coded
+      auto emit = [&](int number, const std::array<int64_t, kNumBaps>& values) -> Status {
+        BapFrame out;
+        out.number = number;
+        out.mask = mask;
+        for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+          if (!mask[k]) continue;
+          if (values[k] > INT32_MAX || values[k] < INT32_MIN) {
+            return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(out.number) + ": " +
+                                                         BapLabel(static_cast<int>(k) + 1) + " reconstruction leaves the 32-bit range");
+          }
+          out.value[k] = static_cast<int32_t>(values[k]);
+        }
+        recon->push_back(out);
+        return Status::Ok();
+      };
+      BS_RETURN_IF_ERROR(emit(f0.number, rec));
+      // the P frames that follow under this intra frame: their level differences, the masked
+      // BAPs only (`stride` per frame, BAP k at pos[k]; within ±max_levels_, so 32 bits)
+      std::array<size_t, kNumBaps> pos{};
+      size_t stride = 0;
+      for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+        if (mask[k]) pos[k] = stride++;
+      }
+      std::vector<int32_t> diffs;
+      size_t runs = 0;  // P frames in `diffs`
       size_t j = i + 1;
       Reason next_reason = Reason::kNone;
       std::array<int64_t, kNumBaps> cur = rec;
@@ -142,8 +165,11 @@ class PlanEncoder {
         for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
           if (mask[k]) cur[k] += FbaDequantize(d[k], step_[k]);
         }
-        diffs.push_back(d);
-        recs.push_back(cur);
+        for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
+          if (mask[k]) diffs.push_back(static_cast<int32_t>(d[k]));
+        }
+        ++runs;
+        BS_RETURN_IF_ERROR(emit(frames_[j].number, cur));
         ++j;
       }
       // ranges: intra from this frame, P from the whole run
@@ -153,9 +179,9 @@ class PlanEncoder {
         r.imax[k] = RangeField(std::max<int64_t>(level[k], 0), scaler_);
         r.imin[k] = RangeField(std::max<int64_t>(-level[k], 0), scaler_);
         int64_t hi = 0, lo = 0;
-        for (const auto& d : diffs) {
-          hi = std::max(hi, d[k]);
-          lo = std::min(lo, d[k]);
+        for (size_t p = 0; p < runs; ++p) {
+          hi = std::max<int64_t>(hi, diffs[p * stride + pos[k]]);
+          lo = std::min<int64_t>(lo, diffs[p * stride + pos[k]]);
         }
         r.pmax[k] = RangeField(hi, scaler_);
         r.pmin[k] = RangeField(-lo, scaler_);
@@ -188,33 +214,19 @@ class PlanEncoder {
         pmin_levels[k] = -RangeLevels(r.pmin[k], scaler_);
         models[k].Reset(static_cast<int>(RangeLevels(r.pmax[k], scaler_) - pmin_levels[k] + 1));
       }
-      for (size_t p = 0; p < diffs.size(); ++p) {
+      for (size_t p = 0; p < runs; ++p) {
         Plane pp;
         pp.number = frames_[i + 1 + p].number;
         BitWriter w;
         ArithEncoder enc(&w);
         ForMasked(mask, [&](size_t k) {
-          const int s = static_cast<int>(diffs[p][k] - pmin_levels[k]);
+          const int s = static_cast<int>(diffs[p * stride + pos[k]] - pmin_levels[k]);
           enc.EncodeSymbol(s, models[k]);
           models[k].Update(s);
         });
         enc.Flush();
         Append(&pp.data, w);
         planes->push_back(std::move(pp));
-      }
-      for (size_t p = 0; p < recs.size(); ++p) {
-        BapFrame out;
-        out.number = frames_[i + p].number;
-        out.mask = mask;
-        for (size_t k = 0; k < static_cast<size_t>(kNumBaps); ++k) {
-          if (!mask[k]) continue;
-          if (recs[p][k] > INT32_MAX || recs[p][k] < INT32_MIN) {
-            return MakeError(ErrorCode::kOutOfRange, "frame " + std::to_string(out.number) + ": " +
-                                                         BapLabel(static_cast<int>(k) + 1) + " reconstruction leaves the 32-bit range");
-          }
-          out.value[k] = static_cast<int32_t>(recs[p][k]);
-        }
-        recon->push_back(out);
       }
       reason_ = next_reason;
       i = j;
