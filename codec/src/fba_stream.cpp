@@ -477,27 +477,30 @@ Result<FbaEncoded> FbaEncoder::EncodeAny(const FapSequence* face, const BapSeque
     numbers.insert(numbers.begin(), 0);  // SPEC-FBA §5.1: frame 0 with nothing set carries the gap
     stats.placeholder_frames = 1;
   }
-  std::vector<BapFrame> frames(numbers.size());
+  // The BAP frame of every plane. A BAP-only clip without placeholder frame or union mask is
+  // coded from the caller's frames as they are (no copy of the clip).
+  const bool direct = body && !face && !stats.placeholder_frames && !o.union_mask;
+  std::vector<BapFrame> slots(direct ? 0 : numbers.size());
   std::vector<FapFrame> faces(face ? numbers.size() : 0);
-  for (size_t k = 0; k < numbers.size(); ++k) frames[k].number = numbers[k];
+  for (size_t k = 0; k < slots.size(); ++k) slots[k].number = numbers[k];
   for (size_t k = 0; k < faces.size(); ++k) faces[k].number = numbers[k];
   auto slot = [&](int number) {
     return static_cast<size_t>(std::lower_bound(numbers.begin(), numbers.end(), number) - numbers.begin());
   };
-  if (body) {
-    for (const BapFrame& f : body->frames) frames[slot(f.number)] = f;
+  if (body && !direct) {
+    for (const BapFrame& f : body->frames) slots[slot(f.number)] = f;
   }
   if (face) {
     for (const FapFrame& f : face->frames) faces[slot(f.number)] = f;
   }
   if (o.union_mask && body) {
     std::array<uint8_t, kNumBaps> all{};
-    for (const BapFrame& f : frames) {
+    for (const BapFrame& f : slots) {
       for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<uint8_t>(all[k] | f.mask[k]);
     }
     std::array<int32_t, kNumBaps> held{};
-    for (BapFrame& f : frames) {
-      if (stats.placeholder_frames && &f == &frames.front()) continue;  // stays empty
+    for (BapFrame& f : slots) {
+      if (stats.placeholder_frames && &f == &slots.front()) continue;  // stays empty
       for (size_t k = 0; k < all.size(); ++k) {
         if (f.mask[k]) held[k] = f.value[k];
         f.value[k] = all[k] ? held[k] : 0;
@@ -505,6 +508,7 @@ Result<FbaEncoded> FbaEncoder::EncodeAny(const FapSequence* face, const BapSeque
       f.mask = all;
     }
   }
+  const std::vector<BapFrame>& frames = direct ? body->frames : slots;
   const size_t n = frames.size();
   std::vector<Reason> force(n, Reason::kNone);
   std::vector<Plane> planes;

@@ -73,7 +73,10 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
   eo.union_mask = o.union_mask;
   eo.dct = o.dct;
-  auto enc = codec::FbaEncoder(eo).Encode(r.source.ToSequence());
+  // the frames move into the sequence and back (no copy of the clip)
+  codec::BapSequence sequence{r.source.header.fps, std::move(r.source.frames)};
+  auto enc = codec::FbaEncoder(eo).Encode(sequence);
+  r.source.frames = std::move(sequence.frames);
   if (!enc.ok()) {
     std::string msg = o.input + ": " + enc.error().message;
     // the way out of a range error (issue 10): coarser steps, or the BBA stream's escapes
