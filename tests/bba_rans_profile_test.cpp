@@ -98,7 +98,9 @@ TEST(BbaRansProfile, DecodesTheFbaCodersValuesExactlyAtQ8OrderTwo) {
   BbaEncodeSettings s;
   s.quant = 8;
   s.prediction_order = 2;
-  ExpectSameValues(s, 1.10);
+  // ~3 bits a value: the 8 bytes of the two rANS states per unit (SPEC.md §10.2) weigh
+  // ~10 % here (1.07 with one state)
+  ExpectSameValues(s, 1.25);
 }
 
 TEST(BbaRansProfile, DecodesTheFbaCodersValuesExactlyWithDroppedFramesAndLiveEncoding) {

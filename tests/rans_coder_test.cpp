@@ -1,7 +1,7 @@
 // The fast entropy coder (rANS, SPEC.md §10.2): hand-computed model updates and streams, a
-// reference decoder written here from the SPEC text (64-bit state, linear symbol search,
-// floor division), round trips of random symbols over every context pattern, and
-// truncated / damaged segments.
+// reference decoder written here from the SPEC text (two 64-bit states selected by the value
+// number, linear symbol search, floor division), round trips of random symbols and value
+// boundaries over every context pattern, and truncated / damaged segments.
 #include "bonestream/codec/rans_coder.hpp"
 
 #include <gtest/gtest.h>
@@ -28,24 +28,33 @@ struct RefModel {
   }
 };
 
+// SPEC §10.2: states X[0] (the segment's bytes 0..3, big-endian) and X[1] (bytes 4..7);
+// the symbols of value j use X[j mod 2]; every renormalization reads the one byte sequence.
 struct RefDecoder {
   const std::vector<uint8_t>& d;
   size_t p = 0;
-  uint64_t x = 0;
+  uint64_t xs[2] = {0, 0};
+  uint64_t value = 0;  // j
   bool past_end = false;
   explicit RefDecoder(const std::vector<uint8_t>& data) : d(data) {
-    for (int i = 0; i < 4; ++i) x = x * 256 + Byte();
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < 4; ++i) xs[k] = xs[k] * 256 + Byte();
+    }
   }
+  uint64_t& X() { return xs[value % 2]; }
+  void NextValue() { ++value; }
   uint64_t Byte() {
     if (p < d.size()) return d[p++];
     past_end = true;
     return 0;
   }
   void Renorm() {
+    uint64_t& x = X();
     while (x < (uint64_t{1} << 23)) x = x * 256 + Byte();
   }
   // the symbol s with C[s] <= slot < C[s+1], by linear search
   int Get(RefModel& m) {
+    uint64_t& x = X();
     const uint64_t slot = x % 32768;
     int s = 0;
     while (!(static_cast<uint64_t>(m.c[s]) <= slot && slot < static_cast<uint64_t>(m.c[s + 1]))) ++s;
@@ -56,6 +65,7 @@ struct RefDecoder {
   }
   uint32_t GetRaw(int n) {  // a symbol of frequency 2^(15-n) starting at v * 2^(15-n)
     const uint64_t f = uint64_t{1} << (15 - n);
+    uint64_t& x = X();
     const uint64_t slot = x % 32768;
     const uint64_t v = slot / f;
     x = f * (x / 32768) + slot - v * f;
@@ -100,27 +110,50 @@ TEST(RansModel, IntervalsStayPositiveUnderAnySequence) {
 
 TEST(RansCoder, RawSymbolStreamIsTheHandComputedBytes) {
   // From x = 2^23: an 8-bit raw symbol 0xAB (f = 128, start = 0xAB * 128): x >= 2^16 * 128
-  // emits byte 00 and leaves 2^15; x = (2^15 / 128) * 2^15 + 0xAB * 128 = 0x805580.
+  // emits byte 00 and leaves 2^15; x = (2^15 / 128) * 2^15 + 0xAB * 128 = 0x805580. Value 0:
+  // state 0 (the first 4 bytes); state 1 untouched at 2^23 (the next 4); then the byte 00.
   RansEncoder e;
   e.PutRaw(0xAB, 8);
   std::vector<uint8_t> out;
   e.Finish(&out);
-  EXPECT_EQ(out, (std::vector<uint8_t>{0x00, 0x80, 0x55, 0x80, 0x00}));
+  EXPECT_EQ(out, (std::vector<uint8_t>{0x00, 0x80, 0x55, 0x80, 0x00, 0x80, 0x00, 0x00, 0x00}));
   RansDecoder d;
   ASSERT_TRUE(d.Start(out.data(), out.size()));
   EXPECT_EQ(d.GetRaw(8), 0xABu);
   EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
-  // no symbol at all: the state alone
+  // the same symbol as value 1: state 1 carries it
+  RansEncoder second;
+  second.NextValue();
+  second.PutRaw(0xAB, 8);
+  out.clear();
+  second.Finish(&out);
+  EXPECT_EQ(out, (std::vector<uint8_t>{0x00, 0x80, 0x00, 0x00, 0x00, 0x80, 0x55, 0x80, 0x00}));
+  // value 0 = 0xAB, value 1 = 0xCD (0x806680 in state 1): coded backwards, value 1's byte 00
+  // is output first, so it is read last
+  RansEncoder two;
+  two.PutRaw(0xAB, 8);
+  two.NextValue();
+  two.PutRaw(0xCD, 8);
+  out.clear();
+  two.Finish(&out);
+  EXPECT_EQ(out, (std::vector<uint8_t>{0x00, 0x80, 0x55, 0x80, 0x00, 0x80, 0x66, 0x80, 0x00, 0x00}));
+  ASSERT_TRUE(d.Start(out.data(), out.size()));
+  EXPECT_EQ(d.GetRaw(8), 0xABu);
+  d.NextValue();
+  EXPECT_EQ(d.GetRaw(8), 0xCDu);
+  EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
+  // no symbol at all: the two states alone
   RansEncoder empty;
-  std::vector<uint8_t> four;
-  empty.Finish(&four);
-  EXPECT_EQ(four, (std::vector<uint8_t>{0x00, 0x80, 0x00, 0x00}));
+  std::vector<uint8_t> eight;
+  empty.Finish(&eight);
+  EXPECT_EQ(eight, (std::vector<uint8_t>{0x00, 0x80, 0x00, 0x00, 0x00, 0x80, 0x00, 0x00}));
 }
 
 struct Op {
   int kind;  // 0 adaptive (model index), 1 raw, 2 wide
   int model_or_bits;
   uint64_t value;
+  bool next_value;  // the last symbol of its value: the next op starts the next value
 };
 
 std::vector<Op> RandomOps(std::mt19937_64& rng, size_t n, int models, int pattern) {
@@ -133,14 +166,18 @@ std::vector<Op> RandomOps(std::mt19937_64& rng, size_t n, int models, int patter
       // contexts; 2: one symbol only (the extremes of the model)
       const int model = pattern == 0 ? static_cast<int>(i % static_cast<size_t>(models)) : static_cast<int>(rng() % static_cast<uint64_t>(models));
       const int s = pattern == 2 ? (model % 2 ? 15 : 0) : std::min(geo(rng), 15);
-      ops.push_back({0, model, static_cast<uint64_t>(s)});
+      ops.push_back({0, model, static_cast<uint64_t>(s), false});
     } else if (kind == 1) {
       const int bits = static_cast<int>(rng() % 15) + 1;
-      ops.push_back({1, bits, rng() & ((uint64_t{1} << bits) - 1)});
+      ops.push_back({1, bits, rng() & ((uint64_t{1} << bits) - 1), false});
     } else {
       const int bits = static_cast<int>(rng() % 65);
-      ops.push_back({2, bits, bits == 64 ? rng() : rng() & ((uint64_t{1} << bits) - 1)});
+      ops.push_back({2, bits, bits == 64 ? rng() : rng() & ((uint64_t{1} << bits) - 1), false});
     }
+    // values of 1 to about 4 symbols (as tokens with their raw bits); a few empty values
+    // (an intra value of 0 bits) between them
+    ops.back().next_value = rng() % 5 < 2;
+    if (rng() % 50 == 0) ops.push_back({2, 0, 0, true});
   }
   return ops;
 }
@@ -152,6 +189,7 @@ std::vector<uint8_t> EncodeOps(const std::vector<Op>& ops, int models) {
     if (op.kind == 0) e.Put(static_cast<int>(op.value), m[static_cast<size_t>(op.model_or_bits)]);
     if (op.kind == 1) e.PutRaw(static_cast<uint32_t>(op.value), op.model_or_bits);
     if (op.kind == 2) e.PutWide(op.value, op.model_or_bits);
+    if (op.next_value) e.NextValue();
   }
   std::vector<uint8_t> out;
   e.Finish(&out);
@@ -187,11 +225,16 @@ TEST(RansCoder, RandomSymbolsRoundTripBitExactAgainstTheReference) {
             want_ref = (want_ref << chunk) | ref.GetRaw(chunk);
           }
         }
+        if (op.next_value) {
+          d.NextValue();
+          ref.NextValue();
+        }
         ASSERT_EQ(got, op.value) << "pattern " << pattern << " trial " << trial << " op " << i;
         ASSERT_EQ(want_ref, op.value) << "reference, op " << i;
       }
       EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
-      EXPECT_EQ(ref.x, uint64_t{1} << 23);
+      EXPECT_EQ(ref.xs[0], uint64_t{1} << 23);
+      EXPECT_EQ(ref.xs[1], uint64_t{1} << 23);
       EXPECT_EQ(ref.p, bytes.size());
       EXPECT_FALSE(ref.past_end);
     }
@@ -200,13 +243,13 @@ TEST(RansCoder, RandomSymbolsRoundTripBitExactAgainstTheReference) {
 
 TEST(RansCoder, SkewedSymbolsCostLittle) {
   // 10000 zeros from one model: the adapted model gives symbol 0 about (32768 - 15) / 32768,
-  // so the segment is a few bytes beyond the 4 of the state.
+  // so the segment is a few bytes beyond the 8 of the two states.
   RansModel m;
   RansEncoder e;
   for (int i = 0; i < 10000; ++i) e.Put(0, m);
   std::vector<uint8_t> out;
   e.Finish(&out);
-  EXPECT_LT(out.size(), 4u + 40u);
+  EXPECT_LT(out.size(), 8u + 40u);
 }
 
 std::vector<uint8_t> Cut(const std::vector<uint8_t>& bytes, size_t n) {
@@ -222,6 +265,7 @@ RansDecoder::End DecodeOps(const std::vector<Op>& ops, int models, const std::ve
     if (op.kind == 0) d.Get(m[static_cast<size_t>(op.model_or_bits)]);
     if (op.kind == 1) d.GetRaw(op.model_or_bits);
     if (op.kind == 2) d.GetWide(op.model_or_bits);
+    if (op.next_value) d.NextValue();
   }
   return d.Finish();
 }
@@ -260,6 +304,7 @@ DecodeResult DecodeOpsWith(const std::vector<Op>& ops, int models, const std::ve
     if (op.kind == 0) r.symbols.push_back(static_cast<uint64_t>(f ? d.GetFast(m[static_cast<size_t>(op.model_or_bits)]) : d.Get(m[static_cast<size_t>(op.model_or_bits)])));
     if (op.kind == 1) r.symbols.push_back(f ? d.GetRawFast(op.model_or_bits) : d.GetRaw(op.model_or_bits));
     if (op.kind == 2) r.symbols.push_back(d.GetWide(op.model_or_bits));
+    if (op.next_value) d.NextValue();
   }
   r.end = d.Finish();
   r.consumed = d.consumed(base);
@@ -275,7 +320,7 @@ TEST(RansCoder, FastCallsOnAPaddedCopyDecodeAsTheCheckedCalls) {
     const DecodeResult whole = DecodeOpsWith(ops, models, bytes, false);
     ASSERT_EQ(whole.end, RansDecoder::End::kOk);
     EXPECT_EQ(DecodeOpsWith(ops, models, bytes, true), whole);
-    for (size_t n = 4; n < bytes.size(); ++n) {
+    for (size_t n = kRansHeadBytes; n < bytes.size(); ++n) {
       const DecodeResult want = DecodeOpsWith(ops, models, Cut(bytes, n), false);
       EXPECT_NE(want.end, RansDecoder::End::kOk);
       EXPECT_EQ(DecodeOpsWith(ops, models, Cut(bytes, n), true), want) << n;
@@ -292,7 +337,9 @@ TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
   std::mt19937_64 rng(98);
   const int models = 4;
   std::vector<Op> ops;
-  for (int i = 0; i < 1500; ++i) ops.push_back({0, i % models, static_cast<uint64_t>(std::min<int>(static_cast<int>(rng() % 8), 15))});
+  for (int i = 0; i < 1500; ++i) {
+    ops.push_back({0, i % models, static_cast<uint64_t>(std::min<int>(static_cast<int>(rng() % 8), 15)), i % 3 == 2});
+  }
   const auto bytes = EncodeOps(ops, models);
   int detected = 0;
   for (size_t i = 0; i < bytes.size(); ++i) {

@@ -23,7 +23,7 @@ Status SegmentEnd(RansDecoder::End end, size_t consumed, size_t size) {
     case RansDecoder::End::kTruncated:
       return MakeError(ErrorCode::kTruncated, "byte " + std::to_string(size) + " of the rANS segment: the data ends inside it");
     case RansDecoder::End::kBadState:
-      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(size) + " of the rANS segment: final state is not 2^23");
+      return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(size) + " of the rANS segment: a final state is not 2^23");
     case RansDecoder::End::kTrailing:
       return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(consumed) + " of the rANS segment: " +
                                                 std::to_string(size - consumed) + " bytes of unexpected data after it");
@@ -32,8 +32,11 @@ Status SegmentEnd(RansDecoder::End end, size_t consumed, size_t size) {
 }
 
 Status BadStart(size_t size) {
-  if (size < 4) return MakeError(ErrorCode::kTruncated, "the data ends inside the rANS segment (" + std::to_string(size) + " bytes, at least 4)");
-  return MakeError(ErrorCode::kCorrupt, "byte 0 of the rANS segment: initial state outside [2^23, 2^31)");
+  if (size < kRansHeadBytes) {
+    return MakeError(ErrorCode::kTruncated, "byte " + std::to_string(size) + " of the rANS segment: the data ends inside it (" +
+                                                std::to_string(size) + " bytes, at least " + std::to_string(kRansHeadBytes) + ")");
+  }
+  return MakeError(ErrorCode::kCorrupt, "byte 0 of the rANS segment: an initial state outside [2^23, 2^31)");
 }
 
 }  // namespace
@@ -52,6 +55,7 @@ void FastValueCoder::EncodeIntra(RansEncoder& e, const BbaHeader& h, const int* 
   for (size_t i = 0; i < n; ++i) {
     const LevelRange& r = h.ranges[static_cast<size_t>(classes[i])].intra;
     e.PutWide(static_cast<uint64_t>(levels[i] - r.min), IntraBits(r));
+    e.NextValue();
     Start(i, levels[i]);
   }
 }
@@ -73,6 +77,7 @@ void FastValueCoder::EncodePredicted(RansEncoder& e, int prediction_order, const
     } else if (k > 0) {
       e.PutRaw(static_cast<uint32_t>(((mag - (uint64_t{1} << (k - 1))) << 1) | sign), k);
     }
+    e.NextValue();
     token_[s] = static_cast<uint8_t>(token);
     before_[s] = last_[s];
     last_[s] = levels[i];
@@ -87,6 +92,7 @@ Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHe
   for (size_t i = 0; i < n; ++i) {
     const LevelRange& r = h.ranges[static_cast<size_t>(classes[i])].intra;
     const uint64_t v = d.GetWide(IntraBits(r));
+    d.NextValue();
     if (v > r.span() - 1) {
       return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: intra level " +
                                                 "beyond its class range");
@@ -152,6 +158,7 @@ Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedSt
       const uint64_t neg = uint64_t{0} - sign;
       r = static_cast<int64_t>((mag ^ neg) + sign);
     }
+    d.NextValue();  // value i + 1 runs on the other state
     const int64_t l1 = last[s];
     int64_t predicted = l1;
     if constexpr (kOrder2) {

@@ -15,11 +15,13 @@ void RansEncoder::PutWide(uint64_t value, int n) {
 }
 
 void RansEncoder::Finish(std::vector<uint8_t>* out) {
-  // Code backwards; the bytes come out in the reverse of the order the decoder reads them.
+  // Code backwards, each symbol through its own state; the bytes come out in the reverse of
+  // the order the decoder reads them.
   std::vector<uint8_t> rev;
-  rev.reserve(ops_.size() + 4);
-  uint32_t x = kRansLow;
+  rev.reserve(ops_.size() + kRansHeadBytes);
+  uint32_t states[kRansStates] = {kRansLow, kRansLow};
   for (size_t i = ops_.size(); i-- > 0;) {
+    uint32_t& x = states[ops_[i].lane];
     const uint32_t freq = ops_[i].freq;
     const uint32_t x_max = ((kRansLow >> kRansScaleBits) << 8) * freq;
     while (x >= x_max) {
@@ -28,9 +30,14 @@ void RansEncoder::Finish(std::vector<uint8_t>* out) {
     }
     x = ((x / freq) << kRansScaleBits) + (x % freq) + ops_[i].start;
   }
-  for (int b = 0; b < 4; ++b) rev.push_back(static_cast<uint8_t>(x >> (8 * b)));
+  // state 1, then state 0, least significant byte first: the segment starts with state 0's
+  // 4 bytes, most significant first, then state 1's
+  for (int k = kRansStates; k-- > 0;) {
+    for (int b = 0; b < 4; ++b) rev.push_back(static_cast<uint8_t>(states[k] >> (8 * b)));
+  }
   out->insert(out->end(), rev.rbegin(), rev.rend());
   ops_.clear();
+  lane_ = 0;
 }
 
 }  // namespace bonestream::codec

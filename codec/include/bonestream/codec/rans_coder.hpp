@@ -4,6 +4,11 @@
 // is found by counting cumulative counts, the state is updated by one multiply), and
 // uniform "raw" symbols of 1..15 bits coded through the same state.
 //
+// Two interleaved states share one byte stream: the symbols of value j of a segment (its
+// token and raw bits) go through state j mod 2, so the decoder's two dependency chains
+// state -> symbol -> state run side by side. The caller marks the value boundaries with
+// NextValue() on both sides.
+//
 // rANS decodes in the reverse order of encoding: RansEncoder records the symbols of a
 // segment in decoding order and codes them backwards in Finish.
 #pragma once
@@ -33,6 +38,8 @@ inline constexpr uint32_t kRansLow = 1u << 23;                // state interval 
 inline constexpr int kRansSymbols = 16;                       // adaptive model alphabet
 inline constexpr int kRansRate = 4;                           // adaptation shift
 inline constexpr int kRansMaxRawBits = 15;
+inline constexpr int kRansStates = 2;                         // interleaved states
+inline constexpr size_t kRansHeadBytes = 4 * kRansStates;     // the initial states
 
 // The adaptation targets of RansModel::Update: row s, lane i - 1 = t_i (i = 1..16).
 struct RansTargets {
@@ -107,18 +114,21 @@ class RansEncoder {
  public:
   // Appends an adaptive symbol (the model is updated).
   void Put(int s, RansModel& model) {
-    ops_.push_back({model.cdf[s], static_cast<uint16_t>(model.cdf[s + 1] - model.cdf[s])});
+    ops_.push_back({model.cdf[s], static_cast<uint16_t>(model.cdf[s + 1] - model.cdf[s]), lane_});
     model.Update(s);
   }
   // Appends `bits` (1..15) raw bits of `value`.
   void PutRaw(uint32_t value, int bits) {
     const int shift = kRansScaleBits - bits;
-    ops_.push_back({static_cast<uint16_t>(value << shift), static_cast<uint16_t>(1u << shift)});
+    ops_.push_back({static_cast<uint16_t>(value << shift), static_cast<uint16_t>(1u << shift), lane_});
   }
+  // The next symbols belong to the next value: they go through the other state.
+  void NextValue() { lane_ ^= 1; }
   // Appends n = 0..64 raw bits of `value`, most significant first, in chunks of 15 bits of
   // which the first takes ((n - 1) mod 15) + 1.
   void PutWide(uint64_t value, int n);
-  // Codes the recorded symbols and appends the segment's bytes to *out; clears the encoder.
+  // Codes the recorded symbols and appends the segment's bytes to *out; clears the encoder
+  // (the next segment starts again with state 0).
   void Finish(std::vector<uint8_t>* out);
   size_t symbols() const { return ops_.size(); }
 
@@ -126,8 +136,10 @@ class RansEncoder {
   struct Op {
     uint16_t start;
     uint16_t freq;
+    uint8_t lane;  // the state (0 or 1)
   };
   std::vector<Op> ops_;
+  uint8_t lane_ = 0;
 };
 
 // Decodes one segment that fills [data, data + size). Bytes past the end read as 0 and are
@@ -136,7 +148,7 @@ class RansDecoder {
  public:
   enum class End { kOk, kTruncated, kTrailing, kBadState };
 
-  // false if the data is shorter than 4 bytes or the initial state is outside [2^23, 2^31).
+  // false if the data is shorter than 8 bytes or an initial state is outside [2^23, 2^31).
   bool Start(const uint8_t* data, size_t size) { return Start(data, size, size); }
   // The same segment in a buffer of `readable` >= size bytes whose bytes past `size` are 0
   // (a padded copy): the fast calls may then run up to the segment's end and past it (reading
@@ -146,10 +158,17 @@ class RansDecoder {
     end_ = data + size;
     limit_ = data + readable;
     over_ = 0;
-    if (size < 4) return false;
+    if (size < kRansHeadBytes) return false;
     x_ = (uint32_t{data[0]} << 24) | (uint32_t{data[1]} << 16) | (uint32_t{data[2]} << 8) | data[3];
-    p_ += 4;
-    return x_ >= kRansLow && x_ < (1u << 31);
+    y_ = (uint32_t{data[4]} << 24) | (uint32_t{data[5]} << 16) | (uint32_t{data[6]} << 8) | data[7];
+    p_ += kRansHeadBytes;
+    return x_ >= kRansLow && x_ < (1u << 31) && y_ >= kRansLow && y_ < (1u << 31);
+  }
+  // The next symbols belong to the next value: the other state becomes the current one.
+  BONESTREAM_RANS_INLINE void NextValue() {
+    const uint32_t t = x_;
+    x_ = y_;
+    y_ = t;
   }
   BONESTREAM_RANS_INLINE int Get(RansModel& model) {
     const uint32_t slot = x_ & (kRansScale - 1);
@@ -199,11 +218,11 @@ class RansDecoder {
     RenormalizeFast();
     return v;
   }
-  // After the last symbol: the state must be back at 2^23 and every byte read, none past
+  // After the last symbol: both states must be back at 2^23 and every byte read, none past
   // the end.
   End Finish() const {
     if (over_ > 0 || p_ > end_) return End::kTruncated;
-    if (x_ != kRansLow) return End::kBadState;
+    if (x_ != kRansLow || y_ != kRansLow) return End::kBadState;
     if (p_ != end_) return End::kTrailing;
     return End::kOk;
   }
@@ -244,7 +263,8 @@ class RansDecoder {
   const uint8_t* end_ = nullptr;
   const uint8_t* limit_ = nullptr;  // end of the readable bytes (>= end_)
   size_t over_ = 0;
-  uint32_t x_ = 0;
+  uint32_t x_ = 0;  // the current value's state
+  uint32_t y_ = 0;  // the other one
 };
 
 }  // namespace bonestream::codec
