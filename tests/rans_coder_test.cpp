@@ -331,6 +331,35 @@ TEST(RansCoder, FastCallsOnAPaddedCopyDecodeAsTheCheckedCalls) {
   }
 }
 
+// The decoder's value loop reads the raw bits of token 0 as GetRawFast(0) (no branch): zero
+// raw bits must give 0 and change nothing, anywhere in a segment, checked or fast.
+TEST(RansCoder, ZeroRawBitsGiveZeroAndLeaveTheDecodeUnchanged) {
+  std::mt19937_64 rng(5);
+  const int models = 8;
+  const auto ops = RandomOps(rng, 300, models, 0);
+  const auto bytes = EncodeOps(ops, models);
+  const DecodeResult want = DecodeOpsWith(ops, models, bytes, true);
+  ASSERT_EQ(want.end, RansDecoder::End::kOk);
+  std::vector<uint8_t> padded = bytes;
+  padded.resize(bytes.size() + 32, 0);
+  std::vector<RansModel> m(static_cast<size_t>(models));
+  RansDecoder d;
+  ASSERT_TRUE(d.Start(padded.data(), bytes.size(), padded.size()));
+  DecodeResult got;
+  for (const Op& op : ops) {
+    const bool f = d.fast_ok();
+    EXPECT_EQ(f ? d.GetRawFast(0) : d.GetRaw(0), 0u);
+    if (op.kind == 0) got.symbols.push_back(static_cast<uint64_t>(f ? d.GetFast(m[static_cast<size_t>(op.model_or_bits)]) : d.Get(m[static_cast<size_t>(op.model_or_bits)])));
+    if (op.kind == 1) got.symbols.push_back(f ? d.GetRawFast(op.model_or_bits) : d.GetRaw(op.model_or_bits));
+    if (op.kind == 2) got.symbols.push_back(d.GetWide(op.model_or_bits));
+    EXPECT_EQ(d.GetRaw(0), 0u);
+    if (op.next_value) d.NextValue();
+  }
+  got.end = d.Finish();
+  got.consumed = d.consumed(padded.data());
+  EXPECT_EQ(got, want);
+}
+
 TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
   // Raw bits are stored as they are (a flipped raw bit is another valid value); a flip under
   // adaptive symbols changes the state for good, so the final-state check catches it.

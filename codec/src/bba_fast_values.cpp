@@ -137,27 +137,26 @@ Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedSt
     // far from the end of the segment: unchecked byte reads, branch-free renormalization
     const bool fast = d.fast_ok();
     const int token = fast ? d.GetFast(model) : d.Get(model);
-    int64_t r = 0;
-    if (token != 0) {
-      uint64_t mag;
-      uint32_t sign;
-      if (token != kFastEscapeToken) [[likely]] {
-        const uint32_t bits = fast ? d.GetRawFast(token) : d.GetRaw(token);
-        mag = (uint64_t{1} << (token - 1)) | (bits >> 1);
-        sign = bits & 1u;
-      } else {
-        const int k = static_cast<int>(d.GetRaw(5)) + kFastEscapeToken;
-        if (k > kFastEscapeToken + kFastMaxEscape) {
-          return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) +
-                                                    " of the rANS segment: escape magnitude beyond 32 bits");
-        }
-        mag = (uint64_t{1} << (k - 1)) | d.GetWide(k - 1);
-        sign = d.GetRaw(1);
+    uint64_t mag;
+    uint32_t sign;
+    if (token != kFastEscapeToken) [[likely]] {
+      // token 0 too, without a branch: 0 raw bits leave the state as it is and give 0, so
+      // mag = (2^token >> 1) | 0 = 0 and the sign bit 0
+      const uint32_t bits = fast ? d.GetRawFast(token) : d.GetRaw(token);
+      mag = ((uint64_t{1} << token) >> 1) | (bits >> 1);
+      sign = bits & 1u;
+    } else {
+      const int k = static_cast<int>(d.GetRaw(5)) + kFastEscapeToken;
+      if (k > kFastEscapeToken + kFastMaxEscape) {
+        return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) +
+                                                  " of the rANS segment: escape magnitude beyond 32 bits");
       }
-      // branch-free sign: (mag ^ -sign) + sign
-      const uint64_t neg = uint64_t{0} - sign;
-      r = static_cast<int64_t>((mag ^ neg) + sign);
+      mag = (uint64_t{1} << (k - 1)) | d.GetWide(k - 1);
+      sign = d.GetRaw(1);
     }
+    // branch-free sign: (mag ^ -sign) + sign
+    const uint64_t neg = uint64_t{0} - sign;
+    const int64_t r = static_cast<int64_t>((mag ^ neg) + sign);
     d.NextValue();  // value i + 1 runs on the other state
     const int64_t l1 = last[s];
     int64_t predicted = l1;

@@ -179,6 +179,8 @@ class RansDecoder {
     model.Update(s);
     return s;
   }
+  // `bits` 1..15 raw bits; 0 is accepted and gives 0 without touching the state (a symbol
+  // of frequency 2^15), which lets a caller skip a branch.
   BONESTREAM_RANS_INLINE uint32_t GetRaw(int bits) {
     const uint32_t slot = x_ & (kRansScale - 1);
     const int shift = kRansScaleBits - bits;
