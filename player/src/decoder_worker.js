@@ -7,7 +7,8 @@
 // An .fba stream is posed on the default H-Anim body (hanim_body.js): its header lists the
 // body's joints as stream bones, each frame the 16 values per joint of its held BAP values.
 // A live source (mqtt:// or ws:// + topic, mqtt_source.js) decodes units as they arrive; it
-// keeps no bytes, so a seek there only shows frames the page still holds.
+// keeps no bytes, so a seek there only shows frames the page still holds. Its frames carry
+// joinGap (SPEC.md §11.3 item 4: held after a late join, up to the next intra unit).
 // Messages in:  {type:'open', source, name, topic}, {type:'seek', frame, generation}
 // Messages out: {type:'header'}, {type:'frames', frames, generation}, {type:'progress'},
 //               {type:'damage'}, {type:'end'}, {type:'error', message}
@@ -26,6 +27,7 @@ let container = 'bba';
 let generation = 0;  // of the page's last seek: frames decoded after it carry it
 let skeletonRead = false;  // the MODEL record's skeleton (type 1) posted to the page
 let fba = null;      // .fba: { body, frames: [values per frame number] }
+let liveReceiver = null;  // live: the LiveReceiver (its counts: join gap apart from losses)
 const SEEK_CHUNK = 64 * 1024;
 
 function grow(chunk) {
@@ -40,7 +42,7 @@ function grow(chunk) {
 
 function post(frames, generation, from = 0) {
   const out = frames.filter((f) => f.number >= from)
-    .map((f) => ({ number: f.number, flags: f.flags, concealed: f.concealed, interpolated: f.interpolated, bones: f.bones.slice() }));
+    .map((f) => ({ number: f.number, flags: f.flags, concealed: f.concealed, joinGap: !!f.joinGap, interpolated: f.interpolated, bones: f.bones.slice() }));
   if (out.length === 0) return;
   self.postMessage({ type: 'frames', frames: out, generation }, out.map((f) => f.bones.buffer));
 }
@@ -55,9 +57,12 @@ function postSkeleton() {
 
 function status() {
   if (fba) return { type: 'progress', loaded, complete, units: fba.frames.length, unitBytes: Math.ceil(fba.bits / 8), concealed: 0, damaged: 0, lost: 0, unitErrors: 0 };
+  // live: the receiver's counts, the join gap (SPEC.md §11.3 item 4) apart from losses
+  const r = liveReceiver;
   return { type: 'progress', loaded, complete, units: stream.units, unitBytes: stream.unitBytes,
            model: stream.model ? { type: stream.model.type, size: stream.model.bytes.length } : null,
-           concealed: stream.concealedFrames, damaged: stream.damagedBytes, lost: stream.lostUnits,
+           concealed: r ? r.concealedFrames : stream.concealedFrames, damaged: stream.damagedBytes, lost: r ? r.unitsLost : stream.lostUnits,
+           joinGap: r ? r.joinGapFrames : 0, joinGapUnits: r ? r.joinGapUnits : 0,
            unitErrors: stream.unitErrors.length };
 }
 
@@ -120,6 +125,7 @@ async function openLiveStream(name, topic) {
     onHeader: (header) => { self.postMessage({ type: 'header', header, total: null }); postSkeleton(); },
     onFrames: (frames) => { post(frames, generation); self.postMessage(status()); },
     onStatus: (live) => self.postMessage({ type: 'live', live: { ...live } }),
+    onReceiver: (r) => (liveReceiver = r),
     onEnd: (info) => {
       complete = true;
       self.postMessage({ ...status(), type: 'end', truncated: false, live: info, damage: stream.damage.map((d) => d.message), unitErrors: stream.unitErrors });

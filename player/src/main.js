@@ -47,7 +47,7 @@ const player = {
   loop: true,
   shownFrame: -1,
   shownConcealed: false,
-  progress: { loaded: 0, total: null, units: 0, unitBytes: 0, concealed: 0, damaged: 0, lost: 0 },
+  progress: { loaded: 0, total: null, units: 0, unitBytes: 0, concealed: 0, damaged: 0, lost: 0, joinGap: 0, joinGapUnits: 0 },
   ended: null,        // the worker's end message
   error: null,
   generation: 0,      // of seeks: frames of older generations are dropped
@@ -289,6 +289,7 @@ function poseAt(t) {
   if (a) {
     player.shownFrame = f0;
     player.shownConcealed = a.concealed;
+    player.shownJoinGap = !!a.joinGap;
   }
 }
 
@@ -364,12 +365,14 @@ function updateOverlay() {
   const p = player.progress;
   const buffered = player.frames.size ? `${Math.min(...player.frames.keys())}–${Math.max(...player.frames.keys())}` : '–';
   const lines = [
-    `frame ${player.shownFrame < 0 ? '–' : player.shownFrame}${player.shownConcealed ? ' (concealed)' : ''} / ${player.lastFrame + 1}` +
+    `frame ${player.shownFrame < 0 ? '–' : player.shownFrame}${player.shownJoinGap ? ' (join gap: held)' : player.shownConcealed ? ' (concealed)' : ''} / ${player.lastFrame + 1}` +
       `  ${player.time.toFixed(3)} s @ ${fps()} fps`,
     `bit rate ${kbps().toFixed(1)} kbps  (${p.units} units, ${p.unitBytes} B)`,
     `loaded ${p.loaded}${p.total ? ' / ' + p.total : ''} B  buffered frames ${buffered}`,
     `concealed frames ${p.concealed}  damaged bytes ${p.damaged}  lost units ${p.lost}`,
   ];
+  // live: the frames held after a late join (SPEC.md §11.3 item 4), not losses
+  if (player.live) lines.push(`join gap frames ${p.joinGap || 0}  (${p.joinGapUnits || 0} units before the first live intra unit)`);
   const live = player.liveStatus;
   if (live) lines.push(`live ${live.topic}: ${live.ended ? 'ended' : live.joined ? `joined at unit ${live.joinSeq}` : live.subscribed ? 'waiting for a join message' : 'connecting'}, ${live.messages} messages${live.malformed ? `, ${live.malformed} malformed` : ''}`);
   if (player.ended && player.ended.truncated) lines.push(`stream truncated: played to frame ${player.lastFrame}, the last intact unit`);
@@ -441,6 +444,8 @@ window.bonestreamPlayer = {
     time: player.time,
     concealed: player.progress.concealed,
     frameConcealed: player.shownConcealed,
+    joinGap: player.progress.joinGap || 0,  // live: frames held after a late join (not counted in concealed)
+    frameJoinGap: !!player.shownJoinGap,
     lastFrame: player.lastFrame,
     truncated: !!(player.ended && player.ended.truncated),
     error: player.error,
@@ -456,6 +461,10 @@ window.bonestreamPlayer = {
   open: (url, topic = null) => { openStream(url, url, topic); return player.streamReady; },
   setCache: (frames) => { player.cacheFrames = Math.max(2, Number(frames) || 600); evict(); },  // as &cache=FRAMES
   frames: () => [...player.frames.keys()].sort((a, b) => a - b),  // the frame numbers the page holds
+  // the held frames' flags: [{number, concealed, joinGap}] in frame order (values: with the
+  // decoded values too, .bones: 16 numbers per stream bone, as the decoder gives them)
+  frameFlags: (values = false) => [...player.frames.values()].sort((a, b) => a.number - b.number)
+    .map((f) => ({ number: f.number, concealed: !!f.concealed, joinGap: !!f.joinGap, ...(values ? { bones: Array.from(f.bones) } : {}) })),
   play: () => { player.playing = true; },
   pause: () => { player.playing = false; },
 };

@@ -213,10 +213,16 @@ async function startMosquitto(dir) {
 }
 
 // 0. the live receiver (live_receiver.js, SPEC.md §11.3) under node on messages made here from
-// clip_ip10.bba by the syntax of §11.1: a join message (the .bba prefix + the first intra
-// unit's record), unit messages with units 13 and 14 dropped, a repeated unit, the end message:
-// frames 13..19 come out concealed (up to the intra unit of frame 20), every other frame equals
-// the file's decode exactly.
+// clip_ip10.bba by the syntax of §11.1:
+// a. a join message at unit 0 (the .bba prefix + the first intra unit's record), unit messages
+//    with units 13 and 14 dropped, a repeated unit, a malformed message, the end message:
+//    frames 13..19 come out concealed (up to the intra unit of frame 20), counted as lost, not
+//    join gap; every other frame equals the file's decode exactly.
+// b. a late joiner (§11.3 item 4): the join message of the second intra unit J, the three
+//    units after it never received (the join gap), then the live units with two lost after
+//    the next intra unit I: frame J at once and exact, J+1..I-1 held (frame J's pose) and
+//    flagged joinGap, counted apart (3 join-gap units), I on exact except the frames concealed
+//    for the 2 lost units (not joinGap).
 function liveHead(type, seq, extra = 0) {
   const m = new Uint8Array(13 + extra);
   const v = new DataView(m.buffer);
@@ -233,33 +239,77 @@ async function liveReceiverCheck() {
   const ref = bs.openBba({ unitData: true, onEvent: (e) => { if (e.type === 'unit') u.push(e); } });
   const want = [...ref.push(file), ...ref.end()];
   ref.close();
-  const join0 = liveHead(1, 0, u[0].offset + u[0].size);
-  join0.set(file.subarray(0, u[0].offset + u[0].size), 13);
+  const prefix = file.subarray(0, u[0].offset);  // preamble, HEADER, MODEL
+  // the join message of intra unit k: the prefix + k's UNIT record (its tag, the continuity
+  // counter, is k mod 16: a reader has no previous unit to compare it with)
+  const joinMessage = (k) => {
+    const m = liveHead(1, k, prefix.length + u[k].size);
+    m.set(prefix, 13);
+    m.set(file.subarray(u[k].offset, u[k].offset + u[k].size), 13 + prefix.length);
+    return m;
+  };
   const unitMessage = (k) => {
     const m = liveHead(0, k, 4 + u[k].data.length);
     new DataView(m.buffer).setUint32(13, u[k].frame);
     m.set(u[k].data, 17);
     return m;
   };
-  const stream = bs.openBba({ concealment: 'hold' });
-  const got = [];
-  let ended = null;
-  const r = new LiveReceiver(stream, { onFrames: (f) => got.push(...f), onHeader: () => {}, onEnd: (i) => (ended = i) });
-  r.message(unitMessage(1), false);  // before the join: kept, then taken after the join's unit 0
-  r.message(join0, true);
-  for (let k = 2; k < u.length; ++k) {
-    if (k === 13 || k === 14) continue;  // lost
-    r.message(unitMessage(k), false);
-    if (k === 5) r.message(unitMessage(k), false);  // repeated: dropped
+  const receive = (feed) => {
+    const stream = bs.openBba({ concealment: 'hold' });
+    const got = [];
+    let ended = null;
+    const r = new LiveReceiver(stream, { onFrames: (f) => got.push(...f), onHeader: () => {}, onEnd: (i) => (ended = i) });
+    feed(r);
+    stream.close();
+    return { r, got, ended };
+  };
+  const same = (f, g) => f.bones.every((x, i) => x === g.bones[i]);
+  const list = (frames) => frames.map((f) => f.number).join(' ') || 'none';
+  {  // a.
+    const { r, got, ended } = receive((r) => {
+      r.message(unitMessage(1), false);  // before the join: kept, then taken after the join's unit 0
+      r.message(joinMessage(0), true);
+      for (let k = 2; k < u.length; ++k) {
+        if (k === 13 || k === 14) continue;  // lost
+        r.message(unitMessage(k), false);
+        if (k === 5) r.message(unitMessage(k), false);  // repeated: dropped
+      }
+      r.message(new Uint8Array(5), false);  // malformed: ignored
+      r.message(liveHead(2, u.length), false);
+    });
+    const conceal = got.filter((f) => f.concealed);
+    const exact = got.filter((f) => !f.concealed).every((f) => same(f, want[f.number]));
+    check(ended && got.length === want.length && got.every((f, i) => f.number === i) && list(conceal) === '13 14 15 16 17 18 19' && exact && r.malformed === 1 &&
+          !got.some((f) => f.joinGap) && r.unitsLost === 2 && r.joinGapUnits === 0 && r.concealedFrames === 7 && r.joinGapFrames === 0,
+          `live receiver (node): ${got.length} frames of ${want.length}, concealed ${list(conceal)} (units 13, 14 lost, intra at 20), join gap ${list(got.filter((f) => f.joinGap))}, ` +
+          `the others equal the file's decode: ${exact}, malformed ignored ${r.malformed}, lost ${r.unitsLost} units, join gap ${r.joinGapUnits} units`);
   }
-  r.message(new Uint8Array(5), false);  // malformed: ignored
-  r.message(liveHead(2, u.length), false);
-  stream.close();
-  const conceal = got.filter((f) => f.concealed).map((f) => f.number);
-  let exact = true;
-  for (const f of got) if (!f.concealed) exact &&= f.bones.every((x, i) => x === want[f.number].bones[i]);
-  check(ended && got.length === want.length && got.every((f, i) => f.number === i) && conceal.join() === '13,14,15,16,17,18,19' && exact && r.malformed === 1,
-        `live receiver (node): ${got.length} frames of ${want.length}, concealed ${conceal.join(' ') || 'none'} (units 13, 14 lost, intra at 20), the others equal the file's decode: ${exact}, malformed ignored ${r.malformed}`);
+  {  // b.
+    const intra = u.map((e, k) => (e.intra ? k : -1)).filter((k) => k >= 0);
+    check(intra.length >= 3 && intra[2] + 3 < (intra[3] ?? u.length), `clip_ip10.bba has intra units at units ${intra.join(' ')} (3 or more needed)`);
+    const kJ = intra[1], kI = intra[2], gap = [kJ + 1, kJ + 2, kJ + 3], lost = [kI + 2, kI + 3];
+    const J = u[kJ].frame, I = u[kI].frame;
+    const { r, got, ended } = receive((r) => {
+      r.message(unitMessage(kJ - 1), false);  // before the join point: kept, then dropped
+      r.message(joinMessage(kJ), true);
+      for (let k = kJ + 1; k < u.length; ++k) if (!gap.includes(k) && !lost.includes(k)) r.message(unitMessage(k), false);
+      r.message(liveHead(2, u.length), false);
+    });
+    const next = intra.find((k) => k > kI);
+    const lostFrames = [];
+    for (let f = u[lost[0]].frame; f < (next === undefined ? want.length : u[next].frame); ++f) lostFrames.push(f);
+    const gapFrames = got.filter((f) => f.joinGap), conceal = got.filter((f) => f.concealed && !f.joinGap);
+    const wantGap = [];
+    for (let f = J + 1; f < I; ++f) wantGap.push(f);
+    const held = gapFrames.every((f) => f.concealed && same(f, want[J]));
+    const exact = got.filter((f) => !f.concealed).every((f) => same(f, want[f.number]));
+    check(ended && got.length === want.length - J && got.every((f, i) => f.number === J + i) && !got[0].concealed && same(got[0], want[J]) &&
+          list(gapFrames) === wantGap.join(' ') && held && list(conceal) === lostFrames.join(' ') && exact &&
+          r.joinFrame === J && r.joinGapUnits === 3 && r.unitsLost === 2 && r.joinGapFrames === wantGap.length && r.concealedFrames === lostFrames.length,
+          `live receiver (node), late join at unit ${kJ} (frame ${J}), units ${gap.join(' ')} not received, ${lost.join(' ')} lost: frames ${got.length ? got[0].number : '-'}..${got.length ? got[got.length - 1].number : '-'}, ` +
+          `the first exact: ${got.length > 0 && !got[0].concealed && same(got[0], want[J])}; join gap ${list(gapFrames)} (want ${wantGap.join(' ')}, frame ${J}'s pose held: ${held}), ` +
+          `concealed for the loss ${list(conceal)} (want ${lostFrames.join(' ')}), the others exact: ${exact}; counts: join gap ${r.joinGapUnits} units / ${r.joinGapFrames} frames, lost ${r.unitsLost} units / ${r.concealedFrames} frames`);
+  }
 }
 
 const server = await serve(siteDir, data, 0);
@@ -483,12 +533,20 @@ try {
         const published = new Promise((ok) => publisher.on('exit', (code) => ok(code)));
         await new Promise((r) => setTimeout(r, 800));
         await late.evaluate(([u, t]) => window.bonestreamPlayer.open(u, t), [`ws://127.0.0.1:${broker.wsPort}/`, topic]);
+        // the late page shows the join message's intra frame at once (not at the next intra unit)
+        const firstShown = await late.waitForFunction(() => {
+          const st = window.bonestreamPlayer.state();
+          return st.frame >= 0 && st.live && st.live.joined ? { frame: st.frame, joinFrame: st.live.joinFrame, frameJoinGap: st.frameJoinGap, concealed: st.frameConcealed,
+                                                                held: window.bonestreamPlayer.frames() } : null;
+        }, null, { timeout: 10000 }).then((h) => h.jsonValue(), () => null);
         const code = await published;
         check(code === 0, `bba_live published ${seconds} s of the clip (exit ${code}${publisherErr ? ': ' + publisherErr.trim().split('\n').pop() : ''})`);
         const liveUnits = [];
-        const lp = bs.openBba({ onEvent: (e) => { if (e.type === 'unit') liveUnits.push(e.frame); } });
-        const liveFrames = [...lp.push(new Uint8Array(readFileSync(join(data, 'live.bba')))), ...lp.end()].length;
+        const lp = bs.openBba({ onEvent: (e) => { if (e.type === 'unit') liveUnits.push({ frame: e.frame, intra: e.intra }); } });
+        const liveWant = [...lp.push(new Uint8Array(readFileSync(join(data, 'live.bba')))), ...lp.end()];
         lp.close();
+        const liveFrames = liveWant.length;
+        const sameValues = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
         for (const [page, what] of [[early, 'subscribed before the stream'], [late, 'joined mid-stream']]) {
           const ended = await page.waitForFunction(() => { const l = window.bonestreamPlayer.state().live; return l && l.ended; }, null, { timeout: 10000 })
             .then(() => true, () => false);
@@ -496,17 +554,37 @@ try {
             check(false, `MQTT page ${what}: the end message never came (live status ${JSON.stringify((await state(page)).live)})`);
             continue;
           }
-          const frames = await page.evaluate(() => window.bonestreamPlayer.frames());
+          const flags = await page.evaluate(() => window.bonestreamPlayer.frameFlags(true));
           const s = await state(page);
-          const first = Math.min(...frames), last = Math.max(...frames);
-          check(s.live.joined && last === liveFrames - 1 && frames.length === last - first + 1 && s.concealed === 0,
-                `MQTT page ${what}: joined at unit ${s.live.joinSeq}, frames ${first}..${last} (the recorded stream has ${liveFrames}), none concealed, ${s.live.messages} messages`);
-          if (what === 'joined mid-stream') check(first > 0, `the late page joined through the retained join message at frame ${first} > 0`);
-          for (const f of [first, Math.floor((first + last) / 2), last]) {
+          const first = flags.length ? flags[0].number : -1, last = flags.length ? flags[flags.length - 1].number : -1;
+          const J = s.live.joinFrame;
+          // the next intra unit after the join frame: exact from there (SPEC.md §11.3 item 4)
+          const nextIntra = (liveUnits.find((e) => e.intra && e.frame > J) || { frame: last + 1 }).frame;
+          const gapWanted = s.live.joinGapUnits > 0 ? nextIntra - J - 1 : 0;  // no gap when it subscribed right after the join message
+          const gap = flags.filter((f) => f.joinGap), conceal = flags.filter((f) => f.concealed && !f.joinGap);
+          const gapOk = gap.length === gapWanted && gap.every((f) => f.concealed && f.number > J && f.number < nextIntra && sameValues(f.bones, liveWant[J].bones));
+          const exact = flags.filter((f) => !f.joinGap);
+          const exactOk = exact.every((f) => !f.concealed && sameValues(f.bones, liveWant[f.number].bones));
+          check(s.live.joined && first === J && last === liveFrames - 1 && flags.length === last - first + 1 && conceal.length === 0 && s.concealed === 0 &&
+                s.live.unitsLost === 0 && gapOk && exactOk && s.joinGap === gap.length && new RegExp(`join gap frames ${gap.length}\\b`).test(s.overlay),
+                `MQTT page ${what}: joined at unit ${s.live.joinSeq} (frame ${J}), frames ${first}..${last} (the recorded stream has ${liveFrames}); ` +
+                `join gap ${s.live.joinGapUnits} units, frames ${gap.length ? gap[0].number + '..' + gap[gap.length - 1].number : 'none'} held at frame ${J}'s values (want ${gapWanted}: up to the intra frame ${nextIntra}): ${gapOk}; ` +
+                `every other frame exact (live.bba's decode): ${exactOk}; concealed for losses ${conceal.length} / state ${s.concealed}, lost units ${s.live.unitsLost}, ${s.live.messages} messages`);
+          if (what === 'joined mid-stream') {
+            check(J > 0, `the late page joined through the retained join message at frame ${J} > 0`);
+            check(firstShown && firstShown.frame === J && firstShown.joinFrame === J && !firstShown.concealed && !firstShown.frameJoinGap,
+                  `the late page showed its first frame at once: frame ${firstShown && firstShown.frame} (the join frame ${J}, exact), ` +
+                  `then holding frames ${firstShown ? firstShown.held[0] + '..' + firstShown.held[firstShown.held.length - 1] : '-'} (the next intra frame ${nextIntra})`);
+          }
+          else check(J === 0 && gap.length === 0, `the early page joined at frame 0 (got ${J}) without a join gap (${gap.length} frames)`);
+          const probe = [first, gap.length ? gap[Math.floor(gap.length / 2)].number : null, gap.length ? nextIntra : null, Math.floor((first + last) / 2), last];
+          for (const f of [...new Set(probe.filter((x) => x !== null && x <= last))]) {
             await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / fps);
             const st = await state(page);
-            check(st.frame === f, `MQTT page ${what}: frame ${f} shown (got ${st.frame})`);
-            compareBones(st, sbPose(f, 'live.bba').joints, size, `MQTT page ${what} frame ${f}`);
+            const held = st.frameJoinGap;
+            check(st.frame === f && held === (f > J && f < nextIntra && gap.length > 0), `MQTT page ${what}: frame ${f} shown (got ${st.frame})${held ? ', flagged join gap' : ''}`);
+            // a join-gap frame holds the join frame's pose
+            compareBones(st, sbPose(held ? J : f, 'live.bba').joints, size, `MQTT page ${what} frame ${f}${held ? ` (join gap: frame ${J}'s pose)` : ''}`);
           }
           await page.close();
         }

@@ -156,6 +156,7 @@ export class BbaStream {
       } else if (type === 'unit' && this.decoder) {
         ev.frame = c._bsw_event_frame_number(e);
         ev.intra = c._bsw_event_intra(e) !== 0;
+        ev.afterLoss = c._bsw_event_after_loss(e) !== 0;  // a predicted unit after a loss (SPEC.md §6.8: concealed up to it)
         if (this.options.unitData) { const p = c._bsw_event_data(e); ev.data = c.HEAPU8.slice(p, p + c._bsw_event_data_size(e)); }
         this.units++;
         this.unitBytes += c._bsw_event_data_size(e);

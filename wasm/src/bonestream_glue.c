@@ -16,6 +16,7 @@ double bsw_event_offset(const bs_event* e) { return (double)e->offset; }
 double bsw_event_size(const bs_event* e) { return (double)e->size; }
 uint32_t bsw_event_frame_number(const bs_event* e) { return e->frame_number; }
 int bsw_event_intra(const bs_event* e) { return e->intra; }
+int bsw_event_after_loss(const bs_event* e) { return e->after_loss; }
 const uint8_t* bsw_event_data(const bs_event* e) { return e->data; }
 size_t bsw_event_data_size(const bs_event* e) { return e->data_size; }
 int bsw_event_model_type(const bs_event* e) { return e->model_type; }
