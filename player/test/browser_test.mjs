@@ -219,10 +219,10 @@ async function startMosquitto(dir) {
 //    frames 13..19 come out concealed (up to the intra unit of frame 20), counted as lost, not
 //    join gap; every other frame equals the file's decode exactly.
 // b. a late joiner (§11.3 item 4): the join message of the second intra unit J, the three
-//    units after it never received (the join gap), then the live units with two lost after
-//    the next intra unit I: frame J at once and exact, J+1..I-1 held (frame J's pose) and
-//    flagged joinGap, counted apart (3 join-gap units), I on exact except the frames concealed
-//    for the 2 lost units (not joinGap).
+//    units after it never received (the join gap) and one more gap before the next intra unit
+//    I (still the join gap), then the live units with two lost after I: frame J at once and
+//    exact, J+1..I-1 held (frame J's pose) and flagged joinGap, counted apart (4 join-gap
+//    units), I on exact except the frames concealed for the 2 lost units (not joinGap).
 function liveHead(type, seq, extra = 0) {
   const m = new Uint8Array(13 + extra);
   const v = new DataView(m.buffer);
@@ -287,7 +287,7 @@ async function liveReceiverCheck() {
   {  // b.
     const intra = u.map((e, k) => (e.intra ? k : -1)).filter((k) => k >= 0);
     check(intra.length >= 3 && intra[2] + 3 < (intra[3] ?? u.length), `clip_ip10.bba has intra units at units ${intra.join(' ')} (3 or more needed)`);
-    const kJ = intra[1], kI = intra[2], gap = [kJ + 1, kJ + 2, kJ + 3], lost = [kI + 2, kI + 3];
+    const kJ = intra[1], kI = intra[2], gap = [kJ + 1, kJ + 2, kJ + 3, kJ + 5], lost = [kI + 2, kI + 3];  // kJ + 5: a further gap before I, still the join gap
     const J = u[kJ].frame, I = u[kI].frame;
     const { r, got, ended } = receive((r) => {
       r.message(unitMessage(kJ - 1), false);  // before the join point: kept, then dropped
@@ -305,7 +305,7 @@ async function liveReceiverCheck() {
     const exact = got.filter((f) => !f.concealed).every((f) => same(f, want[f.number]));
     check(ended && got.length === want.length - J && got.every((f, i) => f.number === J + i) && !got[0].concealed && same(got[0], want[J]) &&
           list(gapFrames) === wantGap.join(' ') && held && list(conceal) === lostFrames.join(' ') && exact &&
-          r.joinFrame === J && r.joinGapUnits === 3 && r.unitsLost === 2 && r.joinGapFrames === wantGap.length && r.concealedFrames === lostFrames.length,
+          r.joinFrame === J && r.joinGapUnits === 4 && r.unitsLost === 2 && r.joinGapFrames === wantGap.length && r.concealedFrames === lostFrames.length,
           `live receiver (node), late join at unit ${kJ} (frame ${J}), units ${gap.join(' ')} not received, ${lost.join(' ')} lost: frames ${got.length ? got[0].number : '-'}..${got.length ? got[got.length - 1].number : '-'}, ` +
           `the first exact: ${got.length > 0 && !got[0].concealed && same(got[0], want[J])}; join gap ${list(gapFrames)} (want ${wantGap.join(' ')}, frame ${J}'s pose held: ${held}), ` +
           `concealed for the loss ${list(conceal)} (want ${lostFrames.join(' ')}), the others exact: ${exact}; counts: join gap ${r.joinGapUnits} units / ${r.joinGapFrames} frames, lost ${r.unitsLost} units / ${r.concealedFrames} frames`);
@@ -532,13 +532,29 @@ try {
         publisher.stderr.on('data', (d) => (publisherErr += d));
         const published = new Promise((ok) => publisher.on('exit', (code) => ok(code)));
         await new Promise((r) => setTimeout(r, 800));
-        await late.evaluate(([u, t]) => window.bonestreamPlayer.open(u, t), [`ws://127.0.0.1:${broker.wsPort}/`, topic]);
-        // the late page shows the join message's intra frame at once (not at the next intra unit)
-        const firstShown = await late.waitForFunction(() => {
-          const st = window.bonestreamPlayer.state();
-          return st.frame >= 0 && st.live && st.live.joined ? { frame: st.frame, joinFrame: st.live.joinFrame, frameJoinGap: st.frameJoinGap, concealed: st.frameConcealed,
-                                                                held: window.bonestreamPlayer.frames() } : null;
-        }, null, { timeout: 10000 }).then((h) => h.jsonValue(), () => null);
+        // the late page opens the topic: it shows the join message's intra frame at once (not
+        // at the next intra unit). It had a join gap unless it subscribed between a join message
+        // and the next unit (about 1 in 10): then it opens the topic again (up to 2 more times,
+        // 0.35 s later each), so that the gap's frames are checked below.
+        let firstShown = null, attempts = 0;
+        for (;;) {
+          ++attempts;
+          await late.evaluate(([u, t]) => window.bonestreamPlayer.open(u, t), [`ws://127.0.0.1:${broker.wsPort}/`, topic]);
+          firstShown = await late.waitForFunction(() => {
+            const st = window.bonestreamPlayer.state();
+            return st.frame >= 0 && st.live && st.live.joined ? { frame: st.frame, joinFrame: st.live.joinFrame, frameJoinGap: st.frameJoinGap, concealed: st.frameConcealed,
+                                                                  held: window.bonestreamPlayer.frames() } : null;
+          }, null, { timeout: 10000 }).then((h) => h.jsonValue(), () => null);
+          if (!firstShown) break;
+          // the first frame after the join frame says whether there was a gap
+          const after = await late.waitForFunction((j) => {
+            const f = window.bonestreamPlayer.frameFlags().find((x) => x.number > j);
+            const l = window.bonestreamPlayer.state().live;
+            return f ? { joinGap: f.joinGap } : l && l.ended ? { joinGap: false, ended: true } : null;
+          }, firstShown.joinFrame, { timeout: 10000 }).then((h) => h.jsonValue(), () => null);
+          if (!after || after.joinGap || after.ended || attempts === 3) break;
+          await new Promise((r) => setTimeout(r, 350));
+        }
         const code = await published;
         check(code === 0, `bba_live published ${seconds} s of the clip (exit ${code}${publisherErr ? ': ' + publisherErr.trim().split('\n').pop() : ''})`);
         const liveUnits = [];
@@ -572,6 +588,7 @@ try {
                 `every other frame exact (live.bba's decode): ${exactOk}; concealed for losses ${conceal.length} / state ${s.concealed}, lost units ${s.live.unitsLost}, ${s.live.messages} messages`);
           if (what === 'joined mid-stream') {
             check(J > 0, `the late page joined through the retained join message at frame ${J} > 0`);
+            check(gap.length > 0, `the late page had a join gap (${gap.length} frames; topic opened ${attempts} time(s))`);
             check(firstShown && firstShown.frame === J && firstShown.joinFrame === J && !firstShown.concealed && !firstShown.frameJoinGap,
                   `the late page showed its first frame at once: frame ${firstShown && firstShown.frame} (the join frame ${J}, exact), ` +
                   `then holding frames ${firstShown ? firstShown.held[0] + '..' + firstShown.held[firstShown.held.length - 1] : '-'} (the next intra frame ${nextIntra})`);
