@@ -52,8 +52,25 @@ export class Bonestream {
   // options: { joinMidStream, concealment: 'hold' | 'extrapolate', maxExtrapolation, sampling,
   //            onEvent, unitData (unit events carry a copy of their access unit as `data`) }
   openBba(options = {}) { return new BbaStream(this, options); }
-  // options: { standardBqp }
+  // options: { standardBqp, mp4 (the bytes are an MP4 file / DASH segments with an FBA track,
+  //            SPEC-FBA.md §10: demuxed here, its DSI, planes and end code sent to the decoder) }
   openFba(options = {}) { return new FbaStream(this, options); }
+  // The kind of an MP4's track from its first bytes (up to the track's sample entry):
+  // 'bba', 'fba', or null (not read: not an MP4, or more bytes needed).
+  mp4TrackKind(bytes) {
+    const c = this.core, scratch = new Scratch(c, 8);
+    let kind = -1;
+    try {
+      if (c._bs_demuxer_create(2, scratch.ptr) < 0) return null;  // BS_DEMUX_MP4
+      const d = scratch.u32(), e = c._bsw_event_new();
+      try {
+        if (withBytes(c, bytes, (ptr, n) => c._bs_demuxer_push(d, ptr, n)) >= 0) {
+          while (c._bs_demuxer_next(d, e) === Status.OK) if ((kind = c._bs_demuxer_track_kind(d)) >= 0) break;
+        }
+      } finally { c._bsw_free(e); c._bs_demuxer_destroy(d); }
+    } finally { scratch.free(); }
+    return kind === 0 ? 'bba' : kind === 1 ? 'fba' : null;
+  }
 }
 
 // Scratch memory of the module: a few words for out-parameters.
@@ -141,7 +158,11 @@ export class BbaStream {
       const e = this.event;
       const type = EventType[c._bsw_event_type(e)];
       const ev = { type, offset: c._bsw_event_offset(e), size: c._bsw_event_size(e) };
-      if (type === 'header' && !this.decoder) this.createDecoder();
+      if (type === 'header' && !this.decoder) {
+        if (c._bs_demuxer_track_kind(this.demuxer) === 1)
+          throw new BonestreamError(-1, 'BS_ERR_UNSUPPORTED', 'an MP4 FBA track (SPEC-FBA.md §10): open it with bs.openFba({ mp4: true })');
+        this.createDecoder();
+      }
       else if (type === 'model') {
         const p = c._bsw_event_data(e), n = c._bsw_event_data_size(e);
         this.model = { type: c._bsw_event_model_type(e), bytes: c.HEAPU8.slice(p, p + n) };
@@ -321,6 +342,29 @@ export class FbaStream {
     this.decoder = this.scratch.u32();
     this.frame = c._bsw_fba_frame_new();
     this.face = c._bsw_fap_frame_new();
+    this.demuxer = this.event = 0;
+    if (options.mp4) {  // an MP4 FBA track: the demuxer gives DSI (HEADER), planes (UNIT), end code (END)
+      this.check(c._bs_demuxer_create(2, this.scratch.ptr), () => 'bs_demuxer_create');  // BS_DEMUX_MP4
+      this.demuxer = this.scratch.u32();
+      this.event = c._bsw_event_new();
+    }
+  }
+
+  // MP4: the track's bytes from the demuxer's events, in order, to the FBA decoder.
+  demux() {
+    const c = this.core, d = this.demuxer, e = this.event;
+    const fail = (s, what) => {
+      if (s < 0) throw new BonestreamError(s, this.bs.statusName(s), `${what}: ${c.UTF8ToString(c._bs_demuxer_last_error(d))}`);
+      return s;
+    };
+    while (fail(c._bs_demuxer_next(d, e), 'bs_demuxer_next') === Status.OK) {
+      const type = EventType[c._bsw_event_type(e)];
+      if (type === 'header' && c._bs_demuxer_track_kind(d) !== 1)
+        throw new BonestreamError(-1, 'BS_ERR_UNSUPPORTED', 'the MP4 track is not an FBA track: open it with bs.openBba()');
+      const n = c._bsw_event_data_size(e);
+      if ((type === 'header' || type === 'unit' || type === 'end') && n > 0)
+        this.check(c._bs_fba_decoder_send(this.decoder, c._bsw_event_data(e), n), () => 'bs_fba_decoder_send');
+    }
   }
 
   check(status, what) {
@@ -334,11 +378,20 @@ export class FbaStream {
 
   push(bytes) {
     const c = this.core;
+    if (this.demuxer) {
+      withBytes(c, bytes, (ptr, n) => c._bs_demuxer_push(this.demuxer, ptr, n));
+      this.demux();
+      return this.receiveAll();
+    }
     withBytes(c, bytes, (ptr, n) => this.check(c._bs_fba_decoder_send(this.decoder, ptr, n), () => 'bs_fba_decoder_send'));
     return this.receiveAll();
   }
 
   end() {
+    if (this.demuxer) {
+      this.core._bs_demuxer_push_end(this.demuxer);
+      this.demux();
+    }
     this.check(this.core._bs_fba_decoder_flush(this.decoder), () => 'bs_fba_decoder_flush');
     return this.receiveAll();
   }
@@ -375,8 +428,9 @@ export class FbaStream {
     c._bs_fba_decoder_destroy(this.decoder);
     c._bsw_free(this.frame);
     c._bsw_free(this.face);
+    if (this.demuxer) { c._bs_demuxer_destroy(this.demuxer); c._bsw_free(this.event); }
     this.scratch.free();
-    this.decoder = this.frame = this.face = 0;
+    this.decoder = this.frame = this.face = this.demuxer = this.event = 0;
   }
 }
 

@@ -65,12 +65,14 @@ for (const entry of manifest) {
   const name = entry.split(' ')[0];
   const bytes = new Uint8Array(readFileSync(join(streamsDir, name)));
   const expected = readFileSync(join(streamsDir, name.replace(/\.(bba|fba|mp4)$/, '.expected.txt')), 'utf8');
-  const fba = name.endsWith('.fba');
+  // an .mp4 with an FBA track (SPEC-FBA.md §10) decodes as FBA: the kind read from its moov
+  const mp4Fba = name.endsWith('.mp4') && bs.mp4TrackKind(bytes) === 'fba';
+  const fba = name.endsWith('.fba') || mp4Fba;
   let lines;
   let stream;
   let sampleWhy = '';
   try {
-    stream = fba ? bs.openFba() : bs.openBba();
+    stream = fba ? bs.openFba({ mp4: mp4Fba }) : bs.openBba();
     const frames = decodeAll(stream, bytes);
     lines = frames.map(fba ? fbaLine : bbaLine);
     // sample(): at the newest frame's time it gives that frame exactly, after it holds it
