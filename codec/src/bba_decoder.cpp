@@ -39,6 +39,10 @@ namespace bba {
 void InterpolateFrame(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out) {
   out->bones.resize(b.bones.size());
   for (size_t i = 0; i < b.bones.size(); ++i) out->bones[i] = InterpolateBoneValues(a.bones[i], b.bones[i], t, h.bones[i].rotation_order);
+  InterpolateMuscles(a, b, t, out);
+}
+
+void InterpolateMuscles(const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out) {
   out->muscles.resize(b.muscles.size());
   for (size_t m = 0; m < b.muscles.size(); ++m) {
     const MuscleValues& x = a.muscles[m];

@@ -2,6 +2,7 @@
 // is that of InterpolateBoneValues / bba::InterpolateFrame (bba_decoder.cpp), operation for
 // operation.
 #include "bba_frame_interpolator.hpp"
+#include "bba_syntax.hpp"
 
 #include <array>
 #include <cmath>
@@ -73,21 +74,7 @@ void FrameInterpolator::Interpolate(double t, BbaDecodedFrame* out) const {
       for (int c = kSoX; c <= kSoAngle; ++c) r[c] = x[c];
     }
   }
-  // muscles: as bba::InterpolateFrame
-  out->muscles.resize(b.muscles.size());
-  for (size_t m = 0; m < b.muscles.size(); ++m) {
-    const MuscleValues& x = a.muscles[m];
-    const MuscleValues& y = b.muscles[m];
-    MuscleValues& r = out->muscles[m];
-    r = y;
-    if (x.control_points.size() != y.control_points.size() || x.knots.size() != y.knots.size()) continue;
-    auto lerp = [t](const std::vector<double>& p, const std::vector<double>& q, std::vector<double>& o) {
-      for (size_t i = 0; i < o.size(); ++i) o[i] = p[i] + (q[i] - p[i]) * t;
-    };
-    lerp(x.control_points, y.control_points, r.control_points);
-    lerp(x.weights, y.weights, r.weights);
-    lerp(x.knots, y.knots, r.knots);
-  }
+  InterpolateMuscles(a, b, t, out);  // as bba::InterpolateFrame
 }
 
 }  // namespace bonestream::codec::bba

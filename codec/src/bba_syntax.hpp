@@ -42,6 +42,8 @@ double Unwrap(std::map<uint32_t, double>& previous, uint32_t key, double v);
 // Interpolates every bone and muscle of two complete frames (SPEC.md §6.5) into *out
 // (t > 1 extrapolates: concealment).
 void InterpolateFrame(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out);
+// The muscle part of InterpolateFrame (control points, weights, knots: linear in t).
+void InterpolateMuscles(const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out);
 
 // Checks what both encoders need of a source frame: one value set per bone and muscle of
 // the ID sets, mask entries inside the ID sets, muscle counts 0..63. Sets *counts_changed
