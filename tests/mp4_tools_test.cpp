@@ -72,6 +72,26 @@ void Concat(const std::vector<std::string>& parts, const std::string& out) {
   for (const auto& p : parts) o << Slurp(p);
 }
 
+// mp4box.js (GPAC's JS parser, tests/js/check_mp4.js info) on `files`: one JSON document a file,
+// in order (its log lines are skipped). A failure to run it is a test failure (empty result).
+std::vector<nlohmann::json> Mp4BoxInfo(const std::vector<std::string>& files) {
+  std::string args;
+  for (const auto& f : files) args += " " + f;
+  const auto run = tool_test::RunShellCaptured("node " + kJs + "/check_mp4.js info" + args + " 2>/dev/null");
+  if (run.code != 0) {
+    ADD_FAILURE() << "check_mp4.js exited " << run.code << ": " << run.out;
+    return {};
+  }
+  std::vector<nlohmann::json> docs;
+  std::istringstream lines(run.out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line[0] == '{') docs.push_back(nlohmann::json::parse(line));  // not a log line
+  }
+  EXPECT_EQ(docs.size(), files.size());
+  return docs;
+}
+
 struct Variant {
   std::string name, options;
 };
@@ -217,18 +237,13 @@ TEST_F(Mp4Tools, Mp4BoxJsReadsEveryFileTheToolsWrite) {
     Concat(parts, Path(v.name + "_dash.mp4"));
     files.push_back({Path(v.name + "_dash.mp4"), bba});
   }
-  std::string args;
-  for (const auto& f : files) args += " " + f.mp4;
-  const auto run = tool_test::RunShellCaptured("node " + kJs + "/check_mp4.js info" + args + " 2>/dev/null");
-  ASSERT_EQ(run.code, 0) << run.out;
-  std::istringstream lines(run.out);
-  std::string line;
-  size_t k = 0;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] != '{') continue;  // mp4box.js log lines (stderr is captured too)
-    ASSERT_LT(k, files.size());
+  std::vector<std::string> names;
+  for (const auto& f : files) names.push_back(f.mp4);
+  const std::vector<nlohmann::json> docs = Mp4BoxInfo(names);
+  ASSERT_EQ(docs.size(), files.size());
+  for (size_t k = 0; k < docs.size(); ++k) {
     SCOPED_TRACE(files[k].mp4);
-    const auto doc = nlohmann::json::parse(line);
+    const auto& doc = docs[k];
     const codec::BbaFile bba = ReadBba(files[k].bba);
     ASSERT_EQ(doc["tracks"].size(), 1u);
     const auto& t = doc["tracks"][0];
@@ -265,9 +280,7 @@ TEST_F(Mp4Tools, Mp4BoxJsReadsEveryFileTheToolsWrite) {
       ASSERT_TRUE(t.contains("meta_items"));
       EXPECT_EQ(t["meta_items"][0]["content_type"], "application/x-bonestream-skeleton");
     }
-    ++k;
   }
-  EXPECT_EQ(k, files.size());
   // mp4box.js segments our progressive file (its segmentation API, 40 samples a segment, cut
   // at sync samples); our demuxer reads its init segment + media segments
   const auto seg = tool_test::RunShellCaptured("node " + kJs + "/check_mp4.js segment " + files[0].mp4 + " " + Path("by_mp4box.mp4") + " 40 2>/dev/null");
@@ -342,18 +355,11 @@ TEST_F(Mp4Tools, FbaTracksReadByMp4BoxJsAndDecoded) {
     GTEST_SKIP() << "node is not installed: mp4box.js cannot run (scripts/install-deps.sh installs npm and node)";
   }
   ASSERT_TRUE(fs::exists(kJs + "/node_modules/mp4box")) << "node is installed but mp4box is not: run scripts/install-deps.sh (npm ci in tests/js)";
-  std::string args;
-  for (const auto& f : files) args += " " + f;
-  const auto run = tool_test::RunShellCaptured("node " + kJs + "/check_mp4.js info" + args + " 2>/dev/null");
-  ASSERT_EQ(run.code, 0) << run.out;
-  std::istringstream lines(run.out);
-  std::string line;
-  size_t k = 0;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] != '{') continue;
-    ASSERT_LT(k, files.size());
+  const std::vector<nlohmann::json> docs = Mp4BoxInfo(files);
+  ASSERT_EQ(docs.size(), files.size());
+  for (size_t k = 0; k < docs.size(); ++k) {
     SCOPED_TRACE(files[k]);
-    const auto doc = nlohmann::json::parse(line);
+    const auto& doc = docs[k];
     ASSERT_EQ(doc["tracks"].size(), 1u);
     const auto& t = doc["tracks"][0];
     EXPECT_EQ(t["handler"], "vide");
@@ -373,7 +379,5 @@ TEST_F(Mp4Tools, FbaTracksReadByMp4BoxJsAndDecoded) {
     }
     EXPECT_EQ(t["sync"].get<std::vector<size_t>>(), sync);
     EXPECT_EQ(t["durations"][planes.size() - 1], 1);
-    ++k;
   }
-  EXPECT_EQ(k, files.size());
 }
