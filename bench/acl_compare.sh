@@ -33,30 +33,14 @@ rtm_commit=$(git -C "$RTM_DIR" describe --tags --always 2>/dev/null || echo unkn
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-
-# BVH decimated by 4 (120 -> 30 fps): every 4th frame line, frame time x 4.
-decimate() {
-  awk 'BEGIN{m=0} /^Frames:/{next} /^Frame Time:/{ft=$3; next}
-       m==0 && /^MOTION/{m=1; print; next}
-       m==0{print; next}
-       {f[n++]=$0}
-       END{k=0; for(i=0;i<n;i+=4) k++; print "Frames: " k; printf "Frame Time: %.8f\n", ft*4;
-           for(i=0;i<n;i+=4) print f[i]}' "$1"
-}
-# The second half of a BVH's frames (a held-out clip: the tuning used the whole clip's start).
-second_half() {
-  awk 'BEGIN{m=0} /^Frames:/{next} /^Frame Time:/{ft=$0; next}
-       m==0 && /^MOTION/{m=1; print; next}
-       m==0{print; next}
-       {f[n++]=$0}
-       END{h=int(n/2); print "Frames: " n-h; print ft; for(i=h;i<n;i++) print f[i]}' "$1"
-}
+# bvh_decimate, bvh_second_half
+source "$here/bvh_cut.sh"
 
 cmu=$shared/bvh/01_01.bvh
 [ -f "$cmu" ] || { echo "acl_compare: $cmu not found" >&2; exit 1; }
-decimate "$cmu" > "$work/01_01_30fps.bvh"
-second_half "$cmu" > "$work/01_01_2nd_half.bvh"
-decimate "$work/01_01_2nd_half.bvh" > "$work/01_01_2nd_half_30fps.bvh"
+bvh_decimate "$cmu" > "$work/01_01_30fps.bvh"
+bvh_second_half "$cmu" > "$work/01_01_2nd_half.bvh"
+bvh_decimate "$work/01_01_2nd_half.bvh" > "$work/01_01_2nd_half_30fps.bvh"
 
 tsv=$here/acl_compare.tsv
 printf 'clip\ttarget\tcoder\tframes\tfps\theight\tacl_shell\tacl_precision\tacl_kbps\tacl_max_err\tacl_max_err_no_end_sites\tbs_kbps\tbs_kbps_no_model\tbs_stream_kbps\tbs_max_err\tsize_ratio\tacl_warm_Mbs\tacl_cold_Mbs\tbs_warm_Mbs\tdecode_ratio\n' > "$tsv.new"

@@ -15,16 +15,8 @@ shared=${BONESTREAM_SHARED_DATA:-$root/../shared/data}
 command -v jq >/dev/null || { echo "allocation_study: jq not found (apt-get install jq)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+source "$here/bvh_cut.sh"  # bvh_decimate
 
-# BVH decimated by 4 (120 -> 30 fps): every 4th frame line, frame time x 4.
-decimate() {
-  awk 'BEGIN{m=0} /^Frames:/{next} /^Frame Time:/{ft=$3; next}
-       m==0 && /^MOTION/{m=1; print; next}
-       m==0{print; next}
-       {f[n++]=$0}
-       END{k=0; for(i=0;i<n;i+=4) k++; print "Frames: " k; printf "Frame Time: %.8f\n", ft*4;
-           for(i=0;i<n;i+=4) print f[i]}' "$1"
-}
 
 rows=()
 run() {  # clip-label file target
@@ -43,7 +35,7 @@ for bvh in "$shared"/bvh/*.bvh; do
   name=$(basename "$bvh" .bvh)
   run "$name" "$bvh" 0.0112
   run "$name" "$bvh" 0.5%
-  decimate "$bvh" > "$work/${name}_30.bvh"
+  bvh_decimate "$bvh" > "$work/${name}_30.bvh"
   run "${name}@30fps" "$work/${name}_30.bvh" 0.5%
 done
 for g in "$shared"/gltf/*.glb; do

@@ -17,16 +17,8 @@ shared=${BONESTREAM_SHARED_DATA:-$root/../shared/data}
 command -v jq >/dev/null || { echo "rate_levers_study: jq not found" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+source "$here/bvh_cut.sh"  # bvh_cut
 
-# BVH motion cut: every STEP-th frame of frames [FROM, TO) (frame time x STEP).
-cut() {  # file step from to
-  awk -v st="$2" -v from="$3" -v to="$4" 'BEGIN{m=0} /^Frames:/{next} /^Frame Time:/{ft=$3; next}
-       m==0 && /^MOTION/{m=1; print; next}
-       m==0{print; next}
-       {f[n++]=$0}
-       END{if (to > n) to = n; k=0; for(i=from;i<to;i+=st) k++; print "Frames: " k; printf "Frame Time: %.8f\n", ft*st;
-           for(i=from;i<to;i+=st) print f[i]}' "$1"
-}
 
 # One row: bits of the intra units, of the predicted ones, the rest of the file (container
 # records, header, model), from bba_info --frames and the --stats JSON.
@@ -55,11 +47,11 @@ both() {  # label file target
 }
 
 cmu=$shared/bvh/01_01.bvh
-cut "$cmu" 4 0 1000000 > "$work/cmu30.bvh"
-n30=$(awk '/^Frames:/{print $2}' "$work/cmu30.bvh")
+bvh_cut "$cmu" 4 0 1000000 > "$work/cmu30.bvh"
+n30=$(bvh_frames "$work/cmu30.bvh")
 half=$((n30 / 2 * 4))
-cut "$cmu" 4 0 "$half" > "$work/cmu30_a.bvh"
-cut "$cmu" 4 "$half" 1000000 > "$work/cmu30_b.bvh"
+bvh_cut "$cmu" 4 0 "$half" > "$work/cmu30_a.bvh"
+bvh_cut "$cmu" 4 "$half" 1000000 > "$work/cmu30_b.bvh"
 both "CMU 01_01, 120 fps" "$cmu" 0.0112
 both "CMU 01_01, 30 fps" "$work/cmu30.bvh" 0.5%
 both "CMU 01_01, 30 fps, 1st half" "$work/cmu30_a.bvh" 0.5%

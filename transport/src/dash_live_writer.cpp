@@ -1,14 +1,13 @@
 #include "bonestream/transport/dash_live_writer.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <system_error>
 
 #include "bonestream/codec/dash_mpd.hpp"
+#include "bonestream/codec/file_io.hpp"
 #include "bonestream/transport/dash_mpd_reader.hpp"
 #include "bonestream/transport/live_message.hpp"
 
@@ -21,22 +20,9 @@ std::string DashLiveWriter::SegmentName(uint64_t number) const {
   return s;
 }
 
+// Temp file + rename (codec's WriteFileAtomic), so that nginx never serves half a file.
 Status DashLiveWriter::WriteAtomically(const std::string& name, const std::vector<uint8_t>& bytes) {
-  const std::string path = dir_ + "/" + name, tmp = dir_ + "/." + name + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return MakeError(ErrorCode::kIo, tmp + ": cannot create: " + std::strerror(errno));
-  const bool written = bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) {
-    std::remove(tmp.c_str());
-    return MakeError(ErrorCode::kIo, tmp + ": cannot write");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    return MakeError(ErrorCode::kIo, path + ": cannot rename the temporary file into place: " + why);
-  }
-  return Status::Ok();
+  return WriteFileAtomic(dir_ + "/" + name, bytes);
 }
 
 Status DashLiveWriter::Start(const std::string& dir, const codec::BbaHeader& header, const codec::BbaModelChunk& model,

@@ -188,6 +188,25 @@ nlohmann::json Summary(std::vector<double> v) {
   return {{"count", v.size()}, {"mean", sum / static_cast<double>(v.size())}, {"p50", q(0.5)}, {"p95", q(0.95)}, {"max", v.back()}};
 }
 
+// The soak's publisher: the live encoder at --latency, every access unit it sends recorded
+// (the reference the receivers' frames are checked against).
+struct RecordingPublisher {
+  static codec::BbaEncoderOptions Options() {
+    codec::BbaEncoderOptions o;
+    o.latency = g_options.latency;
+    return o;
+  }
+  RecordingPublisher() : publisher(Options()) {
+    publisher.set_unit_observer([this](const codec::BbaAccessUnit& u, uint32_t) {
+      std::lock_guard<std::mutex> lock(units_mutex);
+      units.push_back(u);
+    });
+  }
+  std::vector<codec::BbaAccessUnit> units;  // before the publisher: it outlives its observer
+  std::mutex units_mutex;
+  LivePublisher publisher;
+};
+
 }  // namespace
 
 TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
@@ -199,15 +218,9 @@ TEST(LiveSoak, EveryReceiverGetsTheReconstructionFromItsJoinPoint) {
   auto client = MqttClient::Connect("127.0.0.1", g_broker->port(), "soak-publisher");
   ASSERT_TRUE(client.ok()) << client.error().message;
   MqttLiveSink sink(client->get(), "soak/src");
-  codec::BbaEncoderOptions encoder_options;
-  encoder_options.latency = g_options.latency;
-  LivePublisher publisher(encoder_options);
-  std::vector<codec::BbaAccessUnit> units;
-  std::mutex units_mutex;
-  publisher.set_unit_observer([&](const codec::BbaAccessUnit& u, uint32_t) {
-    std::lock_guard<std::mutex> lock(units_mutex);
-    units.push_back(u);
-  });
+  RecordingPublisher recording;
+  LivePublisher& publisher = recording.publisher;
+  std::vector<codec::BbaAccessUnit>& units = recording.units;
   ASSERT_TRUE(publisher.Start(clip.header, clip.model, &sink).ok());
 
   const double fps = clip.header.frame_rate;
@@ -297,15 +310,9 @@ TEST(LiveSoak, DashEveryReceiverGetsTheReconstructionFromItsJoinSegment) {
   ASSERT_FALSE(clip.frames.empty());
   DashLiveWriter writer;
   DashLiveSink sink(&writer);
-  codec::BbaEncoderOptions encoder_options;
-  encoder_options.latency = g_options.latency;
-  LivePublisher publisher(encoder_options);
-  std::vector<codec::BbaAccessUnit> units;
-  std::mutex units_mutex;
-  publisher.set_unit_observer([&](const codec::BbaAccessUnit& u, uint32_t) {
-    std::lock_guard<std::mutex> lock(units_mutex);
-    units.push_back(u);
-  });
+  RecordingPublisher recording;
+  LivePublisher& publisher = recording.publisher;
+  std::vector<codec::BbaAccessUnit>& units = recording.units;
   ASSERT_TRUE(publisher.Start(clip.header, clip.model, &sink).ok());
   DashLiveOptions dash;
   dash.segment_seconds = 1.0;
