@@ -350,6 +350,37 @@ TEST(Mp4File, TruncatedAndDamagedInputGiveErrorsWithOffsetsAndBoxes) {
   EXPECT_NE(r.error().message.find("before the moov"), std::string::npos) << r.error().message;
 }
 
+// 64-bit sizes and offsets of a damaged file: offset + size must not wrap (a box with a
+// largesize of nearly 2^64 once sent the reader back into bytes it had passed; a tfhd base
+// offset near 2^64 put a sample "inside" the buffer). Each is refused with its byte offset.
+TEST(Mp4File, SizesAndOffsetsNear2To64AreRefusedNotWrapped) {
+  const auto bytes = Mp4Of(Pred());
+  for (const char* type : {"mdat", "free"}) {
+    std::vector<uint8_t> bad = bytes;
+    const uint8_t box[16] = {0, 0, 0, 1, uint8_t(type[0]), uint8_t(type[1]), uint8_t(type[2]), uint8_t(type[3]),
+                             0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xF0};
+    bad.insert(bad.end(), box, box + 16);
+    for (size_t chunk : {size_t{7}, bad.size()}) {
+      auto r = DemuxChunked(bad, chunk);
+      ASSERT_FALSE(r.ok()) << type;
+      EXPECT_NE(r.error().message.find("byte " + std::to_string(bytes.size()) + ": box '" + type + "'"), std::string::npos) << r.error().message;
+      EXPECT_NE(r.error().message.find("runs past byte 2^62"), std::string::npos) << r.error().message;
+    }
+  }
+  // a fragment whose trun data offset points 2^31 bytes before its moof (the writer's tfhd says
+  // default-base-is-moof and its trun carries a data offset)
+  auto frag = Mp4Of(Pred(), {.fragment_seconds = 0.5});
+  const size_t trun = Find(frag, "trun");
+  ASSERT_NE(trun, std::string::npos);
+  ASSERT_EQ(frag[trun + 7] & 0x01, 0x01);
+  frag[trun + 12] = 0x80;  // type(4) version/flags(4) sample_count(4), then data_offset's top byte
+  frag[trun + 13] = frag[trun + 14] = frag[trun + 15] = 0;
+  auto r = DemuxChunked(frag, 64);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("data offset -2147483648 from byte " + std::to_string(Find(frag, "moof") - 4) + " lies outside the file"), std::string::npos)
+      << r.error().message;
+}
+
 TEST(Mp4File, WriterRefusesStreamsItCannotPlace) {
   auto track = BbaTrackInfo(Pred());
   ASSERT_TRUE(track.ok());

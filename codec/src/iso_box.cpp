@@ -96,6 +96,10 @@ Status ParseBoxHeader(const uint8_t* data, size_t size, uint64_t offset, BoxHead
     return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(offset) + ": box '" + FourCCName(h.type) + "': size " +
                                               std::to_string(h.size) + " is smaller than its header (" + std::to_string(h.header_size) + ")");
   }
+  if (offset > kMaxMp4Offset || (!h.to_end && h.size > kMaxMp4Offset - offset)) {
+    return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(offset) + ": box '" + FourCCName(h.type) + "': size " + std::to_string(h.size) +
+                                              " runs past byte 2^62 (the largest offset this reader accepts)");
+  }
   *header = h;
   *complete = true;
   return Status::Ok();

@@ -201,7 +201,7 @@ Status ParseModelMeta(BoxCursor c, Mp4TrackInfo* t) {
   }
   if (!have_extent) return b.Fail(ErrorCode::kCorrupt, "no location for the model item");
   if (extent_length == 0) extent_length = idat.size() - std::min<uint64_t>(extent_offset, idat.size());
-  if (extent_offset + extent_length > idat.size()) return b.Fail(ErrorCode::kCorrupt, "the model item runs past its idat box");
+  if (extent_offset > idat.size() || extent_length > idat.size() - extent_offset) return b.Fail(ErrorCode::kCorrupt, "the model item runs past its idat box");
   if (content_type == Mp4ModelContentType(BbaModelType::kSkeleton)) {
     t->model_type = BbaModelType::kSkeleton;
   } else if (content_type == Mp4ModelContentType(BbaModelType::kSbm)) {
@@ -506,7 +506,8 @@ Status Mp4Demuxer::ParseMoov(const uint8_t* payload, size_t size, uint64_t offse
         for (uint32_t i = 0; i < per && k < n; ++i, ++k) {
           table_[k].offset = at;
           table_[k].size = t.sizes[k];
-          at += t.sizes[k];
+          at += t.sizes[k];  // at most 2^62 + 2^32: no wrap
+          if (at > kMaxMp4Offset) return Fail(offset, "box moov/trak/mdia/minf/stbl/stco: sample " + std::to_string(k + 1) + " ends past byte 2^62");
         }
       }
     }
@@ -593,10 +594,15 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
         if (flags & 0x01) {
           uint32_t off = 0;
           BS_RETURN_IF_ERROR(b.U32(&off));
-          data_at = base + static_cast<uint64_t>(static_cast<int64_t>(static_cast<int32_t>(off)));
+          const int64_t rel = static_cast<int32_t>(off);
+          if (base > kMaxMp4Offset || (rel < 0 && static_cast<uint64_t>(-rel) > base)) {
+            return b.Fail(ErrorCode::kCorrupt, "data offset " + std::to_string(rel) + " from byte " + std::to_string(base) + " lies outside the file");
+          }
+          data_at = base + static_cast<uint64_t>(rel);
         } else if (first_trun) {
           data_at = base;
         }
+        if (data_at > kMaxMp4Offset) return b.Fail(ErrorCode::kCorrupt, "sample data at byte " + std::to_string(data_at) + " lies past byte 2^62");
         first_trun = false;
         if (flags & 0x04) BS_RETURN_IF_ERROR(b.U32(&first_flags));
         const size_t per = 4 * (((flags >> 8) & 1) + ((flags >> 9) & 1) + ((flags >> 10) & 1) + ((flags >> 11) & 1));
@@ -618,7 +624,8 @@ Status Mp4Demuxer::ParseMoof(const uint8_t* payload, size_t size, uint64_t offse
           p.sync = !(sflags & 0x00010000);
           p.offset = data_at;
           p.dts = dts;
-          data_at += p.size;
+          data_at += p.size;  // at most 2^62 + 2^32: no wrap
+          if (data_at > kMaxMp4Offset) return b.Fail(ErrorCode::kCorrupt, "sample " + std::to_string(i + 1) + " ends past byte 2^62");
           dts += p.duration;
           if (!pending_.empty() && p.offset < pending_.back().offset + pending_.back().size) {
             return b.Fail(ErrorCode::kUnsupported, "sample data out of order");

@@ -59,8 +59,13 @@ struct BoxHeader {
   uint32_t header_size = 0;  // 8, or 16 with a largesize
   bool to_end = false;       // the size field was 0
 };
+// The largest file offset the MP4 reader accepts (4 EiB): every box end and sample end is checked
+// against it, so that offset + size arithmetic on 64-bit fields of a damaged file cannot wrap.
+inline constexpr uint64_t kMaxMp4Offset = 1ull << 62;
+
 // Parses a box header from `data` (available bytes); kAgain-like result: returns false in
-// *complete when fewer bytes than the header needs are there. Error: a size below the header.
+// *complete when fewer bytes than the header needs are there. Error: a size below the header,
+// or a box that would end past kMaxMp4Offset.
 Status ParseBoxHeader(const uint8_t* data, size_t size, uint64_t offset, BoxHeader* header, bool* complete);
 
 // Reads the payload of one complete box: every read is bounds-checked and a failure gives an
