@@ -42,16 +42,20 @@ nlohmann::json LatencyJson(std::vector<double> ms) {
   auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<size_t>(q * static_cast<double>(ms.size())))]; };
   return {{"count", ms.size()}, {"mean_ms", sum / static_cast<double>(ms.size())}, {"p50_ms", at(0.5)}, {"p95_ms", at(0.95)}, {"max_ms", ms.back()}};
 }
+// The outputs of every mode: -o and --stats, checked before anything is received.
+Status PlanOutputs(OutputPlan* plan, const std::string& output, const std::string& stats_path, const CommonOptions& common) {
+  plan->set_no_overwrite(common.no_overwrite);
+  plan->AddOutput(output, "-o");
+  plan->AddOutput(stats_path, "--stats");
+  return plan->Check();
+}
 // A .bba file from a web server (nginx): fetched with libcurl, decoded by the same streaming
 // path as bba_decode (damaged input: concealed, exit 4).
 int ReceiveHttp(const std::string& url, const std::string& output, const std::string& out_ext, const std::string& stats_path,
                 int decimals, const CommonOptions& common) {
 #if BONESTREAM_HTTP
   OutputPlan plan(kTool);
-  plan.set_no_overwrite(common.no_overwrite);
-  plan.AddOutput(output, "-o");
-  plan.AddOutput(stats_path, "--stats");
-  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  if (Status st = PlanOutputs(&plan, output, stats_path, common); !st.ok()) return ReportError(kTool, st.error());
   std::vector<uint8_t> body;
   Status st = transport::HttpGet(url, [&](const uint8_t* d, size_t n) {
     body.insert(body.end(), d, d + n);
@@ -211,16 +215,12 @@ int main(int argc, char** argv) {
   if (!rules.ok()) return rules.exit_code();
   if (http) return ReceiveHttp(url_text, output, out_ext, stats_path, decimals, common);
   OutputPlan plan(kTool);
-  plan.set_no_overwrite(common.no_overwrite);
-  plan.AddOutput(output, "-o");
-  plan.AddOutput(stats_path, "--stats");
-  if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
+  if (Status st = PlanOutputs(&plan, output, stats_path, common); !st.ok()) return ReportError(kTool, st.error());
   std::unique_ptr<LiveSource> source;
   std::string name = url_text;
   if (!dash) {
     auto url = transport::ParseMqttUrl(url_text);
     if (!url.ok()) return ReportError(kTool, url.error());
-    name = name;
     auto opened = transport::MqttLiveReceiver::Open(*url, client_id);
     if (!opened.ok()) return ReportError(kTool, opened.error());
     source = std::make_unique<MqttSource>(std::move(*opened));
