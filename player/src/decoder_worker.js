@@ -47,12 +47,14 @@ function post(frames, generation, from = 0) {
   self.postMessage({ type: 'frames', frames: out, generation }, out.map((f) => f.bones.buffer));
 }
 
-// The stream's skeleton record (model type 1), for the page's fit check: posted once.
+// The stream's skeleton record (model type 1), for the page's fit check and rebasing: posted
+// once; `skeletonPosted` resolves after it (the page has it before the 'end' message).
+let skeletonPosted = Promise.resolve();
 function postSkeleton() {
   if (skeletonRead || !stream || !stream.model || stream.model.type !== 1) return;
   skeletonRead = true;
-  parseSkeletonRecord(stream.model.bytes).then((bones) => self.postMessage({ type: 'skeleton', bones }),
-                                              (e) => self.postMessage({ type: 'skeleton', bones: null, error: String(e.message || e) }));
+  skeletonPosted = parseSkeletonRecord(stream.model.bytes).then((bones) => self.postMessage({ type: 'skeleton', bones }),
+                                                                (e) => self.postMessage({ type: 'skeleton', bones: null, error: String(e.message || e) }));
 }
 
 function status() {
@@ -156,6 +158,7 @@ async function open(source, name, topic) {
   const frames = stream.end();
   complete = true;
   postSkeleton();
+  await skeletonPosted;
   if (!stream.header) throw new Error(`${name}: no stream header (not a .bba / MP4 BBA stream, or truncated before its header)`);
   if (!headerSent) self.postMessage({ type: 'header', header: stream.header, total });
   post(frames, generation);

@@ -5,8 +5,8 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { skeletonMisfit } from './skeleton_record.js';
-import { animatedFields, composeTransform, gltfBones, interpolateFields, matchStreamBones, matchStreamBonesByName, multiply } from './sb_pose_math.js';
+import { animatedFields, composeTransform, gltfBones, interpolateFields, matchStreamBonesByName, multiply } from './sb_pose_math.js';
+import { armatureOf, fitStream } from './stream_fit.js';
 
 const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
@@ -39,6 +39,7 @@ const player = {
   model: null,        // { root, bones: [{node, id, rest, object, parent}], skinned, json }
   header: null,       // the stream header (bones, frameRate)
   boneMap: null,      // stream bone index -> model bone index
+  fit: null,          // a BBA stream on a glTF model: stream_fit.js fitStream (sb_pose --stream's rule)
   frames: new Map(),  // frame number -> {number, flags, concealed, bones}
   lastFrame: -1,      // the highest frame number decoded
   time: 0,
@@ -71,7 +72,7 @@ async function loadModel(source) {
   });
   if (player.model) scene.remove(player.model.root);
   const json = gltf.parser.json;
-  const { bones } = gltfBones(json);
+  const { bones, model: modelTransform } = gltfBones(json);
   // glTF node index -> three.js object
   const objects = new Map();
   gltf.scene.traverse((o) => {
@@ -88,7 +89,7 @@ async function loadModel(source) {
   gltf.scene.traverse((o) => { if (!skinned && o.isSkinnedMesh) skinned = o; });
   scene.add(gltf.scene);
   gltf.scene.updateMatrixWorld(true);
-  player.model = { root: gltf.scene, bones, skinned, json };
+  player.model = { root: gltf.scene, bones, skinned, json, armature: armatureOf(modelTransform) };
   if (player.skeletonHelper) scene.remove(player.skeletonHelper);
   player.skeletonHelper = new THREE.SkeletonHelper(gltf.scene);
   player.skeletonHelper.visible = $('skeleton').checked;
@@ -158,14 +159,15 @@ function mapBones() {
   if (player.header.fba && (!player.model || (!player.model.hanim && !player.model.bones.some((b) => HANIM_NAME.test(b.name)))))
     buildHanimBody(player.header.body);
   if (!player.model) return;
+  player.fit = null;
+  player.boneMap = null;
   try {
-    player.boneMap = player.header.fba && !player.model.hanim ? matchStreamBonesByName(player.header.body, player.model.bones)
-      : matchStreamBones(player.header.bones, player.model.bones);
-    // the stream's own skeleton record: a bone of the model's ID with another name is another rig
-    const misfit = !player.header.fba && player.streamSkeleton ? skeletonMisfit(player.streamSkeleton, player.model.bones) : null;
-    if (misfit) {
-      player.boneMap = null;
-      setError(`stream on model: ${misfit}`);
+    if (player.header.fba) {
+      player.boneMap = player.model.hanim ? player.header.bones.map((sb) => player.model.bones.findIndex((b) => b.id === sb.id)) : matchStreamBonesByName(player.header.body, player.model.bones);
+    } else {
+      // sb_pose --stream's rule (stream_fit.js): the fit check of the stream's skeleton record,
+      // rebasing of bones resting elsewhere, the armature bake
+      player.fit = fitStream(player.header.bones, player.streamSkeleton, player.model.bones, player.model.armature);
     }
   } catch (e) {
     setError(`stream on model: ${e.message}`);
@@ -180,7 +182,7 @@ function openStream(source, name, topic = null) {
   worker = new Worker(new URL('./decoder_worker.js', import.meta.url), { type: 'module' });
   Object.assign(player, { header: null, boneMap: null, frames: new Map(), lastFrame: -1, ended: null, error: null, time: 0,
                           shownFrame: -1, generation: 0, live: typeof source === 'string' && LIVE_URL.test(name), liveStatus: null,
-                          streamSkeleton: null });
+                          streamSkeleton: null, fit: null });
   $('error').hidden = true;
   player.streamReady = new Promise((resolve) => (player.resolveStream = resolve));
   worker.onmessage = (e) => onWorker(e.data);
@@ -219,7 +221,9 @@ function onWorker(m) {
     }
   } else if (m.type === 'skeleton') {
     player.streamSkeleton = m.bones;
+    if (m.error) setError(`the stream's skeleton record: ${m.error}`);
     mapBones();
+    if (!player.playing) poseAt(player.time);
   } else if (m.type === 'live') {
     player.liveStatus = m.live;
     if (m.live.subscribed) player.resolveStream();  // a live stream is ready once subscribed
@@ -247,6 +251,10 @@ function duration() { return player.ended ? (player.lastFrame + 1) / fps() : Mat
 function fieldsAt(frame) {
   const { bones } = player.model;
   const fields = bones.map((b) => b.rest);
+  if (frame && player.fit) {
+    player.fit.modelValues(frame.bones).forEach((v, m) => { if (v) fields[m] = animatedFields(bones[m].rest, v.order, v.values); });
+    return fields;
+  }
   if (!frame || !player.boneMap) return fields;
   const sb = player.header.bones;
   player.boneMap.forEach((m, i) => {
@@ -375,6 +383,10 @@ function updateOverlay() {
   if (player.live) lines.push(`join gap frames ${p.joinGap || 0}  (${p.joinGapUnits || 0} units before the first live intra unit)`);
   const live = player.liveStatus;
   if (live) lines.push(`live ${live.topic}: ${live.ended ? 'ended' : live.joined ? `joined at unit ${live.joinSeq}` : live.subscribed ? 'waiting for a join message' : 'connecting'}, ${live.messages} messages${live.malformed ? `, ${live.malformed} malformed` : ''}`);
+  // sb_pose --stream's rule: bones of the model resting elsewhere than in the stream's skeleton
+  if (player.fit && player.fit.rebased) lines.push(`model: ${player.fit.rebased} bone(s) in another registration than the stream's skeleton: values rebased`);
+  if (player.header && !player.header.fba && player.model && !player.model.hanim && player.ended && !player.streamSkeleton)
+    lines.push('the stream carries no skeleton record: bones matched by boneID, unchecked');
   if (player.ended && player.ended.truncated) lines.push(`stream truncated: played to frame ${player.lastFrame}, the last intact unit`);
   if (player.ended && player.ended.damage.length) lines.push(`damage: ${player.ended.damage[0]}`);
   $('overlay').textContent = lines.join('\n');
@@ -449,6 +461,8 @@ window.bonestreamPlayer = {
     lastFrame: player.lastFrame,
     truncated: !!(player.ended && player.ended.truncated),
     error: player.error,
+    rebased: player.fit ? player.fit.rebased : 0,  // model bones whose values are rebased (another registration)
+    warnings: player.fit ? player.fit.warnings : [],
     live: player.liveStatus,
     overlay: $('overlay').textContent,
     // world: the matrix three.js renders the bone with (column-major)

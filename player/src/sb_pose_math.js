@@ -62,15 +62,102 @@ export function axisAngleToQuat(x, y, z, angle) {
   return [x * s, y * s, z * s, Math.cos(angle / 2)];
 }
 
-// The rest registration of a glTF node: { translation, rotation, scale, center, scaleOrientation }.
+// glm::quat_cast of a 3x3 matrix (column-major m[c][r] as a 16-element 4x4 array here), the
+// same branch rule (the largest of w, x, y, z) -> [x, y, z, w].
+export function quatCast(m) {
+  const M = (c, r) => m[c * 4 + r];
+  const fx = M(0, 0) - M(1, 1) - M(2, 2), fy = M(1, 1) - M(0, 0) - M(2, 2), fz = M(2, 2) - M(0, 0) - M(1, 1);
+  let big = M(0, 0) + M(1, 1) + M(2, 2), index = 0;
+  if (fx > big) { big = fx; index = 1; }
+  if (fy > big) { big = fy; index = 2; }
+  if (fz > big) { big = fz; index = 3; }
+  const v = Math.sqrt(big + 1) * 0.5, mult = 0.25 / v;
+  if (index === 0) return [(M(1, 2) - M(2, 1)) * mult, (M(2, 0) - M(0, 2)) * mult, (M(0, 1) - M(1, 0)) * mult, v];
+  if (index === 1) return [v, (M(0, 1) + M(1, 0)) * mult, (M(2, 0) + M(0, 2)) * mult, (M(1, 2) - M(2, 1)) * mult];
+  if (index === 2) return [(M(0, 1) + M(1, 0)) * mult, v, (M(1, 2) + M(2, 1)) * mult, (M(2, 0) - M(0, 2)) * mult];
+  return [(M(2, 0) + M(0, 2)) * mult, (M(1, 2) + M(2, 1)) * mult, v, (M(0, 1) - M(1, 0)) * mult];
+}
+
+export function quatNormalize(q) {
+  const n = Math.hypot(q[0], q[1], q[2], q[3]);
+  return q.map((x) => x / n);
+}
+
+export function quatInverse([x, y, z, w]) {  // of a unit quaternion
+  return [-x, -y, -z, w];
+}
+
+export function quatRotate(q, v) {  // q * v (glm::dquat * dvec3)
+  const p = quatMultiply(quatMultiply(q, [v[0], v[1], v[2], 0]), quatInverse(q));
+  return [p[0], p[1], p[2]];
+}
+
+// rotation.cpp QuatToAxisAngle: [x, y, z, w] -> [ax, ay, az, angle], the angle in [0, pi].
+export function quatToAxisAngle(qIn) {
+  const n = Math.hypot(...qIn);
+  if (!(n > 0)) return [0, 0, 1, 0];
+  let q = qIn.map((x) => x / n);
+  if (q[3] < 0) q = q.map((x) => -x);
+  const s = Math.hypot(q[0], q[1], q[2]);
+  if (!(s > 0)) return [0, 0, 1, 0];
+  return [q[0] / s, q[1] / s, q[2] / s, 2 * Math.atan2(s, q[3])];
+}
+
+// rotation.cpp MatrixToEuler (Shoemake's orders, the first angle by atan2, the other two from
+// M * R_i(-a0)); m: a rotation as a column-major 4x4 array.
+export function matrixToEuler(m, order) {
+  if (!(order >= 0 && order < 24)) return [0, 0, 0];
+  const rotating = (order & 1) !== 0, repeat = ((order >> 1) & 1) !== 0, odd = ((order >> 2) & 1) !== 0;
+  const i = (order >> 3) % 3, j = EUL_NEXT[i + (odd ? 1 : 0)], k = EUL_NEXT[i + 1 - (odd ? 1 : 0)];
+  const M = (r, c) => m[c * 4 + r];
+  const kLock = 1e-14;
+  let x, y, z;
+  if (repeat) {
+    x = Math.hypot(M(i, j), M(i, k)) < kLock ? 0 : Math.atan2(M(i, j), M(i, k));
+    const cx = Math.cos(x), sx = Math.sin(x);
+    y = Math.atan2(M(i, j) * sx + M(i, k) * cx, M(i, i));
+    if (y < 0) y = -y;
+    z = Math.atan2(M(k, j) * cx - M(k, k) * sx, M(j, j) * cx - M(j, k) * sx);
+  } else {
+    x = Math.hypot(M(k, j), M(k, k)) < kLock ? 0 : Math.atan2(M(k, j), M(k, k));
+    const cx = Math.cos(x), sx = Math.sin(x);
+    y = Math.atan2(-M(k, i), M(k, j) * sx + M(k, k) * cx);
+    z = Math.atan2(M(i, k) * sx - M(i, j) * cx, M(j, j) * cx - M(j, k) * sx);
+  }
+  if (odd) { x = -x; y = -y; z = -z; }
+  return rotating ? [z, y, x] : [x, y, z];
+}
+
+export function quatToEuler(q, order) {
+  const n = Math.hypot(...q);
+  if (!(n > 0)) return [0, 0, 0];
+  return matrixToEuler(quatToMatrix(q.map((x) => x / n)), order);
+}
+
+// gltf_import.cpp ReadNodeTrs: a node's local TRS; a `matrix` is decomposed (translation,
+// column lengths as scale with the sign of the determinant on x, the normalised rest as
+// rotation: the nearest TRS of a sheared matrix, as the C++ import takes it).
+export function nodeTrs(node) {
+  if (Array.isArray(node.matrix) && node.matrix.length === 16) {
+    const m = node.matrix;
+    const col = (c) => [m[c * 4], m[c * 4 + 1], m[c * 4 + 2]];
+    const c0 = col(0), c1 = col(1), c2 = col(2);
+    const s = [Math.hypot(...c0), Math.hypot(...c1), Math.hypot(...c2)];
+    const det = c0[0] * (c1[1] * c2[2] - c2[1] * c1[2]) - c1[0] * (c0[1] * c2[2] - c2[1] * c0[2]) + c2[0] * (c0[1] * c1[2] - c1[1] * c0[2]);
+    if (det < 0) s[0] = -s[0];
+    const rot = [c0[0] / s[0], c0[1] / s[0], c0[2] / s[0], 0, c1[0] / s[1], c1[1] / s[1], c1[2] / s[1], 0,
+                 c2[0] / s[2], c2[1] / s[2], c2[2] / s[2], 0, 0, 0, 0, 1];
+    return { t: [m[12], m[13], m[14]], r: quatNormalize(quatCast(rot)), s };
+  }
+  const r = node.rotation ? quatNormalize(node.rotation) : [0, 0, 0, 1];
+  return { t: node.translation ? [...node.translation] : [0, 0, 0], r, s: node.scale ? [...node.scale] : [1, 1, 1] };
+}
+
+// The rest registration of a glTF node as scene/ holds it: { translation, rotation, scale,
+// center, scaleOrientation } (the rotation through SFRotation, as SBBone stores it).
 export function restOfNode(node) {
-  return {
-    translation: node.translation ? [...node.translation] : [0, 0, 0],
-    rotation: node.rotation ? [...node.rotation] : [0, 0, 0, 1],
-    scale: node.scale ? [...node.scale] : [1, 1, 1],
-    center: [0, 0, 0],
-    scaleOrientation: [0, 0, 0, 1],
-  };
+  const { t, r, s } = nodeTrs(node);
+  return { translation: t, rotation: axisAngleToQuat(...quatToAxisAngle(r)), scale: s, center: [0, 0, 0], scaleOrientation: [0, 0, 0, 1] };
 }
 
 // AnimatedFields: the local transform fields of a bone with rest `rest`, rotation order
@@ -136,11 +223,15 @@ export function interpolateFields(a, b, s) {
   };
 }
 
-// The model's bones by the rule of scene/'s glTF import (scene/README.md "glTF import"):
-// the skin of the first node with a mesh and a skin; its joints get boneIDs 0..N-1 in joint
-// order; every non-joint ancestor of a joint gets N, N+1, ... in node order; a node's
-// extras.boneID / extras.rotationOrder (files written by bonestream) override.
-// Returns [{ node, id, parent (node index or -1), rest, rotationOrder }] parents first.
+// The model's bones by the rule of scene/'s glTF import (scene/README.md "glTF import",
+// gltf_import.cpp): the skin of the first node with a mesh and a skin; its joints and their
+// ancestors are the bones; a root that is not a joint and carries extras.bonestreamModel
+// (written by bonestream for the SBSkinnedModel frame) is the model's own transform instead
+// (`model`: its TRS, null when there is none). boneIDs: the joints 0..N-1 in joint order, every
+// other bone N, N+1, ... in node order — unless every bone has a distinct extras.boneID
+// (0..1023), then those; extras.rotationOrder (0..23) else 0; names: the node's, `node<i>`
+// when it has none. Order: depth first, parents first, roots in node order.
+// Returns { bones: [{ node, id, parent (node index or -1), rest, rotationOrder, name }], skinnedNode, joints, model }.
 export function gltfBones(json) {
   const nodes = json.nodes || [];
   const skinned = nodes.findIndex((n) => n.mesh !== undefined && n.skin !== undefined);
@@ -150,21 +241,43 @@ export function gltfBones(json) {
   nodes.forEach((n, i) => (n.children || []).forEach((c) => (parent[c] = i)));
   const inSkeleton = new Set(joints);
   for (const j of joints) for (let p = parent[j]; p >= 0; p = parent[p]) inSkeleton.add(p);
+  const jointSet = new Set(joints);
+  let modelRoot = -1;
+  for (let i = 0; i < nodes.length && modelRoot < 0; ++i) {
+    if (parent[i] === -1 && inSkeleton.has(i) && !jointSet.has(i) && nodes[i].extras && nodes[i].extras.bonestreamModel === true) {
+      modelRoot = i;
+      inSkeleton.delete(i);
+      (nodes[i].children || []).forEach((c) => (parent[c] = -1));
+    }
+  }
   const id = new Map();
   joints.forEach((j, k) => id.set(j, k));
   let next = joints.length;
   for (let i = 0; i < nodes.length; ++i) if (inSkeleton.has(i) && !id.has(i)) id.set(i, next++);
+  {  // extras.boneID when every bone has a distinct one
+    const ids = new Map(), seen = new Set();
+    let all = true;
+    for (let i = 0; i < nodes.length && all; ++i) {
+      if (!inSkeleton.has(i)) continue;
+      const e = nodes[i].extras || {};
+      const v = Number.isInteger(e.boneID) ? e.boneID : -1;
+      if (v < 0 || v > 1023 || seen.has(v)) all = false;
+      seen.add(v);
+      ids.set(i, v);
+    }
+    if (all) for (const [i, v] of ids) id.set(i, v);
+  }
   const bones = [];
   const visit = (i) => {
     if (!inSkeleton.has(i)) return;
     const e = nodes[i].extras || {};
-    bones.push({ node: i, id: Number.isInteger(e.boneID) ? e.boneID : id.get(i), parent: parent[i],
-                 rest: restOfNode(nodes[i]), rotationOrder: Number.isInteger(e.rotationOrder) ? e.rotationOrder : 0,
-                 name: nodes[i].name || `node${i}`, sourceName: nodes[i].name || '' });
+    const order = Number.isInteger(e.rotationOrder) && e.rotationOrder >= 0 && e.rotationOrder < 24 ? e.rotationOrder : 0;
+    bones.push({ node: i, id: id.get(i), parent: parent[i], rest: restOfNode(nodes[i]), rotationOrder: order, name: nodes[i].name || `node${i}` });
     (nodes[i].children || []).forEach(visit);
   };
   nodes.forEach((_, i) => { if (parent[i] < 0) visit(i); });
-  return { bones, skinnedNode: skinned, joints };
+  const model = modelRoot >= 0 ? { node: modelRoot, ...nodeTrs(nodes[modelRoot]) } : null;
+  return { bones, skinnedNode: skinned, joints, model };
 }
 
 // Stream bone index -> model bone index (by boneID, sb_pose --stream's default --map ids);

@@ -45,19 +45,3 @@ export function identifierKey(name) {
   const s = String(name).replace(/[^A-Za-z0-9_]/g, '_');
   return /^[0-9]/.test(s) ? '_' + s : s;
 }
-
-// The fit check of sb_pose --stream (tools/lib/skeleton_match.cpp) by boneID, names part: a
-// stream bone whose ID is a model bone with another name is another skeleton. Returns null or
-// the message.
-export function skeletonMisfit(skeleton, modelBones) {
-  const byId = new Map(modelBones.map((b) => [b.id, b]));
-  for (const s of skeleton) {
-    const m = byId.get(s.id);
-    if (!m || !s.name) continue;
-    const mName = m.sourceName !== undefined ? m.sourceName : m.name;  // a glTF node without a name has none
-    if (!mName) continue;
-    if (identifierKey(s.name) !== identifierKey(mName))
-      return `the stream's skeleton does not fit the model: stream bone ${s.id} "${s.name}" is the model's bone ${m.id} "${m.name}" (another skeleton)`;
-  }
-  return null;
-}

@@ -11,6 +11,10 @@
 // 5. MP4 / DASH: clip.mp4 (bap_encode -o X.mp4), a fragmented one, and a DASH folder
 //    (bba_package) served here: state at t equals sb_pose --stream on the same stream; seeks
 //    in an MP4 (decoded again from its first byte) land on the frame;
+// 5d. sb_pose --stream's rule (stream_fit.js): a model whose joints rest in another
+//    registration (animation_with_skeleton.glb through .bt and back) plays its original clip
+//    rebased, bones and skin equal to sb_pose's; an unnamed, scaled skeleton record is refused
+//    with sb_pose's message;
 // 6. FBA: a VREng .bap (BAP_FILE) -> bap_encode -> .fba, played on the default H-Anim body:
 //    every joint's world matrix at t equals bba_decode's BVH of the .fba (a BVH reader here)
 //    within 1e-5 of the body's height;
@@ -19,13 +23,14 @@
 //    a page joining mid-stream (the retained join message) decode frames equal to sb_pose's
 //    on the recorded stream.
 // node browser_test.mjs SITE WASM_DIST BIN WORK MODEL.glb BAP_FILE
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync, spawn, spawnSync } from 'node:child_process';
 import { createServer as createNetServer, connect as netConnect } from 'node:net';
 import { mkdirSync, readFileSync, symlinkSync, writeFileSync, existsSync, rmSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { serve } from '../serve.mjs';
+import { modelPayload, readSkeleton, replaceModel, writeSkeleton } from './bba_records.mjs';
 const playerDir = new URL('..', import.meta.url).pathname;
 
 const [siteDir, wasmDist, binDir, workDir, modelPath, bapPath] = process.argv.slice(2).map((p) => resolve(p));
@@ -55,6 +60,11 @@ function sbPose(frame, stream = 'clip.bba') {
   const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
   const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
   return { joints, verts };
+}
+
+// sb_pose --stream MODEL STREAM --frame N: what it says on stderr (its exit code aside)
+function sbPoseStderr(model, stream, frame, outputs = ['--joints', join(workDir, 'stderr_probe.json')]) {
+  return spawnSync(join(binDir, 'sb_pose'), [model, '--stream', stream, '--frame', String(frame), ...outputs], { encoding: 'utf8' }).stderr;
 }
 
 // The stream's units (offset, frame) and frame rate, from the WASM demuxer under node.
@@ -478,6 +488,49 @@ try {
     const page = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');
     const s = await state(page);
     check(sbPoseRefuses && /does not fit the model/.test(s.error || ''), `a stream of another skeleton is refused (sb_pose too: ${sbPoseRefuses}): "${s.error}"`);
+    await page.close();
+  }
+
+  // 5d. sb_pose --stream's rule beyond the names (stream_fit.js): a model whose joints rest
+  // elsewhere than the stream's skeleton (another registration) gets the stream's values
+  // rebased, and an unnamed stream bone resting elsewhere is another rig.
+  // The model: animation_with_skeleton.glb written as .bt (its bind pose becomes the rest
+  // fields, sb_convert) and back to .glb — its joints (and its Armature, scale 100: baked) rest
+  // in the bind pose; the stream: bap_encode of the original .glb's animation (its node rest
+  // pose). The bones' world matrices and the skin equal sb_pose's on the same two files, and
+  // the page rebases as many bones as sb_pose says it does.
+  {
+    const other = join(modelPath, '..', 'animation_with_skeleton.glb');
+    run('bap_encode', [other, '-o', join(data, 'aws.bba')]);
+    run('sb_convert', [other, '-o', join(workDir, 'aws_bind.bt')]);
+    run('sb_convert', [join(workDir, 'aws_bind.bt'), '-o', join(data, 'aws_bind.glb')]);
+    const f = 12;
+    const j = join(workDir, 'joints_aws_bind.json'), o = join(workDir, 'posed_aws_bind.obj'), r = join(workDir, 'rest_aws_bind.json');
+    const said = sbPoseStderr(join(data, 'aws_bind.glb'), join(data, 'aws.bba'), f, ['--joints', j, '-o', o]);
+    run('sb_pose', [join(data, 'aws_bind.glb'), '--joints', r]);
+    const awsSize = extent(JSON.parse(readFileSync(r, 'utf8')).bones.map((b) => b.position));
+    const page = await open(`model=/data/aws_bind.glb&stream=/data/aws.bba&t=${f / 30}&paused=1`);
+    const s = await state(page);
+    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, -1])[1]);
+    check(s.frame === f && !s.error && s.rebased > 0 && s.rebased === sbRebased && /values rebased/.test(s.overlay),
+          `a model resting in another registration (aws_bind.glb): frame ${s.frame}, ${s.rebased} bones rebased (sb_pose: ${sbRebased})${s.error ? ', error ' + s.error : ''}`);
+    const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
+    const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
+    compareBones(s, joints, awsSize, `rebased stream on aws_bind.glb frame ${f}`);
+    compareSkin(await page.evaluate(() => window.bonestreamPlayer.skinnedPositions()), verts, awsSize, `rebased stream on aws_bind.glb frame ${f}`);
+    await page.close();
+  }
+  {  // the clip's skeleton record with its bone names removed and its offsets scaled by 1.1
+    const b = new Uint8Array(readFileSync(join(data, 'clip.bba')));
+    const bones = readSkeleton(modelPayload(b));
+    for (const x of bones) { x.name = ''; x.translation = x.translation.map((v) => v * 1.1); x.center = x.center.map((v) => v * 1.1); }
+    writeFileSync(join(data, 'unnamed_scaled.bba'), replaceModel(b, writeSkeleton(bones)));
+    const said = sbPoseStderr(modelPath, join(data, 'unnamed_scaled.bba'), 1);
+    const want = (/ on \S+: (the stream's skeleton does not fit the model: .*)$/m.exec(said) || [])[1];
+    const page = await open('model=/data/model.glb&stream=/data/unnamed_scaled.bba&paused=1');
+    const s = await state(page);
+    check(want && /rests at offset/.test(want) && s.error === `stream on model: ${want}`,
+          `an unnamed skeleton at 1.1 times the scale is refused with sb_pose's message: page "${s.error}", sb_pose "${want}"`);
     await page.close();
   }
 
