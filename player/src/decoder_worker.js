@@ -4,7 +4,8 @@
 // decoder at the intra unit at or before that frame (the index record) and decodes forward.
 // An MP4 / DASH source has no in-place reset in the demuxer (bonestream.h BS_DEMUX_MP4): a seek
 // there decodes again from the first byte and posts the frames from the target on.
-// An .fba stream is posed on the default H-Anim body (hanim_body.js): its header lists the
+// An .fba stream — or an MP4 / DASH source whose track is an FBA track (the demuxer's track
+// kind) — is posed on the default H-Anim body (hanim_body.js): its header lists the
 // body's joints as stream bones, each frame the 16 values per joint of its held BAP values.
 // A live source (mqtt:// or ws:// + topic, mqtt_source.js) decodes units as they arrive; it
 // keeps no bytes, so a seek there only shows frames the page still holds. Its frames carry
@@ -92,9 +93,31 @@ function fbaFrames(decoded) {
   return out;
 }
 
-async function openFbaStream(chunks, total) {
+// An MP4 / DASH source: its chunks until the WASM demuxer knows the track's kind (the sample
+// entry, in the moov: at the start of a faststart or fragmented file, at the end otherwise).
+// -> { kind: 'bba' | 'fba' | null (not known: the BBA path reports what is wrong), chunks }
+async function sniffMp4(chunks) {
+  const held = [];
+  let size = 0, tried = 0, kind = null;
+  const iterator = chunks[Symbol.asyncIterator]();
+  for (;;) {
+    const { done, value } = await iterator.next();
+    if (!done) { held.push(value); size += value.length; }
+    if (done || size - tried >= Math.max(4096, tried)) {  // doubling: linear work for a moov at the end
+      tried = size;
+      const all = new Uint8Array(size);
+      let at = 0;
+      for (const h of held) { all.set(h, at); at += h.length; }
+      kind = bs.mp4TrackKind(all);
+      if (kind || done) break;
+    }
+  }
+  return { kind, chunks: (async function* () { yield* held; for (;;) { const { done, value } = await iterator.next(); if (done) return; yield value; } })() };
+}
+
+async function openFbaStream(chunks, total, options = {}) {
   fba = { body: makeHanimBody(bapTable), frames: [], held: new Int32Array(NUM_STANDARD_BAPS + 1), bits: 0 };
-  stream = bs.openFba();
+  stream = bs.openFba(options);
   let headerSent = false;
   const header = () => {
     if (headerSent) return;
@@ -140,8 +163,13 @@ async function open(source, name, topic) {
   if (typeof source === 'string' && isLiveUrl(name)) return openLiveStream(name, topic);
   const c = streamContainer(name);
   container = c.container;
-  const { total, chunks } = await openSource(source, name);
+  let { total, chunks } = await openSource(source, name);
   if (c.kind === 'fba') return openFbaStream(chunks, total);
+  if (c.container !== 'bba') {  // an MP4 FBA track (SPEC-FBA.md §10) plays as an .fba does
+    const sniffed = await sniffMp4(chunks);
+    chunks = sniffed.chunks;
+    if (sniffed.kind === 'fba') return openFbaStream(chunks, total, { mp4: true });
+  }
   stream = bs.openBba({ concealment: 'hold' });
   let headerSent = false;
   for await (const chunk of chunks) {

@@ -10,7 +10,7 @@ import { parseMpd } from './dash_mpd.js';
 export const CONTAINERS = {
   bba: { kind: 'bba', container: 'bba' },
   fba: { kind: 'fba', container: 'fba' },
-  mp4: { kind: 'bba', container: 'mp4' },
+  mp4: { kind: 'bba', container: 'mp4' },  // or an FBA track: the worker asks the demuxer (decoder_worker.js sniffMp4)
   m4s: { kind: 'bba', container: 'mp4' },
   mpd: { kind: 'bba', container: 'dash' },
 };

@@ -17,7 +17,7 @@
 //    with sb_pose's message;
 // 6. FBA: a VREng .bap (BAP_FILE) -> bap_encode -> .fba, played on the default H-Anim body:
 //    every joint's world matrix at t equals bba_decode's BVH of the .fba (a BVH reader here)
-//    within 1e-5 of the body's height;
+//    within 1e-5 of the body's height; the same for the .bap in a fragmented MP4 (FBA track);
 // 7. MQTT over WebSocket: a mosquitto of the test's own (loopback TCP + websockets listeners),
 //    bba_live publishes the clip (--record: the stream it sent); a page subscribed before and
 //    a page joining mid-stream (the retained join message) decode frames equal to sb_pose's
@@ -534,36 +534,45 @@ try {
     await page.close();
   }
 
-  // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH
+  // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH.
+  // 6b. the same .bap in a fragmented MP4 (an FBA track, SPEC-FBA.md §10) plays the same way.
   if (bapPath && existsSync(bapPath)) {
+    // the page at `stream` opened at frames[0] then seeking to the others: every joint's world
+    // matrix equals the BVH bba_decode writes of the same stream
+    const fbaCheck = async (stream, what, pick) => {
+      const bvhPath = join(workDir, `${stream.replace(/\W/g, '_')}.bvh`);
+      run('bba_decode', [join(data, stream), '--decimals', '10', '-o', bvhPath]);
+      const bvh = readBvh(readFileSync(bvhPath, 'utf8'));
+      const bodyFps = 1 / bvh.frameTime;
+      const height = extent(bvhWorld(bvh, 0).map((m) => m.slice(12, 15)));
+      const frames = pick(bvh.frames);
+      const page = await open(`stream=/data/${stream}&t=${frames[0] / bodyFps}&paused=1`);
+      for (const f of frames) {
+        if (f !== frames[0]) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
+        const s = await state(page);
+        check(s.frame === f && !s.error, `${what}: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
+        const world = bvhWorld(bvh, f);
+        const byName = new Map(s.bones.map((b) => [b.name, b]));
+        let matched = 0, maxPos = 0, maxRot = 0;
+        bvh.joints.forEach((j, k) => {
+          const b = byName.get(j.name);
+          if (!b) return;
+          ++matched;
+          for (let c = 0; c < 3; ++c) maxPos = Math.max(maxPos, Math.abs(b.world[12 + c] - world[k][12 + c]));
+          for (let c = 0; c < 12; ++c) if (c % 4 !== 3) maxRot = Math.max(maxRot, Math.abs(b.world[c] - world[k][c]));
+        });
+        check(matched === bvh.joints.length && s.bones.length === bvh.joints.length, `${what} frame ${f}: the page's H-Anim body has the BVH's ${bvh.joints.length} joints (matched ${matched}, page ${s.bones.length})`);
+        check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
+              `${what} frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
+      }
+      return page;
+    };
     run('bap_encode', [bapPath, '-o', join(data, 'body.fba')]);
-    run('bba_decode', [join(data, 'body.fba'), '--decimals', '10', '-o', join(workDir, 'body.bvh')]);
-    const bvh = readBvh(readFileSync(join(workDir, 'body.bvh'), 'utf8'));
-    const bodyFps = 1 / bvh.frameTime;
-    const rest = bvhWorld(bvh, 0).map((m) => m.slice(12, 15));
-    const height = extent(rest);
-    const f0 = Math.floor(bvh.frames * 0.3);
-    const page = await open(`stream=/data/body.fba&t=${f0 / bodyFps}&paused=1`);
-    for (const f of [f0, bvh.frames - 1, 2]) {
-      if (f !== f0) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
-      const s = await state(page);
-      check(s.frame === f && !s.error, `${bapPath.split('/').pop()} as .fba: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
-      const world = bvhWorld(bvh, f);
-      const byName = new Map(s.bones.map((b) => [b.name, b]));
-      let matched = 0, maxPos = 0, maxRot = 0;
-      bvh.joints.forEach((j, k) => {
-        const b = byName.get(j.name);
-        if (!b) return;
-        ++matched;
-        for (let c = 0; c < 3; ++c) maxPos = Math.max(maxPos, Math.abs(b.world[12 + c] - world[k][12 + c]));
-        for (let c = 0; c < 12; ++c) if (c % 4 !== 3) maxRot = Math.max(maxRot, Math.abs(b.world[c] - world[k][c]));
-      });
-      check(matched === bvh.joints.length && s.bones.length === bvh.joints.length, `.fba frame ${f}: the page's H-Anim body has the BVH's ${bvh.joints.length} joints (matched ${matched}, page ${s.bones.length})`);
-      check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
-            `.fba frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
-    }
+    const page = await fbaCheck('body.fba', `${bapPath.split('/').pop()} as .fba`, (n) => [Math.floor(n * 0.3), n - 1, 2]);
     await page.screenshot({ path: join(workDir, 'player-fba.png') });  // an artifact only (VREng's motion is GPL data: not in docs/)
     await page.close();
+    run('bap_encode', [bapPath, '--fragment', '0.5', '-o', join(data, 'body_frag.mp4')]);
+    await (await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1])).close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
   // 7. MQTT over WebSocket: mosquitto + bba_live; a page subscribed before, one joining mid-stream
