@@ -67,6 +67,24 @@ function sbPoseStderr(model, stream, frame, outputs = ['--joints', join(workDir,
   return spawnSync(join(binDir, 'sb_pose'), [model, '--stream', stream, '--frame', String(frame), ...outputs], { encoding: 'utf8' }).stderr;
 }
 
+// A .glb's JSON chunk, and a copy of a .glb with its JSON changed (the BIN chunk as it is).
+function glbJson(path) {
+  const b = readFileSync(path);
+  return JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString());
+}
+function rewriteGlb(from, to, change) {
+  const b = readFileSync(from);
+  const len = b.readUInt32LE(12);
+  const json = JSON.parse(b.subarray(20, 20 + len).toString());
+  change(json);
+  let text = Buffer.from(JSON.stringify(json));
+  text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
+  const rest = b.subarray(20 + len), head = Buffer.alloc(20);
+  head.writeUInt32LE(0x46546c67, 0); head.writeUInt32LE(2, 4); head.writeUInt32LE(20 + text.length + rest.length, 8);
+  head.writeUInt32LE(text.length, 12); head.writeUInt32LE(0x4e4f534a, 16);
+  writeFileSync(to, Buffer.concat([head, text, rest]));
+}
+
 // The stream's units (offset, frame) and frame rate, from the WASM demuxer under node.
 const { loadBonestream } = await import(pathToFileURL(join(wasmDist, 'bonestream.mjs')).href);
 const bs = await loadBonestream();
@@ -322,6 +340,47 @@ async function liveReceiverCheck() {
   }
 }
 
+// 0b. stream_fit.js (sb_pose --stream's rule) under node, without a browser, on the cases of
+// 5d and more: the bones it rebases and the world matrices it gives equal sb_pose's.
+async function streamFitCheck(cases) {
+  const { gltfBones, animatedFields, composeTransform, multiply } = await import(pathToFileURL(join(playerDir, 'src/sb_pose_math.js')).href);
+  const { armatureOf, fitStream } = await import(pathToFileURL(join(playerDir, 'src/stream_fit.js')).href);
+  const { parseSkeletonRecord } = await import(pathToFileURL(join(playerDir, 'src/skeleton_record.js')).href);
+  for (const { model, stream, frame, what } of cases) {
+    const { bones, model: transform } = gltfBones(model.endsWith('.glb') ? glbJson(model) : JSON.parse(readFileSync(model, 'utf8')));
+    const index = new Map(bones.map((x, i) => [x.node, i]));
+    for (const x of bones) x.parentBone = x.parent >= 0 && index.has(x.parent) ? index.get(x.parent) : -1;
+    const st = bs.openBba({});
+    const frames = [...st.push(new Uint8Array(readFileSync(stream))), ...st.end()];
+    const skeleton = await parseSkeletonRecord(st.model.bytes);
+    const header = st.header;
+    st.close();
+    const j = join(workDir, 'fit_probe.json');
+    rmSync(j, { force: true });
+    const said = sbPoseStderr(model, stream, frame, ['--joints', j]);
+    let fit = null, refusal = null;
+    try { fit = fitStream(header.bones, skeleton, bones, armatureOf(transform)); } catch (e) { refusal = e.message; }
+    if (!existsSync(j)) {
+      const want = (/ on \S+: (.*)$/m.exec(said) || [])[1];
+      check(refusal !== null && refusal === want, `stream_fit (node), ${what}: refused with sb_pose's message (${refusal === want}): "${refusal}"`);
+      continue;
+    }
+    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, 0])[1]);
+    if (!fit) { check(false, `stream_fit (node), ${what}: refused ("${refusal}"), sb_pose plays it`); continue; }
+    const values = fit.modelValues(frames[frame].bones);
+    const top = transform ? composeTransform({ translation: transform.t, rotation: transform.r, scale: transform.s, center: [0, 0, 0], scaleOrientation: [0, 0, 0, 1] }) : null;
+    const world = [];
+    bones.forEach((x, i) => {
+      const local = composeTransform(values[i] ? animatedFields(x.rest, values[i].order, values[i].values) : x.rest);
+      world[i] = x.parentBone >= 0 ? multiply(world[x.parentBone], local) : top ? multiply(top, local) : local;
+    });
+    const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
+    const size = extent(joints.map((b) => b.position));
+    compareBones({ bones: bones.map((x, i) => ({ id: x.id, world: world[i] })) }, joints, size, `stream_fit (node), ${what}, frame ${frame}`);
+    check(fit.rebased === sbRebased, `stream_fit (node), ${what}: ${fit.rebased} bones rebased (sb_pose: ${sbRebased})`);
+  }
+}
+
 const server = await serve(siteDir, data, 0);
 const base = `http://127.0.0.1:${server.address().port}/`;
 const userDataDir = join(workDir, 'chromium-profile');
@@ -494,37 +553,54 @@ try {
   // 5d. sb_pose --stream's rule beyond the names (stream_fit.js): a model whose joints rest
   // elsewhere than the stream's skeleton (another registration) gets the stream's values
   // rebased, and an unnamed stream bone resting elsewhere is another rig.
-  // The model: animation_with_skeleton.glb written as .bt (its bind pose becomes the rest
-  // fields, sb_convert) and back to .glb — its joints (and its Armature, scale 100: baked) rest
-  // in the bind pose; the stream: bap_encode of the original .glb's animation (its node rest
-  // pose). The bones' world matrices and the skin equal sb_pose's on the same two files, and
-  // the page rebases as many bones as sb_pose says it does.
+  // aws_bind.glb: animation_with_skeleton.glb written as .bt (its bind pose becomes the rest
+  // fields, sb_convert) and back to .glb — its joints rest in the bind pose, its Armature
+  // (scale 100) is baked, several joints are sheared matrix nodes; aws_moved.glb: the same with
+  // a model transform (its bonestreamModel root translated, rotated, scaled by 2: baked too);
+  // the stream: bap_encode of the original .glb's animation (its node rest pose).
   {
     const other = join(modelPath, '..', 'animation_with_skeleton.glb');
     run('bap_encode', [other, '-o', join(data, 'aws.bba')]);
     run('sb_convert', [other, '-o', join(workDir, 'aws_bind.bt')]);
     run('sb_convert', [join(workDir, 'aws_bind.bt'), '-o', join(data, 'aws_bind.glb')]);
-    const f = 12;
-    const j = join(workDir, 'joints_aws_bind.json'), o = join(workDir, 'posed_aws_bind.obj'), r = join(workDir, 'rest_aws_bind.json');
-    const said = sbPoseStderr(join(data, 'aws_bind.glb'), join(data, 'aws.bba'), f, ['--joints', j, '-o', o]);
-    run('sb_pose', [join(data, 'aws_bind.glb'), '--joints', r]);
-    const awsSize = extent(JSON.parse(readFileSync(r, 'utf8')).bones.map((b) => b.position));
-    const page = await open(`model=/data/aws_bind.glb&stream=/data/aws.bba&t=${f / 30}&paused=1`);
-    const s = await state(page);
-    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, -1])[1]);
-    check(s.frame === f && !s.error && s.rebased > 0 && s.rebased === sbRebased && /values rebased/.test(s.overlay),
-          `a model resting in another registration (aws_bind.glb): frame ${s.frame}, ${s.rebased} bones rebased (sb_pose: ${sbRebased})${s.error ? ', error ' + s.error : ''}`);
-    const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
-    const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
-    compareBones(s, joints, awsSize, `rebased stream on aws_bind.glb frame ${f}`);
-    compareSkin(await page.evaluate(() => window.bonestreamPlayer.skinnedPositions()), verts, awsSize, `rebased stream on aws_bind.glb frame ${f}`);
-    await page.close();
-  }
-  {  // the clip's skeleton record with its bone names removed and its offsets scaled by 1.1
+    rewriteGlb(join(data, 'aws_bind.glb'), join(data, 'aws_moved.glb'), (json) => {
+      const root = json.nodes.find((n) => n.extras && n.extras.bonestreamModel);
+      Object.assign(root, { translation: [120, -30, 45], rotation: [0, Math.sin(0.25), 0, Math.cos(0.25)], scale: [2, 2, 2] });
+    });
+    // the clip's skeleton record with its bone names removed (the same offsets: it fits), and
+    // also with its offsets scaled by 1.1 (another scale: refused); the units byte for byte
     const b = new Uint8Array(readFileSync(join(data, 'clip.bba')));
     const bones = readSkeleton(modelPayload(b));
-    for (const x of bones) { x.name = ''; x.translation = x.translation.map((v) => v * 1.1); x.center = x.center.map((v) => v * 1.1); }
+    for (const x of bones) x.name = '';
+    writeFileSync(join(data, 'unnamed.bba'), replaceModel(b, writeSkeleton(bones)));
+    for (const x of bones) { x.translation = x.translation.map((v) => v * 1.1); x.center = x.center.map((v) => v * 1.1); }
     writeFileSync(join(data, 'unnamed_scaled.bba'), replaceModel(b, writeSkeleton(bones)));
+    await streamFitCheck([
+      { model: modelPath, stream: join(data, 'clip.bba'), frame: 7, what: 'Testwuson with its own clip' },
+      { model: join(data, 'aws_bind.glb'), stream: join(data, 'aws.bba'), frame: 12, what: 'aws_bind.glb (bind pose as rest) with the original clip' },
+      { model: join(data, 'aws_moved.glb'), stream: join(data, 'aws.bba'), frame: 20, what: 'aws_moved.glb (a model transform) with the original clip' },
+      { model: other, stream: join(data, 'aws.bba'), frame: 5, what: 'animation_with_skeleton.glb with its own clip' },
+      { model: modelPath, stream: join(data, 'unnamed.bba'), frame: 7, what: 'Testwuson with its clip, bone names removed' },
+      { model: modelPath, stream: join(data, 'unnamed_scaled.bba'), frame: 7, what: 'Testwuson with its clip, names removed, offsets x 1.1' },
+      { model: modelPath, stream: join(data, 'aws.bba'), frame: 1, what: 'Testwuson with another skeleton\'s clip' },
+    ]);
+    // in the page: aws_moved.glb's bones and skin equal sb_pose's, as many bones rebased
+    const f = 12;
+    const j = join(workDir, 'joints_aws_moved.json'), o = join(workDir, 'posed_aws_moved.obj'), r = join(workDir, 'rest_aws_moved.json');
+    const said = sbPoseStderr(join(data, 'aws_moved.glb'), join(data, 'aws.bba'), f, ['--joints', j, '-o', o]);
+    run('sb_pose', [join(data, 'aws_moved.glb'), '--joints', r]);
+    const awsSize = extent(JSON.parse(readFileSync(r, 'utf8')).bones.map((x) => x.position));
+    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, -1])[1]);
+    const page = await open(`model=/data/aws_moved.glb&stream=/data/aws.bba&t=${f / 30}&paused=1`);  // bap_encode samples glTF at 30 fps
+    const s = await state(page);
+    check(s.frame === f && !s.error && s.rebased > 0 && s.rebased === sbRebased && /values rebased/.test(s.overlay),
+          `a model in another registration and with a model transform (aws_moved.glb): frame ${s.frame}, ${s.rebased} bones rebased (sb_pose: ${sbRebased})${s.error ? ', error ' + s.error : ''}`);
+    const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
+    compareBones(s, JSON.parse(readFileSync(j, 'utf8')).bones, awsSize, `rebased stream on aws_moved.glb frame ${f}`);
+    compareSkin(await page.evaluate(() => window.bonestreamPlayer.skinnedPositions()), verts, awsSize, `rebased stream on aws_moved.glb frame ${f}`);
+    await page.close();
+  }
+  {  // the page refuses the scaled unnamed skeleton with sb_pose's message
     const said = sbPoseStderr(modelPath, join(data, 'unnamed_scaled.bba'), 1);
     const want = (/ on \S+: (the stream's skeleton does not fit the model: .*)$/m.exec(said) || [])[1];
     const page = await open('model=/data/model.glb&stream=/data/unnamed_scaled.bba&paused=1');
