@@ -20,6 +20,14 @@ if [ -f "$model" ] && [ -x "$bin/bap_encode" ]; then
   [ -x "$bin/bba_package" ] && "$bin/bba_package" -q "$site/data/Testwuson.bba" -o "$site/data/Testwuson_dash" || true
   bap="$here/../../shared/data/bap/hi.bap"
   [ -f "$bap" ] && "$bin/bap_encode" -q "$bap" -o "$site/data/hi.fba" || true
+  [ -f "$bap" ] && "$bin/bap_encode" -q "$bap" -o "$site/data/hi.mp4" || true
+  # a model resting in another registration than its clip's skeleton (sb_pose's rebasing):
+  # animation_with_skeleton.glb through .bt (its bind pose as rest) and back, with its own clip
+  aws="$here/../../shared/data/gltf/animation_with_skeleton.glb"
+  if [ -f "$aws" ] && [ -x "$bin/sb_convert" ]; then
+    "$bin/bap_encode" -q "$aws" -o "$site/data/aws.bba" && "$bin/sb_convert" -q "$aws" -o "$site/data/aws_bind.bt" &&
+      "$bin/sb_convert" -q "$site/data/aws_bind.bt" -o "$site/data/aws_bind.glb" || true
+  fi
 fi
 port="${PORT:-8080}"
 echo "player: serving $site on 127.0.0.1:$port; open the URL below (or drop a .glb and a .bba on the page); Ctrl-C stops"
@@ -31,6 +39,7 @@ console.log('  ' + base + '$query');
 if ('$query') {
   console.log('  MP4:  ' + base + '?model=data/Testwuson.glb&stream=data/Testwuson.mp4');
   console.log('  DASH: ' + base + '?model=data/Testwuson.glb&stream=data/Testwuson_dash/stream.mpd');
-  console.log('  FBA:  ' + base + '?stream=data/hi.fba   (the H-Anim body)');
+  console.log('  FBA:  ' + base + '?stream=data/hi.fba   (the H-Anim body; an MP4 FBA track: data/hi.mp4)');
+  console.log('  another registration (rebased): ' + base + '?model=data/aws_bind.glb&stream=data/aws.bba');
 }
 "

@@ -40,6 +40,7 @@ setTimeout(() => { console.log('FAIL: the browser test ran out of time (420 s)')
 const started = Date.now();
 
 let passed = 0, failed = 0;
+const lap = (what) => console.log(`time: ${what} at ${((Date.now() - started) / 1000).toFixed(1)} s`);
 function check(ok, what) {
   if (ok) { ++passed; console.log(`ok   ${what}`); } else { ++failed; console.log(`FAIL ${what}`); }
 }
@@ -550,6 +551,7 @@ try {
     await page.close();
   }
 
+  lap('5d (sb_pose's rule)');
   // 5d. sb_pose --stream's rule beyond the names (stream_fit.js): a model whose joints rest
   // elsewhere than the stream's skeleton (another registration) gets the stream's values
   // rebased, and an unnamed stream bone resting elsewhere is another rig.
@@ -610,6 +612,7 @@ try {
     await page.close();
   }
 
+  lap('6 (FBA)');
   // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH.
   // 6b. the same .bap in a fragmented MP4 (an FBA track, SPEC-FBA.md §10) plays the same way.
   if (bapPath && existsSync(bapPath)) {
@@ -647,10 +650,12 @@ try {
     const page = await fbaCheck('body.fba', `${bapPath.split('/').pop()} as .fba`, (n) => [Math.floor(n * 0.3), n - 1, 2]);
     await page.screenshot({ path: join(workDir, 'player-fba.png') });  // an artifact only (VREng's motion is GPL data: not in docs/)
     await page.close();
+    lap('6b (MP4 FBA track)');
     run('bap_encode', [bapPath, '--fragment', '0.5', '-o', join(data, 'body_frag.mp4')]);
     await (await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1])).close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
+  lap('7 (MQTT)');
   // 7. MQTT over WebSocket: mosquitto + bba_live; a page subscribed before, one joining mid-stream
   {
     const broker = await startMosquitto(workDir);
@@ -749,6 +754,7 @@ try {
     }
   }
 
+  lap('4 (screenshot)');
   // 4. screenshot: the model covers a plausible part of the view
   {
     const page = await open(`model=/data/model.glb&stream=/data/clip.bba&t=${frames[1] / fps}&paused=1`);
