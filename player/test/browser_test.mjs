@@ -551,7 +551,7 @@ try {
     await page.close();
   }
 
-  lap('5d (sb_pose's rule)');
+  lap("5d (sb_pose's rule)");
   // 5d. sb_pose --stream's rule beyond the names (stream_fit.js): a model whose joints rest
   // elsewhere than the stream's skeleton (another registration) gets the stream's values
   // rebased, and an unnamed stream bone resting elsewhere is another rig.
