@@ -150,6 +150,10 @@ export function fitStream(streamBones, skeleton, modelBones, armature) {
   const drivers = [];
   let rebased = 0;
   if (skeleton) {
+    // scene/ MapBbaBones: every bone the stream animates is in its skeleton record
+    const inRecord = new Set(skeleton.map((b) => b.id));
+    for (const sb of streamBones)
+      if (!inRecord.has(sb.id)) throw new Error(`the stream animates boneID ${sb.id} that the model does not have`);
     const tolerance = 1e-3 * Math.max(height(modelBones, baked), 1e-9);
     let matched = 0;
     const unknown = [];

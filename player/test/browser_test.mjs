@@ -361,9 +361,10 @@ async function streamFitCheck(cases) {
     const said = sbPoseStderr(model, stream, frame, ['--joints', j]);
     let fit = null, refusal = null;
     try { fit = fitStream(header.bones, skeleton, bones, armatureOf(transform)); } catch (e) { refusal = e.message; }
-    if (!existsSync(j)) {
-      const want = (/ on \S+: (.*)$/m.exec(said) || [])[1];
-      check(refusal !== null && refusal === want, `stream_fit (node), ${what}: refused with sb_pose's message (${refusal === want}): "${refusal}"`);
+    if (!existsSync(j)) {  // sb_pose: "sb_pose: error: STREAM[ on MODEL]: MESSAGE"
+      const last = said.trim().split('\n').pop();
+      const same = refusal !== null && last.endsWith(`: ${refusal}`) && /: error: /.test(last);
+      check(same, `stream_fit (node), ${what}: refused with sb_pose's message (${same}): "${refusal}" (sb_pose: "${last}")`);
       continue;
     }
     const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, 0])[1]);
@@ -577,6 +578,12 @@ try {
     writeFileSync(join(data, 'unnamed.bba'), replaceModel(b, writeSkeleton(bones)));
     for (const x of bones) { x.translation = x.translation.map((v) => v * 1.1); x.center = x.center.map((v) => v * 1.1); }
     writeFileSync(join(data, 'unnamed_scaled.bba'), replaceModel(b, writeSkeleton(bones)));
+    {  // a skeleton record without one of the bones the stream animates (a leaf, so no bone loses its parent)
+      const record = readSkeleton(modelPayload(b));
+      const k = record.findIndex((x, i) => x.animated && !record.some((y) => y.parent === i));
+      const kept = record.filter((_, i) => i !== k).map((x) => ({ ...x, parent: x.parent !== 0xffff && x.parent > k ? x.parent - 1 : x.parent }));
+      writeFileSync(join(data, 'short_record.bba'), replaceModel(b, writeSkeleton(kept)));
+    }
     await streamFitCheck([
       { model: modelPath, stream: join(data, 'clip.bba'), frame: 7, what: 'Testwuson with its own clip' },
       { model: join(data, 'aws_bind.glb'), stream: join(data, 'aws.bba'), frame: 12, what: 'aws_bind.glb (bind pose as rest) with the original clip' },
@@ -585,6 +592,7 @@ try {
       { model: modelPath, stream: join(data, 'unnamed.bba'), frame: 7, what: 'Testwuson with its clip, bone names removed' },
       { model: modelPath, stream: join(data, 'unnamed_scaled.bba'), frame: 7, what: 'Testwuson with its clip, names removed, offsets x 1.1' },
       { model: modelPath, stream: join(data, 'aws.bba'), frame: 1, what: 'Testwuson with another skeleton\'s clip' },
+      { model: modelPath, stream: join(data, 'short_record.bba'), frame: 1, what: 'Testwuson with its clip, an animated bone left out of the record' },
     ]);
     // in the page: aws_moved.glb's bones and skin equal sb_pose's, as many bones rebased
     const f = 12;
