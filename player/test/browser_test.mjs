@@ -404,6 +404,7 @@ async function open(query) {
   return page;
 }
 const state = (page) => page.evaluate(() => window.bonestreamPlayer.state());
+let refusingPage = null;  // Testwuson.glb, kept from 5c for 5d (a page less to open)
 
 try {
   await liveReceiverCheck();
@@ -546,10 +547,9 @@ try {
     run('bap_encode', [other, '-o', join(data, 'other.bba')]);
     let sbPoseRefuses = false;
     try { run('sb_pose', [modelPath, '--stream', join(data, 'other.bba'), '--frame', '1', '--joints', join(workDir, 'other.json')]); } catch { sbPoseRefuses = true; }
-    const page = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');
-    const s = await state(page);
+    refusingPage = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');  // kept for 5d's misfit
+    const s = await state(refusingPage);
     check(sbPoseRefuses && /does not fit the model/.test(s.error || ''), `a stream of another skeleton is refused (sb_pose too: ${sbPoseRefuses}): "${s.error}"`);
-    await page.close();
   }
 
   lap("5d (sb_pose's rule)");
@@ -610,10 +610,11 @@ try {
     compareSkin(await page.evaluate(() => window.bonestreamPlayer.skinnedPositions()), verts, awsSize, `rebased stream on aws_moved.glb frame ${f}`);
     await page.close();
   }
-  {  // the page refuses the scaled unnamed skeleton with sb_pose's message
+  {  // the page refuses the scaled unnamed skeleton with sb_pose's message (5c's page, another stream)
     const said = sbPoseStderr(modelPath, join(data, 'unnamed_scaled.bba'), 1);
     const want = (/ on \S+: (the stream's skeleton does not fit the model: .*)$/m.exec(said) || [])[1];
-    const page = await open('model=/data/model.glb&stream=/data/unnamed_scaled.bba&paused=1');
+    const page = refusingPage;
+    await page.evaluate(() => window.bonestreamPlayer.open('/data/unnamed_scaled.bba'));
     const s = await state(page);
     check(want && /rests at offset/.test(want) && s.error === `stream on model: ${want}`,
           `an unnamed skeleton at 1.1 times the scale is refused with sb_pose's message: page "${s.error}", sb_pose "${want}"`);
@@ -626,16 +627,18 @@ try {
   if (bapPath && existsSync(bapPath)) {
     // the page at `stream` opened at frames[0] then seeking to the others: every joint's world
     // matrix equals the BVH bba_decode writes of the same stream
-    const fbaCheck = async (stream, what, pick) => {
+    const fbaCheck = async (stream, what, pick, reuse = null) => {
       const bvhPath = join(workDir, `${stream.replace(/\W/g, '_')}.bvh`);
       run('bba_decode', [join(data, stream), '--decimals', '10', '-o', bvhPath]);
       const bvh = readBvh(readFileSync(bvhPath, 'utf8'));
       const bodyFps = 1 / bvh.frameTime;
       const height = extent(bvhWorld(bvh, 0).map((m) => m.slice(12, 15)));
       const frames = pick(bvh.frames);
-      const page = await open(`stream=/data/${stream}&t=${frames[0] / bodyFps}&paused=1`);
+      let page = reuse;
+      if (page) await page.evaluate((u) => window.bonestreamPlayer.open(u), `/data/${stream}`);  // another stream in the same page
+      else page = await open(`stream=/data/${stream}&t=${frames[0] / bodyFps}&paused=1`);
       for (const f of frames) {
-        if (f !== frames[0]) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
+        if (f !== frames[0] || reuse) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
         const s = await state(page);
         check(s.frame === f && !s.error, `${what}: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
         const world = bvhWorld(bvh, f);
@@ -657,10 +660,10 @@ try {
     run('bap_encode', [bapPath, '-o', join(data, 'body.fba')]);
     const page = await fbaCheck('body.fba', `${bapPath.split('/').pop()} as .fba`, (n) => [Math.floor(n * 0.3), n - 1, 2]);
     await page.screenshot({ path: join(workDir, 'player-fba.png') });  // an artifact only (VREng's motion is GPL data: not in docs/)
-    await page.close();
     lap('6b (MP4 FBA track)');
     run('bap_encode', [bapPath, '--fragment', '0.5', '-o', join(data, 'body_frag.mp4')]);
-    await (await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1])).close();
+    await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1], page);  // the same page, open(url)
+    await page.close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
   lap('7 (MQTT)');
