@@ -280,15 +280,6 @@ export function gltfBones(json) {
   return { bones, skinnedNode: skinned, joints, model };
 }
 
-// Stream bone index -> model bone index (by boneID, sb_pose --stream's default --map ids);
-// -1 for a stream bone not in the model. Throws when no bone matches.
-export function matchStreamBones(streamBones, modelBones) {
-  const byId = new Map(modelBones.map((b, i) => [b.id, i]));
-  const map = streamBones.map((s) => (byId.has(s.id) ? byId.get(s.id) : -1));
-  if (!map.some((m) => m >= 0)) throw new Error('no bone of the stream is in the model (matched by boneID)');
-  return map;
-}
-
 // Stream bone index -> model bone index by H-Anim joint name (an .fba stream on a glTF whose
 // joints carry H-Anim names; a "hanim_" prefix and the case are ignored). Throws when none.
 export function matchStreamBonesByName(streamBones, modelBones) {

@@ -564,6 +564,7 @@ try {
   {
     const other = join(modelPath, '..', 'animation_with_skeleton.glb');
     run('bap_encode', [other, '-o', join(data, 'aws.bba')]);
+    run('bap_encode', [other, '--fragment', '0.3', '-o', join(data, 'aws_frag.mp4')]);
     run('sb_convert', [other, '-o', join(workDir, 'aws_bind.bt')]);
     run('sb_convert', [join(workDir, 'aws_bind.bt'), '-o', join(data, 'aws_bind.glb')]);
     rewriteGlb(join(data, 'aws_bind.glb'), join(data, 'aws_moved.glb'), (json) => {
@@ -588,6 +589,7 @@ try {
       { model: modelPath, stream: join(data, 'clip.bba'), frame: 7, what: 'Testwuson with its own clip' },
       { model: join(data, 'aws_bind.glb'), stream: join(data, 'aws.bba'), frame: 12, what: 'aws_bind.glb (bind pose as rest) with the original clip' },
       { model: join(data, 'aws_moved.glb'), stream: join(data, 'aws.bba'), frame: 20, what: 'aws_moved.glb (a model transform) with the original clip' },
+      { model: join(data, 'aws_moved.glb'), stream: join(data, 'aws_frag.mp4'), frame: 9, what: 'aws_moved.glb with the original clip in a fragmented MP4 (its skeleton record from the MP4)' },
       { model: other, stream: join(data, 'aws.bba'), frame: 5, what: 'animation_with_skeleton.glb with its own clip' },
       { model: modelPath, stream: join(data, 'unnamed.bba'), frame: 7, what: 'Testwuson with its clip, bone names removed' },
       { model: modelPath, stream: join(data, 'unnamed_scaled.bba'), frame: 7, what: 'Testwuson with its clip, names removed, offsets x 1.1' },
