@@ -629,9 +629,9 @@ try {
   if (bapPath && existsSync(bapPath)) {
     // the page at `stream` opened at frames[0] then seeking to the others: every joint's world
     // matrix equals the BVH bba_decode writes of the same stream
-    const fbaCheck = async (stream, what, pick, reuse = null) => {
-      const bvhPath = join(workDir, `${stream.replace(/\W/g, '_')}.bvh`);
-      run('bba_decode', [join(data, stream), '--decimals', '10', '-o', bvhPath]);
+    const fbaCheck = async (stream, what, pick, reuse = null, reference = stream) => {
+      const bvhPath = join(workDir, `${reference.replace(/\W/g, '_')}.bvh`);
+      run('bba_decode', [join(data, reference), '--decimals', '10', '-o', bvhPath]);
       const bvh = readBvh(readFileSync(bvhPath, 'utf8'));
       const bodyFps = 1 / bvh.frameTime;
       const height = extent(bvhWorld(bvh, 0).map((m) => m.slice(12, 15)));
@@ -665,6 +665,9 @@ try {
     lap('6b (MP4 FBA track)');
     run('bap_encode', [bapPath, '--fragment', '0.5', '-o', join(data, 'body_frag.mp4')]);
     await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1], page);  // the same page, open(url)
+    // DASH of the .fba (bba_package: init + media segments), against the BVH of the .fba it packages
+    run('bba_package', [join(data, 'body.fba'), '-o', join(data, 'body_dash'), '--segment', '0']);
+    await fbaCheck('body_dash/stream.mpd', `${bapPath.split('/').pop()} as DASH (an FBA track)`, (n) => [Math.floor(n * 0.8)], page, 'body.fba');
     await page.close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
