@@ -11,21 +11,26 @@
 // 5. MP4 / DASH: clip.mp4 (bap_encode -o X.mp4), a fragmented one, and a DASH folder
 //    (bba_package) served here: state at t equals sb_pose --stream on the same stream; seeks
 //    in an MP4 (decoded again from its first byte) land on the frame;
+// 5d. sb_pose --stream's rule (stream_fit.js): a model whose joints rest in another
+//    registration (animation_with_skeleton.glb through .bt and back) plays its original clip
+//    rebased, bones and skin equal to sb_pose's; an unnamed, scaled skeleton record is refused
+//    with sb_pose's message;
 // 6. FBA: a VREng .bap (BAP_FILE) -> bap_encode -> .fba, played on the default H-Anim body:
 //    every joint's world matrix at t equals bba_decode's BVH of the .fba (a BVH reader here)
-//    within 1e-5 of the body's height;
+//    within 1e-5 of the body's height; the same for the .bap in a fragmented MP4 (FBA track);
 // 7. MQTT over WebSocket: a mosquitto of the test's own (loopback TCP + websockets listeners),
 //    bba_live publishes the clip (--record: the stream it sent); a page subscribed before and
 //    a page joining mid-stream (the retained join message) decode frames equal to sb_pose's
 //    on the recorded stream.
 // node browser_test.mjs SITE WASM_DIST BIN WORK MODEL.glb BAP_FILE
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync, spawn, spawnSync } from 'node:child_process';
 import { createServer as createNetServer, connect as netConnect } from 'node:net';
 import { mkdirSync, readFileSync, symlinkSync, writeFileSync, existsSync, rmSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { serve } from '../serve.mjs';
+import { modelPayload, readSkeleton, replaceModel, writeSkeleton } from './bba_records.mjs';
 const playerDir = new URL('..', import.meta.url).pathname;
 
 const [siteDir, wasmDist, binDir, workDir, modelPath, bapPath] = process.argv.slice(2).map((p) => resolve(p));
@@ -35,6 +40,7 @@ setTimeout(() => { console.log('FAIL: the browser test ran out of time (420 s)')
 const started = Date.now();
 
 let passed = 0, failed = 0;
+const lap = (what) => console.log(`time: ${what} at ${((Date.now() - started) / 1000).toFixed(1)} s`);
 function check(ok, what) {
   if (ok) { ++passed; console.log(`ok   ${what}`); } else { ++failed; console.log(`FAIL ${what}`); }
 }
@@ -55,6 +61,29 @@ function sbPose(frame, stream = 'clip.bba') {
   const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
   const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
   return { joints, verts };
+}
+
+// sb_pose --stream MODEL STREAM --frame N: what it says on stderr (its exit code aside)
+function sbPoseStderr(model, stream, frame, outputs = ['--joints', join(workDir, 'stderr_probe.json')]) {
+  return spawnSync(join(binDir, 'sb_pose'), [model, '--stream', stream, '--frame', String(frame), ...outputs], { encoding: 'utf8' }).stderr;
+}
+
+// A .glb's JSON chunk, and a copy of a .glb with its JSON changed (the BIN chunk as it is).
+function glbJson(path) {
+  const b = readFileSync(path);
+  return JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString());
+}
+function rewriteGlb(from, to, change) {
+  const b = readFileSync(from);
+  const len = b.readUInt32LE(12);
+  const json = JSON.parse(b.subarray(20, 20 + len).toString());
+  change(json);
+  let text = Buffer.from(JSON.stringify(json));
+  text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
+  const rest = b.subarray(20 + len), head = Buffer.alloc(20);
+  head.writeUInt32LE(0x46546c67, 0); head.writeUInt32LE(2, 4); head.writeUInt32LE(20 + text.length + rest.length, 8);
+  head.writeUInt32LE(text.length, 12); head.writeUInt32LE(0x4e4f534a, 16);
+  writeFileSync(to, Buffer.concat([head, text, rest]));
 }
 
 // The stream's units (offset, frame) and frame rate, from the WASM demuxer under node.
@@ -312,6 +341,48 @@ async function liveReceiverCheck() {
   }
 }
 
+// 0b. stream_fit.js (sb_pose --stream's rule) under node, without a browser, on the cases of
+// 5d and more: the bones it rebases and the world matrices it gives equal sb_pose's.
+async function streamFitCheck(cases) {
+  const { gltfBones, animatedFields, composeTransform, multiply } = await import(pathToFileURL(join(playerDir, 'src/sb_pose_math.js')).href);
+  const { armatureOf, fitStream } = await import(pathToFileURL(join(playerDir, 'src/stream_fit.js')).href);
+  const { parseSkeletonRecord } = await import(pathToFileURL(join(playerDir, 'src/skeleton_record.js')).href);
+  for (const { model, stream, frame, what } of cases) {
+    const { bones, model: transform } = gltfBones(model.endsWith('.glb') ? glbJson(model) : JSON.parse(readFileSync(model, 'utf8')));
+    const index = new Map(bones.map((x, i) => [x.node, i]));
+    for (const x of bones) x.parentBone = x.parent >= 0 && index.has(x.parent) ? index.get(x.parent) : -1;
+    const st = bs.openBba({});
+    const frames = [...st.push(new Uint8Array(readFileSync(stream))), ...st.end()];
+    const skeleton = await parseSkeletonRecord(st.model.bytes);
+    const header = st.header;
+    st.close();
+    const j = join(workDir, 'fit_probe.json');
+    rmSync(j, { force: true });
+    const said = sbPoseStderr(model, stream, frame, ['--joints', j]);
+    let fit = null, refusal = null;
+    try { fit = fitStream(header.bones, skeleton, bones, armatureOf(transform)); } catch (e) { refusal = e.message; }
+    if (!existsSync(j)) {  // sb_pose: "sb_pose: error: STREAM[ on MODEL]: MESSAGE"
+      const last = said.trim().split('\n').pop();
+      const same = refusal !== null && last.endsWith(`: ${refusal}`) && /: error: /.test(last);
+      check(same, `stream_fit (node), ${what}: refused with sb_pose's message (${same}): "${refusal}" (sb_pose: "${last}")`);
+      continue;
+    }
+    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, 0])[1]);
+    if (!fit) { check(false, `stream_fit (node), ${what}: refused ("${refusal}"), sb_pose plays it`); continue; }
+    const values = fit.modelValues(frames[frame].bones);
+    const top = transform ? composeTransform({ translation: transform.t, rotation: transform.r, scale: transform.s, center: [0, 0, 0], scaleOrientation: [0, 0, 0, 1] }) : null;
+    const world = [];
+    bones.forEach((x, i) => {
+      const local = composeTransform(values[i] ? animatedFields(x.rest, values[i].order, values[i].values) : x.rest);
+      world[i] = x.parentBone >= 0 ? multiply(world[x.parentBone], local) : top ? multiply(top, local) : local;
+    });
+    const joints = JSON.parse(readFileSync(j, 'utf8')).bones;
+    const size = extent(joints.map((b) => b.position));
+    compareBones({ bones: bones.map((x, i) => ({ id: x.id, world: world[i] })) }, joints, size, `stream_fit (node), ${what}, frame ${frame}`);
+    check(fit.rebased === sbRebased, `stream_fit (node), ${what}: ${fit.rebased} bones rebased (sb_pose: ${sbRebased})`);
+  }
+}
+
 const server = await serve(siteDir, data, 0);
 const base = `http://127.0.0.1:${server.address().port}/`;
 const userDataDir = join(workDir, 'chromium-profile');
@@ -333,6 +404,7 @@ async function open(query) {
   return page;
 }
 const state = (page) => page.evaluate(() => window.bonestreamPlayer.state());
+let refusingPage = null;  // Testwuson.glb, kept from 5c for 5d (a page less to open)
 
 try {
   await liveReceiverCheck();
@@ -475,44 +547,131 @@ try {
     run('bap_encode', [other, '-o', join(data, 'other.bba')]);
     let sbPoseRefuses = false;
     try { run('sb_pose', [modelPath, '--stream', join(data, 'other.bba'), '--frame', '1', '--joints', join(workDir, 'other.json')]); } catch { sbPoseRefuses = true; }
-    const page = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');
-    const s = await state(page);
+    refusingPage = await open('model=/data/model.glb&stream=/data/other.bba&paused=1');  // kept for 5d's misfit
+    const s = await state(refusingPage);
     check(sbPoseRefuses && /does not fit the model/.test(s.error || ''), `a stream of another skeleton is refused (sb_pose too: ${sbPoseRefuses}): "${s.error}"`);
+  }
+
+  lap("5d (sb_pose's rule)");
+  // 5d. sb_pose --stream's rule beyond the names (stream_fit.js): a model whose joints rest
+  // elsewhere than the stream's skeleton (another registration) gets the stream's values
+  // rebased, and an unnamed stream bone resting elsewhere is another rig.
+  // aws_bind.glb: animation_with_skeleton.glb written as .bt (its bind pose becomes the rest
+  // fields, sb_convert) and back to .glb — its joints rest in the bind pose, its Armature
+  // (scale 100) is baked, several joints are sheared matrix nodes; aws_moved.glb: the same with
+  // a model transform (its bonestreamModel root translated, rotated, scaled by 2: baked too);
+  // the stream: bap_encode of the original .glb's animation (its node rest pose).
+  {
+    const other = join(modelPath, '..', 'animation_with_skeleton.glb');
+    run('bap_encode', [other, '-o', join(data, 'aws.bba')]);
+    run('bap_encode', [other, '--fragment', '0.3', '-o', join(data, 'aws_frag.mp4')]);
+    run('sb_convert', [other, '-o', join(workDir, 'aws_bind.bt')]);
+    run('sb_convert', [join(workDir, 'aws_bind.bt'), '-o', join(data, 'aws_bind.glb')]);
+    rewriteGlb(join(data, 'aws_bind.glb'), join(data, 'aws_moved.glb'), (json) => {
+      const root = json.nodes.find((n) => n.extras && n.extras.bonestreamModel);
+      Object.assign(root, { translation: [120, -30, 45], rotation: [0, Math.sin(0.25), 0, Math.cos(0.25)], scale: [2, 2, 2] });
+    });
+    // the clip's skeleton record with its bone names removed (the same offsets: it fits), and
+    // also with its offsets scaled by 1.1 (another scale: refused); the units byte for byte
+    const b = new Uint8Array(readFileSync(join(data, 'clip.bba')));
+    const bones = readSkeleton(modelPayload(b));
+    for (const x of bones) x.name = '';
+    writeFileSync(join(data, 'unnamed.bba'), replaceModel(b, writeSkeleton(bones)));
+    for (const x of bones) { x.translation = x.translation.map((v) => v * 1.1); x.center = x.center.map((v) => v * 1.1); }
+    writeFileSync(join(data, 'unnamed_scaled.bba'), replaceModel(b, writeSkeleton(bones)));
+    {  // a skeleton record without one of the bones the stream animates (a leaf, so no bone loses its parent)
+      const record = readSkeleton(modelPayload(b));
+      const k = record.findIndex((x, i) => x.animated && !record.some((y) => y.parent === i));
+      const kept = record.filter((_, i) => i !== k).map((x) => ({ ...x, parent: x.parent !== 0xffff && x.parent > k ? x.parent - 1 : x.parent }));
+      writeFileSync(join(data, 'short_record.bba'), replaceModel(b, writeSkeleton(kept)));
+    }
+    await streamFitCheck([
+      { model: modelPath, stream: join(data, 'clip.bba'), frame: 7, what: 'Testwuson with its own clip' },
+      { model: join(data, 'aws_bind.glb'), stream: join(data, 'aws.bba'), frame: 12, what: 'aws_bind.glb (bind pose as rest) with the original clip' },
+      { model: join(data, 'aws_moved.glb'), stream: join(data, 'aws.bba'), frame: 20, what: 'aws_moved.glb (a model transform) with the original clip' },
+      { model: join(data, 'aws_moved.glb'), stream: join(data, 'aws_frag.mp4'), frame: 9, what: 'aws_moved.glb with the original clip in a fragmented MP4 (its skeleton record from the MP4)' },
+      { model: other, stream: join(data, 'aws.bba'), frame: 5, what: 'animation_with_skeleton.glb with its own clip' },
+      { model: modelPath, stream: join(data, 'unnamed.bba'), frame: 7, what: 'Testwuson with its clip, bone names removed' },
+      { model: modelPath, stream: join(data, 'unnamed_scaled.bba'), frame: 7, what: 'Testwuson with its clip, names removed, offsets x 1.1' },
+      { model: modelPath, stream: join(data, 'aws.bba'), frame: 1, what: 'Testwuson with another skeleton\'s clip' },
+      { model: modelPath, stream: join(data, 'short_record.bba'), frame: 1, what: 'Testwuson with its clip, an animated bone left out of the record' },
+    ]);
+    // in the page: aws_moved.glb's bones and skin equal sb_pose's, as many bones rebased
+    const f = 12;
+    const j = join(workDir, 'joints_aws_moved.json'), o = join(workDir, 'posed_aws_moved.obj'), r = join(workDir, 'rest_aws_moved.json');
+    const said = sbPoseStderr(join(data, 'aws_moved.glb'), join(data, 'aws.bba'), f, ['--joints', j, '-o', o]);
+    run('sb_pose', [join(data, 'aws_moved.glb'), '--joints', r]);
+    const awsSize = extent(JSON.parse(readFileSync(r, 'utf8')).bones.map((x) => x.position));
+    const sbRebased = Number((/(\d+) bone\(s\) of \S+ have another registration/.exec(said) || [0, -1])[1]);
+    const page = await open(`model=/data/aws_moved.glb&stream=/data/aws.bba&t=${f / 30}&paused=1`);  // bap_encode samples glTF at 30 fps
+    const s = await state(page);
+    check(s.frame === f && !s.error && s.rebased > 0 && s.rebased === sbRebased && /values rebased/.test(s.overlay),
+          `a model in another registration and with a model transform (aws_moved.glb): frame ${s.frame}, ${s.rebased} bones rebased (sb_pose: ${sbRebased})${s.error ? ', error ' + s.error : ''}`);
+    const verts = readFileSync(o, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
+    compareBones(s, JSON.parse(readFileSync(j, 'utf8')).bones, awsSize, `rebased stream on aws_moved.glb frame ${f}`);
+    compareSkin(await page.evaluate(() => window.bonestreamPlayer.skinnedPositions()), verts, awsSize, `rebased stream on aws_moved.glb frame ${f}`);
+    await page.close();
+  }
+  {  // the page refuses the scaled unnamed skeleton with sb_pose's message (5c's page, another stream)
+    const said = sbPoseStderr(modelPath, join(data, 'unnamed_scaled.bba'), 1);
+    const want = (/ on \S+: (the stream's skeleton does not fit the model: .*)$/m.exec(said) || [])[1];
+    const page = refusingPage;
+    await page.evaluate(() => window.bonestreamPlayer.open('/data/unnamed_scaled.bba'));
+    const s = await state(page);
+    check(want && /rests at offset/.test(want) && s.error === `stream on model: ${want}`,
+          `an unnamed skeleton at 1.1 times the scale is refused with sb_pose's message: page "${s.error}", sb_pose "${want}"`);
     await page.close();
   }
 
-  // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH
+  lap('6 (FBA)');
+  // 6. FBA on the default H-Anim body: a VREng .bap -> bap_encode -> .fba; reference: bba_decode's BVH.
+  // 6b. the same .bap in a fragmented MP4 (an FBA track, SPEC-FBA.md §10) plays the same way.
   if (bapPath && existsSync(bapPath)) {
+    // the page at `stream` opened at frames[0] then seeking to the others: every joint's world
+    // matrix equals the BVH bba_decode writes of the same stream
+    const fbaCheck = async (stream, what, pick, reuse = null, reference = stream) => {
+      const bvhPath = join(workDir, `${reference.replace(/\W/g, '_')}.bvh`);
+      run('bba_decode', [join(data, reference), '--decimals', '10', '-o', bvhPath]);
+      const bvh = readBvh(readFileSync(bvhPath, 'utf8'));
+      const bodyFps = 1 / bvh.frameTime;
+      const height = extent(bvhWorld(bvh, 0).map((m) => m.slice(12, 15)));
+      const frames = pick(bvh.frames);
+      let page = reuse;
+      if (page) await page.evaluate((u) => window.bonestreamPlayer.open(u), `/data/${stream}`);  // another stream in the same page
+      else page = await open(`stream=/data/${stream}&t=${frames[0] / bodyFps}&paused=1`);
+      for (const f of frames) {
+        if (f !== frames[0] || reuse) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
+        const s = await state(page);
+        check(s.frame === f && !s.error, `${what}: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
+        const world = bvhWorld(bvh, f);
+        const byName = new Map(s.bones.map((b) => [b.name, b]));
+        let matched = 0, maxPos = 0, maxRot = 0;
+        bvh.joints.forEach((j, k) => {
+          const b = byName.get(j.name);
+          if (!b) return;
+          ++matched;
+          for (let c = 0; c < 3; ++c) maxPos = Math.max(maxPos, Math.abs(b.world[12 + c] - world[k][12 + c]));
+          for (let c = 0; c < 12; ++c) if (c % 4 !== 3) maxRot = Math.max(maxRot, Math.abs(b.world[c] - world[k][c]));
+        });
+        check(matched === bvh.joints.length && s.bones.length === bvh.joints.length, `${what} frame ${f}: the page's H-Anim body has the BVH's ${bvh.joints.length} joints (matched ${matched}, page ${s.bones.length})`);
+        check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
+              `${what} frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
+      }
+      return page;
+    };
     run('bap_encode', [bapPath, '-o', join(data, 'body.fba')]);
-    run('bba_decode', [join(data, 'body.fba'), '--decimals', '10', '-o', join(workDir, 'body.bvh')]);
-    const bvh = readBvh(readFileSync(join(workDir, 'body.bvh'), 'utf8'));
-    const bodyFps = 1 / bvh.frameTime;
-    const rest = bvhWorld(bvh, 0).map((m) => m.slice(12, 15));
-    const height = extent(rest);
-    const f0 = Math.floor(bvh.frames * 0.3);
-    const page = await open(`stream=/data/body.fba&t=${f0 / bodyFps}&paused=1`);
-    for (const f of [f0, bvh.frames - 1, 2]) {
-      if (f !== f0) await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / bodyFps);
-      const s = await state(page);
-      check(s.frame === f && !s.error, `${bapPath.split('/').pop()} as .fba: opened at frame ${f} of ${bvh.frames} (got ${s.frame}${s.error ? ', error ' + s.error : ''})`);
-      const world = bvhWorld(bvh, f);
-      const byName = new Map(s.bones.map((b) => [b.name, b]));
-      let matched = 0, maxPos = 0, maxRot = 0;
-      bvh.joints.forEach((j, k) => {
-        const b = byName.get(j.name);
-        if (!b) return;
-        ++matched;
-        for (let c = 0; c < 3; ++c) maxPos = Math.max(maxPos, Math.abs(b.world[12 + c] - world[k][12 + c]));
-        for (let c = 0; c < 12; ++c) if (c % 4 !== 3) maxRot = Math.max(maxRot, Math.abs(b.world[c] - world[k][c]));
-      });
-      check(matched === bvh.joints.length && s.bones.length === bvh.joints.length, `.fba frame ${f}: the page's H-Anim body has the BVH's ${bvh.joints.length} joints (matched ${matched}, page ${s.bones.length})`);
-      check(maxPos <= 1e-5 * height && maxRot <= 1e-5,
-            `.fba frame ${f}: joint world matrices equal bba_decode's BVH (position max ${maxPos.toExponential(2)}, limit ${(1e-5 * height).toExponential(2)}; rotation max ${maxRot.toExponential(2)})`);
-    }
+    const page = await fbaCheck('body.fba', `${bapPath.split('/').pop()} as .fba`, (n) => [Math.floor(n * 0.3), n - 1, 2]);
     await page.screenshot({ path: join(workDir, 'player-fba.png') });  // an artifact only (VREng's motion is GPL data: not in docs/)
+    lap('6b (MP4 FBA track)');
+    run('bap_encode', [bapPath, '--fragment', '0.5', '-o', join(data, 'body_frag.mp4')]);
+    await fbaCheck('body_frag.mp4', `${bapPath.split('/').pop()} as a fragmented MP4 FBA track`, (n) => [Math.floor(n * 0.6), 1], page);  // the same page, open(url)
+    // DASH of the .fba (bba_package: init + media segments), against the BVH of the .fba it packages
+    run('bba_package', [join(data, 'body.fba'), '-o', join(data, 'body_dash'), '--segment', '0']);
+    await fbaCheck('body_dash/stream.mpd', `${bapPath.split('/').pop()} as DASH (an FBA track)`, (n) => [Math.floor(n * 0.8)], page, 'body.fba');
     await page.close();
   } else check(false, `the VREng .bap ${bapPath} is missing`);
 
+  lap('7 (MQTT)');
   // 7. MQTT over WebSocket: mosquitto + bba_live; a page subscribed before, one joining mid-stream
   {
     const broker = await startMosquitto(workDir);
@@ -611,6 +770,7 @@ try {
     }
   }
 
+  lap('4 (screenshot)');
   // 4. screenshot: the model covers a plausible part of the view
   {
     const page = await open(`model=/data/model.glb&stream=/data/clip.bba&t=${frames[1] / fps}&paused=1`);
