@@ -360,6 +360,74 @@ TEST(RansCoder, ZeroRawBitsGiveZeroAndLeaveTheDecodeUnchanged) {
   EXPECT_EQ(got, want);
 }
 
+// The value loop's GetTokenAndRawFast (a token, then `token` raw bits unless it is the
+// escape 15, both renormalizations from one 8-byte read) against the checked calls Get then
+// GetRaw on the bare segment: symbols, end status and consumed bytes, for segments of
+// value-shaped symbols (token k of a skewed or near-uniform distribution over several
+// models, its k raw bits, an escape's 5 raw bits), whole, cut at every length and with
+// trailing data.
+TEST(RansCoder, TokenAndRawInOneStepDecodesAsGetThenGetRaw) {
+  std::mt19937_64 rng(11);
+  const int models = 6;
+  for (int pattern = 0; pattern < 3; ++pattern) {
+    std::geometric_distribution<int> geo(pattern == 0 ? 0.3 : 0.08);
+    std::vector<int> tokens, model_of;
+    std::vector<uint32_t> raws;
+    std::vector<RansModel> em(static_cast<size_t>(models));
+    RansEncoder e;
+    for (int i = 0; i < 400; ++i) {
+      const int model = pattern == 1 ? static_cast<int>(rng() % models) : i % models;
+      const int token = pattern == 2 ? (i % 7 == 0 ? 15 : 14) : std::min(geo(rng), 15);
+      const int bits = token == 15 ? 5 : token;
+      const uint32_t raw = bits == 0 ? 0 : static_cast<uint32_t>(rng() & ((1u << bits) - 1));
+      e.Put(token, em[static_cast<size_t>(model)]);
+      if (bits > 0) e.PutRaw(raw, bits);
+      e.NextValue();
+      tokens.push_back(token);
+      model_of.push_back(model);
+      raws.push_back(raw);
+    }
+    std::vector<uint8_t> bytes;
+    e.Finish(&bytes);
+    auto decode = [&](const std::vector<uint8_t>& data, bool fast) {
+      std::vector<RansModel> m(static_cast<size_t>(models));
+      std::vector<uint8_t> padded = data;
+      padded.resize(data.size() + 32, 0);
+      const uint8_t* base = fast ? padded.data() : data.data();
+      RansDecoder d;
+      DecodeResult r;
+      if (!(fast ? d.Start(base, data.size(), padded.size()) : d.Start(base, data.size()))) return DecodeResult{{}, RansDecoder::End::kBadState, 0};
+      for (size_t i = 0; i < tokens.size(); ++i) {
+        RansModel& model = m[static_cast<size_t>(model_of[i])];
+        int token;
+        uint32_t raw = 0;
+        if (fast && d.fast_ok()) {
+          token = d.GetTokenAndRawFast(model, 15, &raw);
+          if (token == 15) raw = d.GetRaw(5);
+        } else {
+          token = d.Get(model);
+          raw = d.GetRaw(token == 15 ? 5 : token);
+        }
+        r.symbols.push_back(static_cast<uint64_t>(token) << 32 | raw);
+        d.NextValue();
+      }
+      r.end = d.Finish();
+      r.consumed = d.consumed(base);
+      return r;
+    };
+    const DecodeResult whole = decode(bytes, false);
+    ASSERT_EQ(whole.end, RansDecoder::End::kOk) << pattern;
+    for (size_t i = 0; i < tokens.size(); ++i) {
+      ASSERT_EQ(whole.symbols[i], static_cast<uint64_t>(tokens[i]) << 32 | raws[i]) << pattern << " " << i;
+    }
+    EXPECT_EQ(decode(bytes, true), whole) << pattern;
+    for (size_t n = kRansHeadBytes; n < bytes.size(); ++n) EXPECT_EQ(decode(Cut(bytes, n), true), decode(Cut(bytes, n), false)) << n;
+    std::vector<uint8_t> longer = bytes;
+    longer.push_back(9);
+    EXPECT_EQ(decode(longer, true), decode(longer, false));
+  }
+}
+
 TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
   // Raw bits are stored as they are (a flipped raw bit is another valid value); a flip under
   // adaptive symbols changes the state for good, so the final-state check catches it.

@@ -43,10 +43,7 @@ Status BadStart(size_t size) {
 
 void FastValueCoder::Begin(size_t slots, ValueCoding coding) {
   coding_ = coding;
-  last_.resize(slots);
-  before_.resize(slots);
-  history_.resize(slots);
-  token_.resize(slots);
+  slots_.resize(slots);
   models_.resize(coding == kCodingMagnitude ? static_cast<size_t>(kBbaClasses) * 16 : slots);
   for (RansModel& m : models_) m.Reset();
 }
@@ -64,7 +61,8 @@ void FastValueCoder::EncodePredicted(RansEncoder& e, int prediction_order, const
                                      const int64_t* levels, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     const size_t s = slot_of[i];
-    const int64_t r = levels[i] - Predict(prediction_order, last_[s], before_[s], history_[s]);
+    Slot& st = slots_[s];
+    const int64_t r = levels[i] - Predict(prediction_order, st.last, st.before, static_cast<uint8_t>(st.history));
     const uint64_t mag = static_cast<uint64_t>(r < 0 ? -r : r);
     const int k = static_cast<int>(std::bit_width(mag));
     const int token = k < kFastEscapeToken ? k : kFastEscapeToken;
@@ -78,10 +76,10 @@ void FastValueCoder::EncodePredicted(RansEncoder& e, int prediction_order, const
       e.PutRaw(static_cast<uint32_t>(((mag - (uint64_t{1} << (k - 1))) << 1) | sign), k);
     }
     e.NextValue();
-    token_[s] = static_cast<uint8_t>(token);
-    before_[s] = last_[s];
-    last_[s] = levels[i];
-    if (history_[s] < 2) ++history_[s];
+    st.token = static_cast<uint32_t>(token);
+    st.before = st.last;
+    st.last = levels[i];
+    if (st.history < 2) ++st.history;
   }
 }
 
@@ -109,40 +107,34 @@ namespace {
 // (RansDecoder::fast_ok: 16 bytes readable) then cover a valid segment to its last byte.
 constexpr size_t kPadding = 32;
 
-// The per-value state of FastValueCoder, for the decoding loop.
-struct PredictedState {
-  int64_t* last;
-  int64_t* before;
-  uint8_t* history;
-  uint8_t* tokens;
-  RansModel* models;
-};
-
 // The values of a predicted frame. One instance per value coding and prediction order (the
 // loop carries no test of either); the rANS decoder is a local, so its state stays in
-// registers.
-template <bool kPerClass, bool kOrder2>
-Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedState& st, const int* classes,
-                             const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
+// registers. Every array is reached through one pointer (few live registers: the loop
+// keeps the two states, the read position and its pointers in registers).
+template <bool kPerClass, bool kOrder2, typename SlotT>
+Status DecodePredictedValues(const uint8_t* data, size_t size, SlotT* slots, RansModel* models, const FastValueKey* keys,
+                             double* values, size_t n) {
   RansDecoder d;
   if (!d.Start(data, size, size + kPadding)) return BadStart(size);
-  int64_t* last = st.last;
-  int64_t* before = st.before;
-  uint8_t* history = st.history;
-  uint8_t* tokens = st.tokens;
-  RansModel* models = st.models;
   for (size_t i = 0; i < n; ++i) {
-    const size_t s = slot_of[i];
-    RansModel& model = models[kPerClass ? static_cast<size_t>(classes[i]) * 16 + tokens[s] : s];
+    const FastValueKey& key = keys[i];
+    SlotT& slot = slots[key.slot];
+    RansModel& model = models[kPerClass ? key.class_models + slot.token : key.slot];
     // far from the end of the segment: unchecked byte reads, branch-free renormalization
-    const bool fast = d.fast_ok();
-    const int token = fast ? d.GetFast(model) : d.Get(model);
+    uint32_t bits = 0;
+    int token;
+    if (d.fast_ok()) [[likely]] {
+      // the token and its raw bits in one step (GetFast then GetRawFast)
+      token = d.GetTokenAndRawFast(model, kFastEscapeToken, &bits);
+    } else {
+      token = d.Get(model);
+      if (token != kFastEscapeToken) bits = d.GetRaw(token);
+    }
     uint64_t mag;
     uint32_t sign;
     if (token != kFastEscapeToken) [[likely]] {
       // token 0 too, without a branch: 0 raw bits leave the state as it is and give 0, so
       // mag = (2^token >> 1) | 0 = 0 and the sign bit 0
-      const uint32_t bits = fast ? d.GetRawFast(token) : d.GetRaw(token);
       mag = ((uint64_t{1} << token) >> 1) | (bits >> 1);
       sign = bits & 1u;
     } else {
@@ -158,32 +150,30 @@ Status DecodePredictedValues(const uint8_t* data, size_t size, const PredictedSt
     const uint64_t neg = uint64_t{0} - sign;
     const int64_t r = static_cast<int64_t>((mag ^ neg) + sign);
     d.NextValue();  // value i + 1 runs on the other state
-    const int64_t l1 = last[s];
+    const int64_t l1 = slot.last;
     int64_t predicted = l1;
     if constexpr (kOrder2) {
-      predicted = history[s] >= 2 ? 2 * l1 - before[s] : l1;
-      history[s] = static_cast<uint8_t>(history[s] < 2 ? history[s] + 1 : 2);
+      predicted = slot.history >= 2 ? 2 * l1 - slot.before : l1;
+      slot.history = slot.history < 2 ? slot.history + 1 : 2;
     }
     const int64_t level = predicted + r;
     if (level > kMaxLevel || level < -kMaxLevel) [[unlikely]] {
       return MakeError(ErrorCode::kCorrupt, "byte " + std::to_string(d.consumed(data)) + " of the rANS segment: a decoded level beyond 2^30");
     }
-    tokens[s] = static_cast<uint8_t>(token);
-    if constexpr (kOrder2) before[s] = l1;  // read by order 2 only
-    last[s] = level;
-    levels[i] = level;
+    slot.token = static_cast<uint32_t>(token);
+    if constexpr (kOrder2) slot.before = l1;  // read by order 2 only
+    slot.last = level;
     // the output value here, off the decoder's dependency chain
-    if (sink.values) sink.values[i] = static_cast<double>(level) * sink.steps[i];
+    values[i] = static_cast<double>(level) * key.step;
   }
   return SegmentEnd(d.Finish(), d.consumed(data), size);
 }
 
 }  // namespace
 
-Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes,
-                                       const size_t* slot_of, int64_t* levels, size_t n, const FastValueSink& sink) {
+Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const FastValueKey* keys,
+                                       double* values, size_t n) {
   // history only matters to order 2 (prediction_order is the header's: fixed for the stream)
-  const PredictedState st{last_.data(), before_.data(), history_.data(), token_.data(), models_.data()};
   // decode from a zero-padded copy (a few dozen bytes): no end-of-data test per byte anywhere
   // in a valid segment
   padded_.resize(size + kPadding);
@@ -191,12 +181,14 @@ Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int pre
   std::memset(padded_.data() + size, 0, kPadding);
   data = padded_.data();
   const bool per_class = coding_ == kCodingMagnitude;
+  Slot* slots = slots_.data();
+  RansModel* models = models_.data();
   if (prediction_order == 2) {
-    return per_class ? DecodePredictedValues<true, true>(data, size, st, classes, slot_of, levels, n, sink)
-                     : DecodePredictedValues<false, true>(data, size, st, classes, slot_of, levels, n, sink);
+    return per_class ? DecodePredictedValues<true, true>(data, size, slots, models, keys, values, n)
+                     : DecodePredictedValues<false, true>(data, size, slots, models, keys, values, n);
   }
-  return per_class ? DecodePredictedValues<true, false>(data, size, st, classes, slot_of, levels, n, sink)
-                   : DecodePredictedValues<false, false>(data, size, st, classes, slot_of, levels, n, sink);
+  return per_class ? DecodePredictedValues<true, false>(data, size, slots, models, keys, values, n)
+                   : DecodePredictedValues<false, false>(data, size, slots, models, keys, values, n);
 }
 
 }  // namespace bonestream::codec::bba

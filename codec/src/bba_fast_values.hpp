@@ -20,11 +20,13 @@ namespace bonestream::codec::bba {
 inline constexpr int kFastEscapeToken = 15;
 inline constexpr int kFastMaxEscape = 17;  // k <= 32
 
-// Where DecodePredicted also puts the values level * step (when `values` is not null),
-// computed in the decoding loop, off the rANS decoder's dependency chain.
-struct FastValueSink {
-  const double* steps = nullptr;
-  double* values = nullptr;
+// What the predicted-frame decoder needs of value i of a mask (one array, built when the
+// mask changes): its slot, its class's first model (class * 16: the per-class contexts of
+// kCodingMagnitude) and its step.
+struct FastValueKey {
+  double step = 0;
+  uint32_t slot = 0;
+  uint32_t class_models = 0;
 };
 
 class FastValueCoder {
@@ -43,26 +45,28 @@ class FastValueCoder {
   // Decoder: the segment is exactly [data, data + size). On error the state is unusable
   // until the next Begin.
   Status DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels, size_t n);
-  // Optionally also gives sink.values[i] = levels[i] * sink.steps[i] (FastValueSink).
-  Status DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const int* classes, const size_t* slot_of,
-                         int64_t* levels, size_t n, const FastValueSink& sink = {});
+  // Gives values[i] = level_i * keys[i].step (the decoded levels themselves stay in the
+  // slots' state).
+  Status DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const FastValueKey* keys, double* values,
+                         size_t n);
 
  private:
   RansModel& ModelFor(int cls, size_t slot) {
-    return models_[coding_ == kCodingMagnitude ? static_cast<size_t>(cls) * 16 + token_[slot] : slot];
+    return models_[coding_ == kCodingMagnitude ? static_cast<size_t>(cls) * 16 + slots_[slot].token : slot];
   }
-  void Start(size_t slot, int64_t level) {
-    last_[slot] = before_[slot] = level;
-    history_[slot] = 1;
-    token_[slot] = 0;
-  }
+  void Start(size_t slot, int64_t level) { slots_[slot] = {level, level, 0, 1}; }
 
+  // The state of one value of the intra period (one struct: the decoding loop reaches it
+  // through one pointer; no byte-sized fields, whose stores could alias anything).
+  struct Slot {
+    int64_t last;
+    int64_t before;
+    uint32_t token;    // the token of the value's last residual (0 after intra)
+    uint32_t history;  // levels since the intra frame, saturating at 2 (the decoder counts
+                       // them under prediction order 2 only)
+  };
   ValueCoding coding_ = kCodingMagnitude;
-  std::vector<int64_t> last_;
-  std::vector<int64_t> before_;
-  std::vector<uint8_t> history_;  // levels since the intra frame, saturating at 2 (the decoder
-                                  // counts them under prediction order 2 only)
-  std::vector<uint8_t> token_;    // the token of the value's last residual (0 after intra)
+  std::vector<Slot> slots_;
   std::vector<RansModel> models_;
   std::vector<uint8_t> padded_;  // scratch: a predicted segment + zero padding (decoder)
 };

@@ -643,7 +643,9 @@ class PredictiveDecoder final : public BbaModeDecoder {
     }
     if (mask.muscles.empty()) return;
     bba::SizeMuscles(current_, mask);
-    for (size_t i = bone_keys_; i < keys_.size(); ++i) bba::SetValue(current_, keys[i], static_cast<double>(levels[i]) * steps[i]);
+    for (size_t i = bone_keys_; i < keys_.size(); ++i) {
+      bba::SetValue(current_, keys[i], have_values_ ? values_[i] : static_cast<double>(levels[i]) * steps[i]);
+    }
   }
 
   BbaHeader header_;
@@ -658,6 +660,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
   std::vector<double> steps_;        // level step of each key
   size_t bone_keys_ = 0;             // keys_[0 .. bone_keys_) are bone values
   std::vector<double> values_;       // scratch: level * step of each key (rANS predicted frames)
+  std::vector<bba::FastValueKey> fast_keys_;  // slot, class models, step of each key (rANS)
   bool have_values_ = false;         // values_ holds this frame's values
   std::vector<size_t> slot_of_;      // slot of each key
   std::vector<int64_t> levels_;      // scratch
@@ -740,10 +743,8 @@ Status PredictiveDecoder::DecodeFast(BitReader& r, const BbaUnitView& unit, bool
   const size_t size = unit.size - at;
   // predicted frames: the values computed in the decoding loop (off its dependency chain)
   values_.resize(keys_.size());
-  const bba::FastValueSink sink{steps_.data(), values_.data()};
   Status st = intra ? fast_.DecodeIntra(data, size, header_, classes_.data(), levels_.data(), keys_.size())
-                    : fast_.DecodePredicted(data, size, header_.prediction_order, classes_.data(), slot_of_.data(),
-                                            levels_.data(), keys_.size(), sink);
+                    : fast_.DecodePredicted(data, size, header_.prediction_order, fast_keys_.data(), values_.data(), keys_.size());
   have_values_ = !intra;
   if (!st.ok()) return MakeError(st.error().code, "byte " + std::to_string(at) + " of the unit: " + st.error().message);
   return Status::Ok();
@@ -840,6 +841,12 @@ Status PredictiveDecoder::Decode(const BbaUnitView& unit, BbaFrameQueue* out) {
           return fail(MakeError(ErrorCode::kCorrupt, "the frame mask carries a value that the last intra frame did not"));
         }
         slot_of_[i] = it->second;
+      }
+    }
+    if (fast()) {
+      fast_keys_.resize(keys_.size());
+      for (size_t i = 0; i < keys_.size(); ++i) {
+        fast_keys_[i] = {steps_[i], static_cast<uint32_t>(slot_of_[i]), static_cast<uint32_t>(classes_[i]) * 16u};
       }
     }
   }

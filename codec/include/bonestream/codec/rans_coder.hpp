@@ -85,6 +85,40 @@ struct RansModel {
     return s;
 #endif
   }
+  // Find(slot), then Update(s), in one pass (the decoder's step): returns s and gives the
+  // interval [*start, *start + *freq) of s before the update. With SSE2 the update's targets
+  // come from Find's comparison itself (the lanes with C[i] <= slot are i = 1..s, which take
+  // t_i = i), so the model's next state does not wait for s to reach an integer register and
+  // come back: consecutive values of one model are not chained through that round trip.
+  BONESTREAM_RANS_INLINE int FindAndUpdate(uint32_t slot, uint32_t* start, uint32_t* freq) {
+#if defined(__SSE2__)
+    const __m128i v = _mm_set1_epi16(static_cast<int16_t>(slot));
+    __m128i* p_lo = reinterpret_cast<__m128i*>(cdf + 1);
+    __m128i* p_hi = reinterpret_cast<__m128i*>(cdf + 9);
+    const __m128i lo = _mm_loadu_si128(p_lo);
+    const __m128i hi = _mm_loadu_si128(p_hi);
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i le_lo = _mm_cmpeq_epi16(_mm_subs_epu16(lo, v), zero);
+    const __m128i le_hi = _mm_cmpeq_epi16(_mm_subs_epu16(hi, v), zero);
+    const unsigned bits = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)));
+    const int s = std::countr_one(bits);
+    *start = cdf[s];
+    *freq = static_cast<uint32_t>(cdf[s + 1] - cdf[s]);
+    // t_i = 2^15 - 16 + i, minus 2^15 - 16 in the lanes i <= s (= i)
+    const __m128i far = _mm_set1_epi16(static_cast<int16_t>(kRansScale - kRansSymbols));
+    const __m128i t_lo = _mm_sub_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(kTargets.t[0])), _mm_and_si128(le_lo, far));
+    const __m128i t_hi = _mm_sub_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(kTargets.t[0]) + 1), _mm_and_si128(le_hi, far));
+    _mm_storeu_si128(p_lo, _mm_add_epi16(lo, _mm_srai_epi16(_mm_sub_epi16(t_lo, lo), kRansRate)));
+    _mm_storeu_si128(p_hi, _mm_add_epi16(hi, _mm_srai_epi16(_mm_sub_epi16(t_hi, hi), kRansRate)));
+    return s;
+#else
+    const int s = Find(slot);
+    *start = cdf[s];
+    *freq = static_cast<uint32_t>(cdf[s + 1] - cdf[s]);
+    Update(s);
+    return s;
+#endif
+  }
   // After coding s: C[i] += (t_i - C[i]) >> 4 (arithmetic shift) for i = 1..15, with
   // t_i = i for i <= s and t_i = 2^15 - 16 + i for i > s. Keeps every interval >= 1.
   // (i = 16 has t = C[16] = 2^15: unchanged, so the vector form runs over 16 lanes.)
@@ -172,11 +206,10 @@ class RansDecoder {
   }
   BONESTREAM_RANS_INLINE int Get(RansModel& model) {
     const uint32_t slot = x_ & (kRansScale - 1);
-    const int s = model.Find(slot);
-    const uint32_t start = model.cdf[s];
-    x_ = (model.cdf[s + 1] - start) * (x_ >> kRansScaleBits) + slot - start;
+    uint32_t start, freq;
+    const int s = model.FindAndUpdate(slot, &start, &freq);
+    x_ = freq * (x_ >> kRansScaleBits) + slot - start;
     Renormalize();
-    model.Update(s);
     return s;
   }
   // `bits` 1..15 raw bits; 0 is accepted and gives 0 without touching the state (a symbol
@@ -205,11 +238,10 @@ class RansDecoder {
   bool fast_ok() const { return limit_ - p_ >= kFastMargin; }
   BONESTREAM_RANS_INLINE int GetFast(RansModel& model) {
     const uint32_t slot = x_ & (kRansScale - 1);
-    const int s = model.Find(slot);
-    const uint32_t start = model.cdf[s];
-    x_ = (model.cdf[s + 1] - start) * (x_ >> kRansScaleBits) + slot - start;
+    uint32_t start, freq;
+    const int s = model.FindAndUpdate(slot, &start, &freq);
+    x_ = freq * (x_ >> kRansScaleBits) + slot - start;
     RenormalizeFast();
-    model.Update(s);
     return s;
   }
   BONESTREAM_RANS_INLINE uint32_t GetRawFast(int bits) {
@@ -219,6 +251,35 @@ class RansDecoder {
     x_ = ((x_ >> kRansScaleBits) << shift) + (slot & ((1u << shift) - 1));
     RenormalizeFast();
     return v;
+  }
+  // A token of `model` and, unless it is `escape` (> 14), its `token` raw bits: the same
+  // state, bytes and results as GetFast(model) then GetRawFast(token), with both
+  // renormalizations taken from one 8-byte read. The raw step only removes `token` bits from
+  // the state, so the second renormalization's byte count is known from the first's leading
+  // zeros: clz(after raw) = clz(after the token's renormalization) + token; neither that count
+  // nor the read position waits for the bytes read. *raw is set when the token is not
+  // `escape`; on `escape` only the token's renormalization is done (as GetFast).
+  BONESTREAM_RANS_INLINE int GetTokenAndRawFast(RansModel& model, int escape, uint32_t* raw) {
+    const uint32_t slot = x_ & (kRansScale - 1);
+    uint32_t start, freq;
+    const int s = model.FindAndUpdate(slot, &start, &freq);
+    const uint32_t xs = freq * (x_ >> kRansScaleBits) + slot - start;  // in [2^8, 2^31)
+    if (s == escape) [[unlikely]] {
+      x_ = xs;
+      RenormalizeFast();
+      return s;
+    }
+    const int z = Clz(xs);
+    const int n1 = (z - 1) >> 3;               // bytes of the token's renormalization
+    const int n2 = (z - 8 * n1 + s - 1) >> 3;  // and of the raw bits'
+    const uint64_t w = Load64Be(p_);
+    const uint32_t x1 = xs << (8 * n1) | static_cast<uint32_t>((w >> 32) >> (32 - 8 * n1));
+    const int shift = kRansScaleBits - s;
+    *raw = (x1 & (kRansScale - 1)) >> shift;
+    const uint32_t x2 = ((x1 >> kRansScaleBits) << shift) + (x1 & ((1u << shift) - 1));
+    x_ = x2 << (8 * n2) | static_cast<uint32_t>(((w << (8 * n1)) >> 32) >> (32 - 8 * n2));
+    p_ += n1 + n2;
+    return s;
   }
   // After the last symbol: both states must be back at 2^23 and every byte read, none past
   // the end.
@@ -240,15 +301,32 @@ class RansDecoder {
   // One value (token, raw bits or an escape's 5 + up to 3 x 15 + 1 bits: 6 symbols) reads
   // at most 2 bytes a symbol.
   static constexpr ptrdiff_t kFastMargin = 16;
+  BONESTREAM_RANS_INLINE static int Clz(uint32_t x) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_clz(x);  // x != 0; a bsr without the zero test
+#else
+    return std::countl_zero(x);
+#endif
+  }
+  BONESTREAM_RANS_INLINE static uint64_t Load64Be(const uint8_t* p) {
+    uint64_t w;
+    std::memcpy(&w, p, sizeof w);
+    if constexpr (std::endian::native == std::endian::little) {
+#if defined(__GNUC__) || defined(__clang__)
+      w = __builtin_bswap64(w);
+#else
+      uint64_t r = 0;
+      for (int i = 0; i < 8; ++i) r = (r << 8) | p[i];
+      w = r;
+#endif
+    }
+    return w;
+  }
   BONESTREAM_RANS_INLINE void RenormalizeFast() {
     // x in [2^8, 2^31): n = 0, 1 or 2 bytes bring it back to [2^23, 2^31); with z leading
     // zeros (1..23), n = (z - 1) / 8. The next 4 bytes as a big-endian word w: the state
     // becomes x * 256^n + (the first n bytes of w).
-    #if defined(__GNUC__) || defined(__clang__)
-    const int n = (__builtin_clz(x_) - 1) >> 3;  // x_ != 0; a bsr without the zero test
-#else
-    const int n = (std::countl_zero(x_) - 1) >> 3;
-#endif
+    const int n = (Clz(x_) - 1) >> 3;
     const uint64_t w = (uint64_t{p_[0]} << 24) | (uint64_t{p_[1]} << 16) | (uint64_t{p_[2]} << 8) | p_[3];
     x_ = (x_ << (8 * n)) | static_cast<uint32_t>(w >> (32 - 8 * n));
     p_ += n;
