@@ -5,6 +5,7 @@
 // branch of slerp, muscles) and many t.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -113,6 +114,61 @@ TEST(BbaFrameInterpolator, PrepareStartsAFreshPair) {
   bba::InterpolateFrame(h, b, c, 0.25, &want);
   ExpectSameFrames(want, got, 0.25);
   EXPECT_EQ(got.bones[1][kTx], 1.0);  // 0 + (4 - 0) * 0.25
+}
+
+// Consecutive gaps (frames dropped on both sides of a key frame): the second pair starts
+// at the key frame where the first ended, and the interpolator reuses that frame's
+// quaternions only while the values are the same bits: a chain of random key frames, then
+// a pair whose first frame differs from the last second frame by one ulp, by the sign of a
+// zero, or in the rotation order, each bit for bit InterpolateFrame.
+TEST(BbaFrameInterpolator, ConsecutiveGapsMatchInterpolateFrameBitForBit) {
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  const size_t bones = 24;
+  BbaHeader h;
+  for (size_t i = 0; i < bones; ++i) h.bones.push_back({static_cast<uint16_t>(i), static_cast<uint8_t>(i % kEulerOrders)});
+  auto random_frame = [&] {
+    BbaDecodedFrame f;
+    f.bones.assign(bones, BoneValues{});
+    for (size_t i = 1; i < bones; ++i) {  // bone 0 at rest
+      for (int c = kRa; c <= kRc; ++c) f.bones[i][c] = angle(rng);
+      if (i % 3 == 0) {
+        for (int c = kSoX; c <= kSoAngle; ++c) f.bones[i][c] = angle(rng);
+      }
+      f.bones[i][kTx] = angle(rng);
+    }
+    return f;
+  };
+  bba::FrameInterpolator interp;
+  BbaDecodedFrame want, got;
+  auto check = [&](const BbaDecodedFrame& a, const BbaDecodedFrame& b, const BbaHeader& hh) {
+    interp.Prepare(hh, a, b);
+    for (double t : {0.25, 0.5, 0.75}) {
+      bba::InterpolateFrame(hh, a, b, t, &want);
+      interp.Interpolate(t, &got);
+      ExpectSameFrames(want, got, t);
+    }
+  };
+  std::vector<BbaDecodedFrame> keys;
+  for (int k = 0; k < 6; ++k) keys.push_back(random_frame());
+  for (size_t k = 0; k + 1 < keys.size(); ++k) check(keys[k], keys[k + 1], h);
+  // the first frame is not the last second frame: one ulp off, -0 for 0, another order
+  BbaDecodedFrame a = keys.back();
+  a.bones[1][kRb] = std::nextafter(a.bones[1][kRb], 10.0);
+  a.bones[3][kSoAngle] = std::nextafter(a.bones[3][kSoAngle], -10.0);
+  const BbaDecodedFrame b = random_frame();
+  check(a, b, h);
+  BbaDecodedFrame z = b;
+  z.bones[2][kRa] = 0.0;
+  BbaDecodedFrame zn = z;
+  zn.bones[2][kRa] = -0.0;
+  check(b, z, h);
+  check(zn, random_frame(), h);
+  BbaHeader h2 = h;
+  for (auto& bone : h2.bones) bone.rotation_order = static_cast<uint8_t>((bone.rotation_order + 7) % kEulerOrders);
+  const BbaDecodedFrame c = random_frame();
+  check(zn, c, h);
+  check(c, random_frame(), h2);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 
 namespace bonestream::codec::bba {
 namespace {
@@ -23,18 +24,34 @@ void FrameInterpolator::Prepare(const BbaHeader& h, const BbaDecodedFrame& a, co
   a_ = &a;
   b_ = &b;
   bones_.resize(b.bones.size());
+  last_b_.resize(b.bones.size());
   for (size_t i = 0; i < b.bones.size(); ++i) {
     const BoneValues& x = a.bones[i];
     const BoneValues& y = b.bones[i];
     Bone& p = bones_[i];
+    KeyQuats& kq = last_b_[i];
     p.order = h.bones[i].rotation_order;
     p.zero = AllZero(x) && AllZero(y);
-    if (p.zero) continue;
-    p.rotation = PlanSlerp(EulerToQuat({x[kRa], x[kRb], x[kRc]}, p.order), EulerToQuat({y[kRa], y[kRb], y[kRc]}, p.order));
-    const Quat sa = AxisAngleToQuat(x[kSoX], x[kSoY], x[kSoZ], x[kSoAngle]);
+    if (p.zero) {
+      kq.valid = false;
+      continue;
+    }
+    // a's quaternions: those of the last pair's b when a holds the same values
+    const bool same_rotation = kq.valid && kq.order == p.order && std::memcmp(kq.euler, &x[kRa], sizeof kq.euler) == 0;
+    const bool same_so = kq.valid && std::memcmp(kq.axis_angle, &x[kSoX], sizeof kq.axis_angle) == 0;
+    const Quat qa = same_rotation ? kq.rotation : EulerToQuat({x[kRa], x[kRb], x[kRc]}, p.order);
+    const Quat sa = same_so ? kq.scale_orientation : AxisAngleToQuat(x[kSoX], x[kSoY], x[kSoZ], x[kSoAngle]);
+    const Quat qb = EulerToQuat({y[kRa], y[kRb], y[kRc]}, p.order);
     const Quat sb = AxisAngleToQuat(y[kSoX], y[kSoY], y[kSoZ], y[kSoAngle]);
+    p.rotation = PlanSlerp(qa, qb);
     p.scale_orientation_moves = sa != sb;
     if (p.scale_orientation_moves) p.scale_orientation = PlanSlerp(sa, sb);
+    kq.valid = true;
+    std::memcpy(kq.euler, &y[kRa], sizeof kq.euler);
+    kq.order = p.order;
+    kq.rotation = qb;
+    std::memcpy(kq.axis_angle, &y[kSoX], sizeof kq.axis_angle);
+    kq.scale_orientation = sb;
   }
 }
 

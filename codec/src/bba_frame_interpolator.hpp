@@ -29,9 +29,22 @@ class FrameInterpolator {
     bool zero = false;                     // every component 0 in both frames
     uint8_t order = 0;
   };
+  // The quaternions of the last pair's second key frame, per bone, with the values they
+  // came from: a gap that starts at the key frame where the previous one ended (frames
+  // dropped on both sides of it) takes them instead of converting the same values again
+  // (reused only when the values are the same bits).
+  struct KeyQuats {
+    bool valid = false;
+    double euler[3];
+    uint8_t order;
+    Quat rotation;
+    double axis_angle[4];
+    Quat scale_orientation;
+  };
   const BbaDecodedFrame* a_ = nullptr;
   const BbaDecodedFrame* b_ = nullptr;
   std::vector<Bone> bones_;
+  std::vector<KeyQuats> last_b_;
 };
 
 }  // namespace bonestream::codec::bba

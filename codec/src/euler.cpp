@@ -180,8 +180,10 @@ Quat Slerp(const SlerpPlan& p, double t) {
     wa = 1.0 - t;
     wb = t;
   } else {
-    wa = std::sin((1.0 - t) * p.theta) / p.sin_theta;
-    wb = std::sin(t * p.theta) / p.sin_theta;
+    const double u = 1.0 - t;
+    wa = std::sin(u * p.theta) / p.sin_theta;
+    // t = 0.5 (the one frame of a gap of one): the same operands, so the same weight
+    wb = u == t ? wa : std::sin(t * p.theta) / p.sin_theta;
   }
   Quat r{};
   double n = 0;

@@ -55,7 +55,10 @@ inline constexpr RansTargets kTargets = [] {
 
 // One adaptive model over the symbols 0..15: a cumulative array C[0..16], C[0] = 0,
 // C[16] = 2^15, strictly increasing; symbol s occupies [C[s], C[s+1]).
-struct RansModel {
+// Aligned to a cache line: the decoder's two 16-byte loads and stores of C[1..16] (at bytes
+// 2 and 18) then never straddle two lines (34-byte models in an array did for every other
+// model).
+struct alignas(64) RansModel {
   uint16_t cdf[kRansSymbols + 1];
 
   RansModel() { Reset(); }
