@@ -276,11 +276,12 @@ class RansDecoder {
     const int n1 = (z - 1) >> 3;               // bytes of the token's renormalization
     const int n2 = (z - 8 * n1 + s - 1) >> 3;  // and of the raw bits'
     const uint64_t w = Load64Be(p_);
-    const uint32_t x1 = xs << (8 * n1) | static_cast<uint32_t>((w >> 32) >> (32 - 8 * n1));
+    // (state : next 4 bytes) >> (32 - 8n): the state shifted up by n bytes, those bytes below
+    const uint32_t x1 = static_cast<uint32_t>(((uint64_t{xs} << 32) | (w >> 32)) >> (32 - 8 * n1));
     const int shift = kRansScaleBits - s;
     *raw = (x1 & (kRansScale - 1)) >> shift;
     const uint32_t x2 = ((x1 >> kRansScaleBits) << shift) + (x1 & ((1u << shift) - 1));
-    x_ = x2 << (8 * n2) | static_cast<uint32_t>(((w << (8 * n1)) >> 32) >> (32 - 8 * n2));
+    x_ = static_cast<uint32_t>(((uint64_t{x2} << 32) | ((w << (8 * n1)) >> 32)) >> (32 - 8 * n2));
     p_ += n1 + n2;
     return s;
   }
