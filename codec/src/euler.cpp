@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <utility>
 
 namespace bonestream::codec {
 namespace {
@@ -12,9 +13,10 @@ struct OrderParts {
   int i, j, k, n, s, f;
 };
 
-OrderParts Parts(int order) {
-  static constexpr int kSafe[4] = {0, 1, 2, 0};
-  static constexpr int kNext[4] = {1, 2, 0, 1};
+constexpr int kSafe[4] = {0, 1, 2, 0};
+constexpr int kNext[4] = {1, 2, 0, 1};
+
+constexpr OrderParts Parts(int order) {
   OrderParts p{};
   int o = order;
   p.f = o & 1;
@@ -75,8 +77,11 @@ Mat3 EulerToMat3(const Euler& angles, int order) {
   return m;
 }
 
-Euler Mat3ToEuler(const Mat3& m, int order) {
-  const OrderParts p = Parts(order);
+namespace {
+
+// The body of Mat3ToEuler for given order parts: inlined where the parts are constants
+// (QuatToEulerFor), the indices fold and only the matrix entries read are computed.
+[[gnu::always_inline]] inline Euler Mat3ToEulerWith(const Mat3& m, const OrderParts& p) {
   const int i = p.i, j = p.j, k = p.k;
   Euler e{};
   if (p.s) {
@@ -111,6 +116,10 @@ Euler Mat3ToEuler(const Mat3& m, int order) {
   return e;
 }
 
+}  // namespace
+
+Euler Mat3ToEuler(const Mat3& m, int order) { return Mat3ToEulerWith(m, Parts(order)); }
+
 Quat EulerToQuat(const Euler& angles, int order) {
   const OrderParts p = Parts(order);
   double ti = angles[0], tj = angles[1], th = angles[2];
@@ -139,7 +148,9 @@ Quat EulerToQuat(const Euler& angles, int order) {
   return {w, a[0], a[1], a[2]};
 }
 
-Mat3 QuatToMat3(const Quat& q) {
+namespace {
+
+[[gnu::always_inline]] inline Mat3 QuatToMat3Inline(const Quat& q) {
   const double n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
   const double s = n > 0 ? 2.0 / n : 0.0;
   const double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -154,7 +165,26 @@ Mat3 QuatToMat3(const Quat& q) {
   return m;
 }
 
-Euler QuatToEuler(const Quat& q, int order) { return Mat3ToEuler(QuatToMat3(q), order); }
+// QuatToEuler of one rotation order, its parts constants (the interpolator's per-bone call):
+// the same operations as Mat3ToEuler(QuatToMat3(q), order), without the ones whose results
+// that order never reads.
+template <int kOrder>
+Euler QuatToEulerFor(const Quat& q) {
+  static constexpr OrderParts kParts = Parts(kOrder);
+  return Mat3ToEulerWith(QuatToMat3Inline(q), kParts);
+}
+
+template <size_t... kOrders>
+constexpr std::array<Euler (*)(const Quat&), sizeof...(kOrders)> QuatToEulerTable(std::index_sequence<kOrders...>) {
+  return {&QuatToEulerFor<static_cast<int>(kOrders)>...};
+}
+constexpr auto kQuatToEuler = QuatToEulerTable(std::make_index_sequence<kEulerOrders>{});
+
+}  // namespace
+
+Mat3 QuatToMat3(const Quat& q) { return QuatToMat3Inline(q); }
+
+Euler QuatToEuler(const Quat& q, int order) { return kQuatToEuler[static_cast<size_t>(order)](q); }
 
 SlerpPlan PlanSlerp(const Quat& a, const Quat& b0) {
   SlerpPlan p;
