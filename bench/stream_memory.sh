@@ -25,6 +25,8 @@ measure() {  # label, command...
   read -r kb secs < "$out/time.txt"
   printf '| %s | %d MB | %s s |\n' "$label" $((kb / 1024)) "$secs"
 }
+# STREAM_MEMORY_ONLY=bap: the .bap rows alone
+if [ "${STREAM_MEMORY_ONLY:-}" != bap ]; then
 echo "| run (72 000 frames, $(du -m "$long" | cut -f1) MB of BVH) | peak RSS | wall |"
 echo "|---|---|---|"
 measure "bap_encode long.bvh -o long.bba" "$BIN/bap_encode" "$long" -o "$out/long.bba" -y -q
@@ -35,9 +37,13 @@ measure "cat long.bvh \| bap_encode - -o - (whole clip)" sh -c "cat '$long' | '$
 measure "bba_decode long.bba -o long.bvh" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.bvh" -y -q
 measure "bba_decode long.bba -o long.json" "$BIN/bba_decode" "$out/long.bba" -o "$out/long_out.json" -y -q
 measure "bba_decode - -o - (pipe)" sh -c "cat '$out/long.bba' | '$BIN/bba_decode' - -o - --format bvh -q > '$out/pipe_out.bvh'"
+fi
 # .bap text input (issue 9 item 7): data/cmu_01_01_walk.bap's 120 frames repeated to 72 000,
 # renumbered 0..71999, declared at 120 fps (made here, never committed). The .bap is read
-# frame by frame (codec::BapTextReader); the FBA and BBA encoders still take the whole clip.
+# frame by frame (codec::BapTextReader) into the frame-by-frame FBA encoder
+# (codec::FbaStreamEncoder: one intra run held; without --intra-period the clip's one mask
+# makes that the whole clip, 4 bytes a masked BAP a frame) or, as H-Anim joint rotations,
+# into the BBA streaming encoder (two passes, plus one for the BAPs the file sets).
 bap="$out/long_10min.bap"
 awk -v total="$frames" '
   /^#/ { next }
@@ -50,3 +56,7 @@ echo "| run (72 000 frames, $(du -m "$bap" | cut -f1) MB of .bap) | peak RSS | w
 echo "|---|---|---|"
 measure "bap_encode long.bap -o long.fba" "$BIN/bap_encode" "$bap" -o "$out/long.fba" -y -q
 measure "bap_encode long.bap -o long.bba" "$BIN/bap_encode" "$bap" -o "$out/long_bap.bba" -y -q
+measure "bap_encode long.bap -o long.fba --intra-period 120" "$BIN/bap_encode" "$bap" -o "$out/long_i120.fba" --intra-period 120 -y -q
+measure "bap_encode - -o long.fba < long.bap" sh -c "'$BIN/bap_encode' - -o '$out/pipe.fba' -y -q < '$bap'"
+measure "bap_encode long.bap -o long.fba --mode dct --q 4" "$BIN/bap_encode" "$bap" -o "$out/long_dct.fba" --mode dct --q 4 -y -q
+measure "cat long.bap \| bap_encode - -o - --format bba --latency low" sh -c "cat '$bap' | '$BIN/bap_encode' - -o - --format bba --latency low -q > '$out/pipe_bap.bba'"

@@ -1,4 +1,5 @@
 // bap_encode: motion (BVH, glTF, MPEG-4 .bap) -> a BBA (.bba, .mp4) or FBA (.fba) stream.
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
                    "  bap_encode dance.bap -o dance.fba --q 2 --recon dance_recon.bap\n"
                    "  bap_encode dance.bap -o dance.mp4                # MP4 file, one FBA track (a sample per plane)\n"
                    "  cat walk.bvh | bap_encode - -o - --latency low | bba_decode - -o out.bvh");
-  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap (or an .fba stream, to .mp4); - = BVH on standard input")->required();
+  app.add_option("input", input, "motion file: .bvh, .gltf/.glb (first animation), .bap, .fap (or an .fba stream, to .mp4); - = standard input: .bap for .fba output or when it starts with a digit or #, else BVH")->required();
   app.add_option("-o,--output", output, "output stream: .bba or .mp4 (BVH / glTF input: a BBA track) or .fba or .mp4 (.bap / .fap / .fba input: an FBA track); - = standard output "
                                         "(.fba for .bap / .fap input, else .bba without its index; --format chooses)")->required();
   std::string format;
@@ -166,7 +167,16 @@ int main(int argc, char** argv) {
   settings.allocation = allocation == "lever" || (allocation.empty() && targeted) ? scene::BbaAllocation::kLever : scene::BbaAllocation::kUniform;
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
-  const std::string in_ext = IsStdio(input) ? "bvh" : Extension(input);
+  // "-": BVH, or .bap text when an .fba stream is asked for or the first byte is a digit or
+  // '#' (a .bap header or comment; a BVH file starts with HIERARCHY)
+  auto stdin_format = [&]() -> std::string {
+    if ((!IsStdio(output) && Extension(output) == "fba") || format == "fba") return "bap";
+    const int c = std::fgetc(stdin);
+    if (c == EOF) return "bvh";
+    std::ungetc(c, stdin);
+    return std::isdigit(c) || c == '#' ? "bap" : "bvh";
+  };
+  const std::string in_ext = IsStdio(input) ? stdin_format() : Extension(input);
   const bool bap_input = in_ext == "bap" || in_ext == "fap";
   const std::string out_ext = !IsStdio(output) ? Extension(output) : !format.empty() ? format : bap_input ? "fba" : "bba";
   // an FBA stream: .fba output, or .mp4 from .bap / .fap / .fba (an FBA track)
@@ -234,7 +244,15 @@ int main(int argc, char** argv) {
     fba.dct = mode == "dct";
     fba.outputs = &plan;
     if (in_ext != "bap") return ReportError(kTool, MakeError(ErrorCode::kInvalidArgument, output + ": an .fba stream is encoded from a .bap file"));
-    const int rc = out_ext == "fba" || out_ext == "mp4" ? RunBapToFba(fba) : out_ext == "bba" ? RunBapToBba(fba, settings) : -1;
+    codec::BbaMuxerOptions bap_mux;
+    bap_mux.write_index = !IsStdio(output);
+    bap_mux.repeat_model = repeat_model;
+    // .bap -> .bba frame by frame when nothing needs the whole clip (fba_jobs.hpp)
+    const bool bap_stream = out_ext == "bba" && BapStreamEncodable(fba, settings);
+    const int rc = out_ext == "fba" || out_ext == "mp4" ? RunBapToFba(fba)
+                   : bap_stream                       ? RunBapStreamToBba(fba, settings, bap_mux)
+                   : out_ext == "bba"                 ? RunBapToBba(fba, settings)
+                                                      : -1;
     if (rc >= 0) return rc == kExitOk ? plan.Commit(kTool) : rc;
   }
   if (out_ext != "bba" && out_ext != "mp4") {

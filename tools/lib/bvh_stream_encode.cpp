@@ -18,19 +18,15 @@ constexpr size_t kFlushBytes = 1 << 20;  // output written in pieces of about 1 
 
 // One pass over the BVH source: `header` once the hierarchy and the MOTION header are read,
 // then every frame (clamped when asked) handed to `frame`.
-struct BvhPassEnd {
-  int decimals = 4;
-  std::vector<std::string> warnings;
-};
-
-Result<BvhPassEnd> ReadPass(const BvhStreamEncodeJob& job, const std::function<Status(const scene::BvhReader&)>& header,
-                            const std::function<Status(size_t, const scene::Pose&)>& frame) {
+Result<MotionPassEnd> ReadPass(const BvhStreamEncodeJob& job, const std::function<Status(const MotionStreamHead&)>& header,
+                               const std::function<Status(size_t, const scene::Pose&)>& frame) {
+  if (job.source) return job.source(header, frame);
   const bool stdio = IsStdio(job.input);
   std::FILE* in = stdio ? stdin : std::fopen(job.input.c_str(), "rb");
   if (!in) return MakeError(ErrorCode::kIo, job.input + ": cannot open: " + std::strerror(errno));
-  auto run = [&]() -> Result<BvhPassEnd> {
+  auto run = [&]() -> Result<MotionPassEnd> {
     BS_ASSIGN_OR_RETURN(scene::BvhReader reader, scene::BvhReader::Open(in, stdio ? "standard input" : job.input));
-    BS_RETURN_IF_ERROR(header(reader));
+    BS_RETURN_IF_ERROR(header(MotionStreamHead{reader.skeleton(), reader.frame_time(), reader.declared_frames()}));
     scene::Motion one;  // --clamp-joints works on motions: one frame at a time
     one.frames.resize(1);
     for (size_t f = 0;; ++f) {
@@ -42,9 +38,9 @@ Result<BvhPassEnd> ReadPass(const BvhStreamEncodeJob& job, const std::function<S
       }
       BS_RETURN_IF_ERROR(frame(f, one.frames[0]));
     }
-    return BvhPassEnd{reader.decimals(), reader.warnings()};
+    return MotionPassEnd{reader.decimals(), reader.warnings()};
   };
-  Result<BvhPassEnd> end = run();
+  Result<MotionPassEnd> end = run();
   if (!stdio) std::fclose(in);
   return end;
 }
@@ -56,9 +52,9 @@ Result<BvhHead> ReadBvhHierarchy(const std::string& path) {
   job.input = path;
   BvhHead head;
   bool stopped = false;
-  auto stop = [&](const scene::BvhReader& reader) -> Status {
-    head.skeleton = reader.skeleton();
-    head.declared_frames = reader.declared_frames();
+  auto stop = [&](const MotionStreamHead& reader) -> Status {
+    head.skeleton = reader.skeleton;
+    head.declared_frames = reader.declared_frames;
     stopped = true;
     return MakeError(ErrorCode::kInvalidArgument, "stopped after the header");  // the rows are not needed
   };
@@ -81,13 +77,13 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
   auto done = [&](size_t work) {
     if (job.progress) job.progress->Update(static_cast<long>(work));
   };
-  auto no_header = [](const scene::BvhReader&) { return Status::Ok(); };
+  auto no_header = [](const MotionStreamHead&) { return Status::Ok(); };
   auto no_frame = [](size_t, const scene::Pose&) { return Status::Ok(); };
 
   // Q = 0: the steps are the source precision, known after a first pass
   int decimals = 6;
   if (settings.quant == 0) {
-    BS_ASSIGN_OR_RETURN(const BvhPassEnd precision, ReadPass(uncounted, no_header, no_frame));
+    BS_ASSIGN_OR_RETURN(const MotionPassEnd precision, ReadPass(uncounted, no_header, no_frame));
     decimals = precision.decimals;
   }
   codec::BbaEncoderOptions encoder_options;
@@ -97,21 +93,21 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
   codec::BbaFrameMask mask;
   size_t n = 0;
   double frame_time = 0.0;
-  auto make_header = [&](const scene::BvhReader& reader) -> Status {
-    if (reader.declared_frames() == 0) return MakeError(ErrorCode::kParse, source + ": the motion has no frames to encode");
-    auto h = scene::MakeBbaHeader(reader.skeleton(), reader.frame_time(), decimals, settings);
+  auto make_header = [&](const MotionStreamHead& reader) -> Status {
+    if (reader.declared_frames == 0) return MakeError(ErrorCode::kParse, source + ": the motion has no frames to encode");
+    auto h = scene::MakeBbaHeader(reader.skeleton, reader.frame_time, decimals, settings);
     if (!h.ok()) return MakeError(h.error().code, source + ": " + h.error().message);
     header = *h;
-    mask = scene::AnimatedMask(reader.skeleton());
-    n = reader.declared_frames();
-    frame_time = reader.frame_time();
+    mask = scene::AnimatedMask(reader.skeleton);
+    n = reader.declared_frames;
+    frame_time = reader.frame_time;
     return Status::Ok();
   };
   // pass 1 (whole-clip ranges): every frame scanned, the ranges into the header
   if (!settings.live) {
     BS_RETURN_IF_ERROR(ReadPass(
         uncounted,
-        [&](const scene::BvhReader& reader) -> Status {
+        [&](const MotionStreamHead& reader) -> Status {
           BS_RETURN_IF_ERROR(make_header(reader));
           return encoder.BeginScan(header);
         },
@@ -135,6 +131,7 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
   std::vector<codec::BbaAccessUnit> units;
   codec::BbaDecodedFrame decoded;
   size_t decoded_frames = 0;
+  size_t pushed = 0;  // frames read in the coding pass
   bool wrote = false;
   const bool live_stdout = IsStdio(job.output) && settings.live;
   auto flush = [&](bool last) -> Status {
@@ -176,18 +173,18 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
     return flush(false);
   };
   BS_ASSIGN_OR_RETURN(
-      const BvhPassEnd end,
+      const MotionPassEnd end,
       ReadPass(
           job,
-          [&](const scene::BvhReader& reader) -> Status {
+          [&](const MotionStreamHead& reader) -> Status {
             if (settings.live) {
               BS_RETURN_IF_ERROR(make_header(reader));
               BS_RETURN_IF_ERROR(encoder.Start(header));
-            } else if (reader.declared_frames() != n) {
+            } else if (reader.declared_frames != n) {
               return MakeError(ErrorCode::kIo, source + ": the file changed while it was read");
             }
             header = encoder.header();
-            skeleton = reader.skeleton();
+            skeleton = reader.skeleton;
             meter = std::make_unique<scene::MotionErrorMeter>(skeleton);
             codec::BbaModelChunk model{codec::BbaModelType::kSkeleton, scene::SerializeSkeleton(skeleton)};
             BS_ASSIGN_OR_RETURN(model_skeleton, scene::SkeletonOfBbaModel(model.type, model.bytes.data(), model.bytes.size()));
@@ -196,6 +193,7 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
             return muxer.Start(header, model, &out);
           },
           [&](size_t f, const scene::Pose& pose) -> Status {
+            pushed = f + 1;
             pending.emplace_back(static_cast<uint32_t>(f), pose);
             BS_RETURN_IF_ERROR(encoder.PushFrame(scene::BbaSourceFrameOf(mask, pose, static_cast<uint32_t>(f)), &units));
             done(n + f + 1);
@@ -205,10 +203,11 @@ Result<BbaEncodeReport> EncodeBvhStream(const BvhStreamEncodeJob& job) {
   BS_RETURN_IF_ERROR(send());
   decoder.Flush();
   BS_RETURN_IF_ERROR(receive());
-  if (decoded_frames != n) {
+  if (decoded_frames != pushed) {
     return MakeError(ErrorCode::kCorrupt, "internal: the decoder returned " + std::to_string(decoded_frames) + " frames for " +
-                                              std::to_string(n));
+                                              std::to_string(pushed));
   }
+  n = pushed;
   BS_RETURN_IF_ERROR(muxer.Finish(&out));
   BS_RETURN_IF_ERROR(flush(true));
 

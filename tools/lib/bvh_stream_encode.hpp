@@ -14,7 +14,9 @@
 // (the others use the whole-clip path, EncodeClipToBba).
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "bba_jobs.hpp"
 #include "bonestream/codec/bba_container.hpp"
@@ -22,6 +24,22 @@
 #include "output_plan.hpp"
 
 namespace bonestream::tools {
+
+// What a pass over a motion source reports: its head (before the first frame) and, at the
+// end, the source precision and its warnings.
+struct MotionStreamHead {
+  scene::Skeleton skeleton;
+  double frame_time = 0;
+  size_t declared_frames = 0;
+};
+struct MotionPassEnd {
+  int decimals = 4;
+  std::vector<std::string> warnings;
+};
+// One pass over a motion read frame by frame (called once per pass the encode needs):
+// `head` once, then `frame` for every frame, numbered from 0.
+using MotionPass = std::function<Result<MotionPassEnd>(const std::function<Status(const MotionStreamHead&)>& head,
+                                                       const std::function<Status(size_t, const scene::Pose&)>& frame)>;
 
 struct BvhStreamEncodeJob {
   std::string input;   // a .bvh file, or "-" (standard input: live, Q > 0 only)
@@ -32,6 +50,7 @@ struct BvhStreamEncodeJob {
   size_t* clamped = nullptr;                  // bone-frames clamped (with clamp)
   OutputPlan* outputs = nullptr;
   Progress* progress = nullptr;  // told the work done out of 3 x frames
+  MotionPass source = nullptr;   // another frame source (BapMotionPass); empty: the BVH `input`
 };
 
 // Whether the job can run on this path: BVH input, no key-frame selection (it needs the

@@ -6,10 +6,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/file_io.hpp"
+#include "bonestream/codec/fba_stream_encoder.hpp"
+#include "bvh_stream_encode.hpp"
 #include "bonestream/codec/mp4_demuxer.hpp"
 #include "bonestream/scene/bvh.hpp"
 #include "bonestream/scene/hanim_body.hpp"
@@ -36,12 +42,47 @@ codec::BapText ToText(const std::vector<codec::BapFrame>& frames, double fps, co
 }
 
 Result<codec::BapText> ReadSource(const std::string& path, bool strict, std::vector<std::string>* warnings) {
-  BS_ASSIGN_OR_RETURN(codec::BapText t, codec::ReadBapFile(path, {.strict = strict}, warnings));
+  codec::BapText t;
+  if (IsStdio(path)) {
+    const std::string text{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
+    BS_ASSIGN_OR_RETURN(t, codec::ParseBapText(text, "standard input", {.strict = strict}, warnings));
+  } else {
+    BS_ASSIGN_OR_RETURN(t, codec::ReadBapFile(path, {.strict = strict}, warnings));
+  }
   if (t.frames.empty()) return MakeError(ErrorCode::kParse, path + ": no frame left to encode");
   return t;
 }
 
 }  // namespace
+
+nlohmann::json FbaStatsJson(const FbaEncodeOptions& o, size_t frames, double fps, double duration_s, size_t bytes, double kbps,
+                            const BapError& error, size_t dropped, const codec::FbaEncodeStats& s) {
+  return {{"frames", frames},
+          {"fps", fps},
+          {"duration_s", duration_s},
+          {"bytes", bytes},
+          {"kbps", kbps},
+          {"max_err", error.max_err},
+          {"mean_err", error.mean_err},
+          {"mse", error.mse},
+          {"error_unit", "BAP units (1e-5 rad; 1e-3 model unit for BAPs 181-183)"},
+          {"q", o.quant},
+          {"bqp_table", o.standard_bqp ? "standard" : "active"},
+          {"union_mask", o.union_mask},
+          {"mode", o.dct ? "dct" : "predictive"},
+          {"dct_segments", s.dct_segments},
+          {"dropped_frames", static_cast<int>(dropped)},
+          {"planes", s.planes},
+          {"intra_frames", s.intra_frames},
+          {"intra_mask_change", s.intra_mask_change},
+          {"intra_forced_range", s.intra_forced_range},
+          {"intra_rewind_guard", s.intra_rewind_guard},
+          {"placeholder_frames", s.placeholder_frames},
+          {"plane_start_codes", s.plane_start_codes},
+          {"explicit_last_skip", s.explicit_last_skip},
+          {"rewind_hazards_left", s.rewind_hazards_left},
+          {"bits", s.bits}};
+}
 
 BapError CompareBaps(const std::vector<codec::BapFrame>& source, const std::vector<codec::BapFrame>& recon) {
   BapError e;
@@ -91,32 +132,8 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
   r.duration_s = Duration(r.source.frames, r.source.header.fps);
   const size_t bytes = r.encoded.bytes.size();
   r.kbps = r.duration_s > 0 ? static_cast<double>(bytes) * 8.0 / r.duration_s / 1000.0 : 0.0;
-  const codec::FbaEncodeStats& s = r.encoded.stats;
-  r.stats = {{"frames", r.source.frames.size()},
-             {"fps", r.source.header.fps},
-             {"duration_s", r.duration_s},
-             {"bytes", bytes},
-             {"kbps", r.kbps},
-             {"max_err", r.error.max_err},
-             {"mean_err", r.error.mean_err},
-             {"mse", r.error.mse},
-             {"error_unit", "BAP units (1e-5 rad; 1e-3 model unit for BAPs 181-183)"},
-             {"q", o.quant},
-             {"bqp_table", o.standard_bqp ? "standard" : "active"},
-             {"union_mask", o.union_mask},
-             {"mode", o.dct ? "dct" : "predictive"},
-             {"dct_segments", s.dct_segments},
-             {"dropped_frames", static_cast<int>(r.warnings.size())},
-             {"planes", s.planes},
-             {"intra_frames", s.intra_frames},
-             {"intra_mask_change", s.intra_mask_change},
-             {"intra_forced_range", s.intra_forced_range},
-             {"intra_rewind_guard", s.intra_rewind_guard},
-             {"placeholder_frames", s.placeholder_frames},
-             {"plane_start_codes", s.plane_start_codes},
-             {"explicit_last_skip", s.explicit_last_skip},
-             {"rewind_hazards_left", s.rewind_hazards_left},
-             {"bits", s.bits}};
+  r.stats = FbaStatsJson(o, r.source.frames.size(), r.source.header.fps, r.duration_s, bytes, r.kbps, r.error, r.warnings.size(),
+                         r.encoded.stats);
   return r;
 }
 
@@ -128,15 +145,112 @@ Status WriteFbaOutput(const FbaEncodeOptions& o, const std::vector<uint8_t>& fba
   return WriteOutput(o.outputs, o.output, *mp4);
 }
 
+namespace {
+// The .bap source read frame by frame: a file, or standard input ("-").
+struct BapSource {
+  std::ifstream file;
+  std::istream* in = nullptr;
+  std::string name;
+};
+Status OpenBapSource(const std::string& path, BapSource* s) {
+  if (IsStdio(path)) {
+    s->in = &std::cin;
+    s->name = "standard input";
+    return Status::Ok();
+  }
+  s->file.open(path, std::ios::binary);
+  if (!s->file) return MakeError(ErrorCode::kIo, path + ": cannot open: " + std::strerror(errno));
+  s->in = &s->file;
+  s->name = path;
+  return Status::Ok();
+}
+
+// --union-mask: the OR of every frame's mask, from a first pass over the file.
+Result<std::array<uint8_t, codec::kNumBaps>> UnionMask(const FbaEncodeOptions& o) {
+  if (IsStdio(o.input)) {
+    return MakeError(ErrorCode::kInvalidArgument, "--union-mask needs the mask of the whole clip before the first frame is coded: "
+                                                  "give a .bap file (read twice), not standard input");
+  }
+  BapSource src;
+  BS_RETURN_IF_ERROR(OpenBapSource(o.input, &src));
+  codec::BapTextReader reader(src.in, src.name, {.strict = o.strict}, nullptr);
+  BS_RETURN_IF_ERROR(reader.ReadHeader());
+  std::array<uint8_t, codec::kNumBaps> all{};
+  codec::BapFrame f;
+  for (;;) {
+    BS_ASSIGN_OR_RETURN(const bool more, reader.Next(&f));
+    if (!more) break;
+    for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<uint8_t>(all[k] | f.mask[k]);
+  }
+  return all;
+}
+}  // namespace
+
+Result<FbaStreamEncodeResult> EncodeBapStreamToFba(const FbaEncodeOptions& o, std::vector<codec::BapFrame>* recon) {
+  FbaStreamEncodeResult r;
+  std::array<uint8_t, codec::kNumBaps> all{};
+  if (o.union_mask) {
+    BS_ASSIGN_OR_RETURN(all, UnionMask(o));
+  }
+  BapSource src;
+  BS_RETURN_IF_ERROR(OpenBapSource(o.input, &src));
+  codec::BapTextReader reader(src.in, src.name, {.strict = o.strict}, &r.warnings);
+  BS_RETURN_IF_ERROR(reader.ReadHeader());
+  const double fps = reader.header().fps;
+  codec::FbaEncodeOptions eo;
+  eo.quant = o.quant;
+  eo.intra_period = o.intra_period;
+  eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
+  eo.union_mask = o.union_mask;
+  eo.dct = o.dct;
+  codec::FbaStreamEncoder encoder(eo);
+  auto encode_error = [&](const Error& e) {
+    std::string msg = src.name + ": " + e.message;
+    // the way out of a range error (issue 10): coarser steps, or the BBA stream's escapes
+    if (e.code == ErrorCode::kOutOfRange)
+      msg += "; a larger --q (coarser steps) brings the value into range, or encode to .bba, whose escapes carry any value";
+    return MakeError(e.code, msg);
+  };
+  if (Status st = encoder.Start(fps, &all); !st.ok()) return encode_error(st.error());
+  codec::BapFrame f;
+  size_t frames = 0;
+  int last = -1;
+  for (;;) {
+    BS_ASSIGN_OR_RETURN(const bool more, reader.Next(&f));
+    if (!more) break;
+    if (Status st = encoder.PushFrame(f, &r.bytes, recon); !st.ok()) return encode_error(st.error());
+    ++frames;
+    last = f.number;
+  }
+  if (src.in->bad()) return MakeError(ErrorCode::kIo, src.name + ": read failed");
+  if (frames == 0) return MakeError(ErrorCode::kParse, src.name + ": no frame left to encode");
+  if (Status st = encoder.Finish(&r.bytes, recon); !st.ok()) return encode_error(st.error());
+  const codec::FbaEncodeError& e = encoder.error();
+  r.error.max_err = e.max_err;
+  r.error.values = static_cast<long>(e.values);
+  if (e.values > 0) {
+    r.error.mean_err = e.sum_err / static_cast<double>(e.values);
+    r.error.mse = e.sum_sq_err / static_cast<double>(e.values);
+  }
+  r.frames = frames;
+  r.fps = fps;
+  r.encoded_stats = encoder.stats();
+  r.duration_s = fps > 0 ? static_cast<double>(last + 1) / fps : 0;
+  r.kbps = r.duration_s > 0 ? static_cast<double>(r.bytes.size()) * 8.0 / r.duration_s / 1000.0 : 0.0;
+  r.stats = FbaStatsJson(o, r.frames, fps, r.duration_s, r.bytes.size(), r.kbps, r.error, r.warnings.size(), r.encoded_stats);
+  return r;
+}
+
 int RunBapToFba(const FbaEncodeOptions& o) {
   const char* tool = o.tool.c_str();
-  auto r = EncodeBapToFba(o);
+  std::vector<codec::BapFrame> recon;  // --recon only (the reconstruction of the whole clip)
+  auto r = EncodeBapStreamToFba(o, o.recon.empty() ? nullptr : &recon);
   if (!r.ok()) return ReportError(tool, r.error());
   for (const std::string& w : r->warnings) Warn(tool, w);
-  Status st = WriteFbaOutput(o, r->encoded.bytes);
+  Status st = WriteFbaOutput(o, r->bytes);
   if (!st.ok()) return ReportError(tool, st.error());
   if (!o.recon.empty()) {
-    st = WriteOutput(o.outputs, o.recon, codec::FormatBapText(ToText(r->encoded.recon, r->source.header.fps, Stem(o.recon))));
+    st = WriteOutput(o.outputs, o.recon, codec::FormatBapText(ToText(recon, r->fps, Stem(o.recon))));
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!o.stats.empty()) {
@@ -144,8 +258,8 @@ int RunBapToFba(const FbaEncodeOptions& o) {
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!Quiet()) std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps, %d intra; max error %.0f, mean %.2f (BAP units)\n",
-               tool, r->source.frames.size(), o.output.c_str(), r->encoded.bytes.size(), r->kbps, r->source.header.fps,
-               r->encoded.stats.intra_frames, r->error.max_err, r->error.mean_err);
+               tool, r->frames, o.output.c_str(), r->bytes.size(), r->kbps, r->fps, r->encoded_stats.intra_frames,
+               r->error.max_err, r->error.mean_err);
   return kExitOk;
 }
 
@@ -269,6 +383,110 @@ Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vect
   return clip;
 }
 
+namespace {
+void MarkAnimatedFrame(const scene::HanimBody& body, const codec::BapFrame& f, scene::Skeleton* skeleton) {
+  for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
+    const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
+    if (f.has(n) && s.bone >= 0) {
+      auto& m = skeleton->bones[static_cast<size_t>(s.bone)].animated;
+      m = static_cast<codec::BoneMask>(m | (1u << s.component));
+    }
+  }
+}
+}  // namespace
+
+bool BapStreamEncodable(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
+  if (settings.keyframe_tolerance > 0 || settings.embed_model || !o.recon.empty()) return false;
+  return !IsStdio(o.input) || (settings.live && settings.quant > 0);
+}
+
+Result<MotionPass> BapMotionPass(const std::string& path, bool strict) {
+  const scene::HanimBody body = scene::MakeDefaultHanimBody();
+  scene::Skeleton skeleton = body.skeleton;
+  size_t frames = 0;  // motion frames (a .bap numbers its frames; a gap holds the pose)
+  for (auto& b : skeleton.bones) b.animated = 0;
+  if (IsStdio(path)) {
+    // one pass only: every component a BAP drives is animated (the encoder drops what does not move)
+    codec::BapFrame all;
+    for (int n = 1; n <= codec::kNumStandardBaps; ++n) all.set(n, 0);
+    MarkAnimatedFrame(body, all, &skeleton);
+  } else {
+    BapSource src;  // first pass: the BAPs the clip sets, and its length
+    BS_RETURN_IF_ERROR(OpenBapSource(path, &src));
+    codec::BapTextReader reader(src.in, src.name, {.strict = strict}, nullptr);
+    BS_RETURN_IF_ERROR(reader.ReadHeader());
+    codec::BapFrame f;
+    for (;;) {
+      BS_ASSIGN_OR_RETURN(const bool more, reader.Next(&f));
+      if (!more) break;
+      MarkAnimatedFrame(body, f, &skeleton);
+      frames = static_cast<size_t>(f.number) + 1;
+    }
+    if (frames == 0) return MakeError(ErrorCode::kParse, path + ": no frame left to encode");
+  }
+  return MotionPass([=](const std::function<Status(const MotionStreamHead&)>& head,
+                        const std::function<Status(size_t, const scene::Pose&)>& frame) -> Result<MotionPassEnd> {
+    MotionPassEnd end;
+    end.decimals = 5;  // 1e-5 rad
+    BapSource src;
+    BS_RETURN_IF_ERROR(OpenBapSource(path, &src));
+    codec::BapTextReader reader(src.in, src.name, {.strict = strict}, &end.warnings);
+    BS_RETURN_IF_ERROR(reader.ReadHeader());
+    const double fps = reader.header().fps;
+    const size_t declared = frames > 0 ? frames : static_cast<size_t>(std::max(reader.header().declared_frames, 1));
+    BS_RETURN_IF_ERROR(head(MotionStreamHead{skeleton, fps > 0 ? 1.0 / fps : 1.0 / 25.0, declared}));
+    scene::Pose pose = scene::RestPose(body.skeleton);  // scene::BapSequenceToMotion, frame by frame
+    size_t next = 0;
+    codec::BapFrame f;
+    for (;;) {
+      BS_ASSIGN_OR_RETURN(const bool more, reader.Next(&f));
+      if (!more) break;
+      for (; next < static_cast<size_t>(f.number); ++next) BS_RETURN_IF_ERROR(frame(next, pose));
+      pose = scene::BapFrameToPose(body, f, pose);
+      BS_RETURN_IF_ERROR(frame(next++, pose));
+    }
+    if (src.in->bad()) return MakeError(ErrorCode::kIo, src.name + ": read failed");
+    if (next == 0) return MakeError(ErrorCode::kParse, src.name + ": no frame left to encode");
+    return end;
+  });
+}
+
+namespace {
+Status WriteBbaStats(const FbaEncodeOptions& o, const BbaEncodeReport& report, int quant) {
+  return WriteJson(o.stats, {{"frames", report.frames},
+                             {"fps", report.fps},
+                             {"duration_s", report.duration_s},
+                             {"bytes", report.bytes},
+                             {"kbps", report.kbps},
+                             {"max_err", report.error.max_err},
+                             {"mean_err", report.error.mean_err},
+                             {"err_pct_height", report.error.err_pct_height},
+                             {"mse", report.error.mse},
+                             {"error_unit", "model units (joint positions, metres)"},
+                             {"q", quant}},
+                   o.outputs);
+}
+}  // namespace
+
+int RunBapStreamToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings, const codec::BbaMuxerOptions& mux) {
+  const char* tool = o.tool.c_str();
+  auto source = BapMotionPass(o.input, o.strict);
+  if (!source.ok()) return ReportError(tool, source.error());
+  BvhStreamEncodeJob job{.input = o.input, .output = o.output, .settings = settings, .mux = mux};
+  job.source = *source;
+  job.outputs = o.outputs;
+  auto report = EncodeBvhStream(job);
+  if (!report.ok()) return ReportError(tool, report.error());
+  for (const std::string& w : report->warnings) Warn(tool, w);
+  if (!o.stats.empty()) {
+    if (Status st = WriteBbaStats(o, *report, settings.quant); !st.ok()) return ReportError(tool, st.error());
+  }
+  if (!Quiet()) std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max joint error %.4g m, mean %.4g m\n", tool,
+               report->frames, o.output.c_str(), report->bytes, report->kbps, report->fps, report->error.max_err,
+               report->error.mean_err);
+  return kExitOk;
+}
+
 int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
   const char* tool = o.tool.c_str();
   std::vector<std::string> warnings;
@@ -291,18 +509,7 @@ int RunBapToBba(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!o.stats.empty()) {
-    st = WriteJson(o.stats, {{"frames", report->frames},
-                             {"fps", report->fps},
-                             {"duration_s", report->duration_s},
-                             {"bytes", report->bytes},
-                             {"kbps", report->kbps},
-                             {"max_err", report->error.max_err},
-                             {"mean_err", report->error.mean_err},
-                             {"err_pct_height", report->error.err_pct_height},
-                             {"mse", report->error.mse},
-                             {"error_unit", "model units (joint positions, metres)"},
-                             {"q", settings.quant}},
-                   o.outputs);
+    st = WriteBbaStats(o, *report, settings.quant);
     if (!st.ok()) return ReportError(tool, st.error());
   }
   if (!Quiet()) std::fprintf(stderr, "%s: %zu frames -> %s: %zu bytes, %.2f kbit/s at %.4g fps; max joint error %.4g m, mean %.4g m\n", tool,

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "bba_jobs.hpp"
+#include "bvh_stream_encode.hpp"
+#include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bap_text.hpp"
 #include "bonestream/codec/fba_stream.hpp"
 #include "bonestream/codec/mp4_muxer.hpp"
@@ -60,6 +62,28 @@ Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& options);
 // The .bap source as a skeletal clip of the default H-Anim body (what .bap -> .bba encodes).
 Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vector<std::string>* warnings);
 
+// The stats JSON of a .bap -> .fba encode (bap_encode --stats).
+nlohmann::json FbaStatsJson(const FbaEncodeOptions& o, size_t frames, double fps, double duration_s, size_t bytes, double kbps,
+                            const BapError& error, size_t dropped, const codec::FbaEncodeStats& s);
+
+// .bap -> .fba frame by frame (what bap_encode runs): the .bap file, or standard input
+// ("-"), read with codec::BapTextReader into codec::FbaStreamEncoder. Memory: the encoder's
+// (one intra run, SPEC-FBA §5.5) plus the output stream; `recon` (optional) gets the whole
+// reconstruction. --union-mask reads a file twice (the union first) and refuses "-".
+// The same bytes, stats and errors as EncodeBapToFba, which reads the clip whole.
+struct FbaStreamEncodeResult {
+  std::vector<uint8_t> bytes;
+  std::vector<std::string> warnings;
+  size_t frames = 0;
+  double fps = 0;
+  BapError error;
+  double duration_s = 0;
+  double kbps = 0;
+  codec::FbaEncodeStats encoded_stats;
+  nlohmann::json stats;
+};
+Result<FbaStreamEncodeResult> EncodeBapStreamToFba(const FbaEncodeOptions& options, std::vector<codec::BapFrame>* recon);
+
 int RunBapToFba(const FbaEncodeOptions& options);
 
 // An FBA stream's body animation as a clip of the default H-Anim body (sb_pose --stream on
@@ -80,8 +104,19 @@ struct FapEncodeResult {
 };
 Result<FapEncodeResult> EncodeFapToFba(const FbaEncodeOptions& options);
 int RunFapToFba(const FbaEncodeOptions& options);
-// Uses `settings` for the BBA encoder (quant etc. are taken from there).
+// Uses `settings` for the BBA encoder (quant etc. are taken from there). The whole clip in
+// memory (what --keyframe-tolerance, --recon and a whole-clip encode of standard input need).
 int RunBapToBba(const FbaEncodeOptions& options, const BbaEncodeSettings& settings);
+
+// .bap -> .bba frame by frame: the .bap as a motion source of the default H-Anim body
+// (BAP values -> joint rotations, scene::BapFrameToPose; a gap holds the pose) feeding the
+// BBA streaming encoder the way BVH input does (bvh_stream_encode.hpp): a file is read
+// once for the BAPs it sets (the animated components) and its length, then as the encode
+// needs (two passes for whole-clip ranges); standard input only live (--latency, Q > 0),
+// with every component a BAP drives marked animated. Same bytes as RunBapToBba for a file.
+bool BapStreamEncodable(const FbaEncodeOptions& options, const BbaEncodeSettings& settings);
+Result<MotionPass> BapMotionPass(const std::string& path, bool strict);
+int RunBapStreamToBba(const FbaEncodeOptions& options, const BbaEncodeSettings& settings, const codec::BbaMuxerOptions& mux);
 
 struct FbaDecodeOptions {
   std::string tool = "bba_decode";

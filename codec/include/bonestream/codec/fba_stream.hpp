@@ -82,6 +82,8 @@ class FbaEncoder {
   explicit FbaEncoder(FbaEncodeOptions options = {}) : options_(options) {}
   // Frames must have increasing numbers; missing numbers become skip_frames. Errors: no
   // frames, bad options, a value that the syntax cannot carry at this quant (kOutOfRange).
+  // BAP-only streams are coded by FbaStreamEncoder (fba_stream_encoder.hpp), every frame
+  // pushed: the same bytes as a frame-by-frame encode.
   Result<FbaEncoded> Encode(const BapSequence& sequence) const;
   // FAP-only stream (fba_object_mask 1), fps from the sequence unless options.frame_rate.
   Result<FbaEncoded> Encode(const FapSequence& face) const;
@@ -92,6 +94,7 @@ class FbaEncoder {
 
  private:
   Result<FbaEncoded> EncodeAny(const FapSequence* face, const BapSequence* body) const;
+  Result<FbaEncoded> EncodeBody(const BapSequence& body) const;
   FbaEncodeOptions options_;
 };
 
