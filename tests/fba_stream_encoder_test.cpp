@@ -7,6 +7,8 @@
 // the same way; the streaming .bap -> .bba equals the whole-clip one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -145,6 +147,41 @@ TEST(FbaStreamEncoder, EveryRealBapFileRoundTrips) {
     }
   }
   EXPECT_GE(coded, 3 * 30);
+}
+
+// The 14-bit rewind guard, run by run (SPEC-FBA §5.5): a clip whose P plane's segment ends in
+// a zero run that the look-ahead would continue to 22 inside the next P plane (found by a
+// deterministic search: trial 82590 of this generator). The run is cut there: that frame is
+// coded intra, no hazard is left, and the stream decodes to the reconstruction.
+TEST(FbaStreamEncoder, RewindGuardCutsTheRun) {
+  std::mt19937 rng(7);
+  for (int t = 0; t <= 82590; ++t) {
+    codec::BapSequence s;
+    s.fps = 10;
+    const int nb = 1 + static_cast<int>(rng() % 3);
+    const int b[3] = {1 + static_cast<int>(rng() % 186), 1 + static_cast<int>(rng() % 186), 1 + static_cast<int>(rng() % 186)};
+    int v[3] = {0, 0, 0};
+    const int nf = 4 + static_cast<int>(rng() % 30);
+    for (int f = 0; f < nf; ++f) {
+      codec::BapFrame fr;
+      fr.number = f;
+      for (int i = 0; i < nb; ++i) {
+        fr.set(b[i], v[i]);
+        v[i] += (rng() % 2 ? 1 : -1) * static_cast<int>(rng() % 3000);
+        v[i] = std::clamp(v[i], -300000, 300000);
+      }
+      s.frames.push_back(fr);
+    }
+    codec::FbaEncodeOptions o;
+    o.quant = static_cast<int>(rng() % 4) + 1;
+    if (t < 82590) continue;
+    const Pushed p = Push(o, s.frames, s.fps);
+    EXPECT_EQ(p.stats.intra_rewind_guard, 1);
+    EXPECT_EQ(p.stats.intra_frames, 2);  // the first frame and the one the guard forced
+    EXPECT_EQ(p.stats.rewind_hazards_left, 0);
+    ExpectDecodesToRecon(p);
+    EXPECT_EQ(p.error.max_err, tools::CompareBaps(s.frames, p.recon).max_err);
+  }
 }
 
 TEST(FbaStreamEncoder, RejectsFramesOutOfOrderAndFinishWithoutFrames) {
