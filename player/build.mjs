@@ -1,5 +1,5 @@
 // Bundles the player: node build.mjs WASM_DIST_DIR OUT_DIR -> OUT_DIR/{index.html, main.js,
-// decoder_worker.js, chunk-*.js / mqtt_source-*.js, bonestream_core.wasm} and OUT_DIR/embed/ (examples/embed.html + the WASM files). The WASM wrapper (WASM_DIST_DIR/bonestream.mjs,
+// decoder_worker.js, chunk-*.js / mqtt_source-*.js / mp4_track-*.js, bonestream_core.wasm} and OUT_DIR/embed/ (examples/embed.html + the WASM files). The WASM wrapper (WASM_DIST_DIR/bonestream.mjs,
 // made by wasm/build.sh) is bundled into the worker; the .wasm sits beside it.
 import { build } from 'esbuild';
 import { copyFileSync, mkdirSync } from 'node:fs';
@@ -17,7 +17,7 @@ await build({
   entryPoints: [join(here, 'src/main.js'), join(here, 'src/decoder_worker.js')],
   bundle: true,
   format: 'esm',
-  splitting: true,  // npm mqtt goes into a chunk the worker imports for live sources only
+  splitting: true,  // npm mqtt and npm mp4box go into chunks the worker imports for live / MP4 sources only
   target: 'es2020',
   outdir: out,
   alias: { 'bonestream-wasm': join(dist, 'bonestream.mjs') },

@@ -2,11 +2,15 @@
 // (stream_source.js), decodes it as bytes arrive and posts frames to the page. It keeps the
 // stream's bytes, so a seek (the page asks for a frame it does not hold) restarts the
 // decoder at the intra unit at or before that frame (the index record) and decodes forward.
-// An MP4 / DASH source has no in-place reset in the demuxer (bonestream.h BS_DEMUX_MP4): a seek
-// there decodes again from the first byte and posts the frames from the target on.
-// An .fba stream — or an MP4 / DASH source whose track is an FBA track (the demuxer's track
-// kind) — is posed on the default H-Anim body (hanim_body.js): its header lists the
-// body's joints as stream bones, each frame the 16 values per joint of its held BAP values.
+// An MP4 / DASH source is demuxed here with mp4box.js (mp4_track.js): a BBA track's header
+// (its DecoderSpecificInfo) and model (its meta item) open the decoder (bs.openBbaTrack), and
+// its samples go to it as access units (pushUnit, frame numbers from the sample times). The
+// worker keeps the samples (frame, sync, bytes): a seek there starts at the sync sample at or
+// before the target and decodes forward.
+// An .fba stream — or an MP4 / DASH source whose track is an FBA track (SPEC-FBA.md §10: its
+// DSI, the samples, the end code as one fba_object) — is posed on the default H-Anim body
+// (hanim_body.js): its header lists the body's joints as stream bones, each frame the 16
+// values per joint of its held BAP values.
 // A live source (mqtt:// or ws:// + topic, mqtt_source.js) decodes units as they arrive; it
 // keeps no bytes, so a seek there only shows frames the page still holds. Its frames carry
 // joinGap (SPEC.md §11.3 item 4: held after a late join, up to the next intra unit).
@@ -29,6 +33,8 @@ let generation = 0;  // of the page's last seek: frames decoded after it carry i
 let skeletonRead = false;  // the MODEL record's skeleton (type 1) posted to the page
 let fba = null;      // .fba: { body, frames: [values per frame number] }
 let liveReceiver = null;  // live: the LiveReceiver (its counts: join gap apart from losses)
+let mp4Units = null;      // MP4 / DASH BBA track: [{ frame, sync, data }] of every sample, in decode order
+const FBA_END_CODE = new Uint8Array([0, 0, 1, 0xb1]);  // SPEC-FBA.md §10.3: in no sample
 const SEEK_CHUNK = 64 * 1024;
 
 function grow(chunk) {
@@ -78,7 +84,8 @@ function bapTable(n) {
 // scene/'s BapSequenceToMotion).
 function fbaFrames(decoded) {
   const out = [];
-  for (const f of decoded) {
+  for (const d of decoded) {
+    const f = fba.firstFrame ? { ...d, number: d.number + fba.firstFrame } : d;  // an MP4 FBA track joined at a later segment
     fba.bits += f.bits;
     while (fba.frames.length < f.number && fba.frames.length > 0) {
       const prev = fba.frames[fba.frames.length - 1];
@@ -93,33 +100,9 @@ function fbaFrames(decoded) {
   return out;
 }
 
-// An MP4 / DASH source: its chunks until the WASM demuxer knows the track's kind (the sample
-// entry, in the moov: at the start of a faststart or fragmented file, at the end otherwise).
-// -> { kind: 'bba' | 'fba' | null (not known: the BBA path reports what is wrong), chunks }
-async function sniffMp4(chunks) {
-  const held = [];
-  let size = 0, tried = 0, kind = null;
-  const iterator = chunks[Symbol.asyncIterator]();
-  for (;;) {
-    const { done, value } = await iterator.next();
-    if (!done) { held.push(value); size += value.length; }
-    if (done || size - tried >= Math.max(4096, tried)) {  // doubling: linear work for a moov at the end
-      tried = size;
-      const all = new Uint8Array(size);
-      let at = 0;
-      for (const h of held) { all.set(h, at); at += h.length; }
-      kind = bs.mp4TrackKind(all);
-      if (kind || done) break;
-    }
-  }
-  return { kind, chunks: (async function* () { yield* held; for (;;) { const { done, value } = await iterator.next(); if (done) return; yield value; } })() };
-}
-
-async function openFbaStream(chunks, total, options = {}) {
-  fba = { body: makeHanimBody(bapTable), frames: [], held: new Int32Array(NUM_STANDARD_BAPS + 1), bits: 0 };
-  stream = bs.openFba(options);
+function fbaHeader(total) {
   let headerSent = false;
-  const header = () => {
+  return () => {
     if (headerSent) return;
     headerSent = true;
     self.postMessage({ type: 'header', total, header: {
@@ -127,6 +110,16 @@ async function openFbaStream(chunks, total, options = {}) {
       bones: fba.body.joints.map((j) => ({ id: j.id, rotationOrder: j.rotationOrder })),
       body: fba.body.joints.map((j) => ({ id: j.id, name: j.name, parent: j.parentIndex, rest: j.rest, rotationOrder: j.rotationOrder })) } });
   };
+}
+
+function openFbaDecoder() {
+  fba = { body: makeHanimBody(bapTable), frames: [], held: new Int32Array(NUM_STANDARD_BAPS + 1), bits: 0, firstFrame: null };
+  stream = bs.openFba();
+}
+
+async function openFbaStream(chunks, total) {
+  openFbaDecoder();
+  const header = fbaHeader(total);
   for await (const chunk of chunks) {
     grow(chunk);
     const frames = fbaFrames(stream.push(chunk));
@@ -140,6 +133,74 @@ async function openFbaStream(chunks, total, options = {}) {
   header();
   post(frames, generation);
   self.postMessage({ ...status(), type: 'end', truncated: false, damage: [], unitErrors: [] });
+}
+
+// MP4 / DASH (progressive, fragmented, init + media segments): mp4box.js reads the boxes
+// (mp4_track.js), the track is a BBA track (SPEC.md §12) or an FBA track (SPEC-FBA.md §10).
+async function openMp4Stream(chunks, total, name) {
+  const { Mp4Track, frameNumbers } = await import('./mp4_track.js');  // npm mp4box: a chunk of its own, loaded for MP4 / DASH only
+  let track = null, frameOf = null, fbaHeaderOut = null, firstDts = null;
+  // FBA: the decoder numbers planes from 0; + the first sample's frame (a presentation that
+  // starts at a later segment), once the first plane is decoded (the rate: its frame_rate
+  // fields, SPEC-FBA.md §10.3)
+  const fbaTrackFrames = (decoded) => {
+    if (decoded.length && firstDts !== null && fba.firstFrame === null) fba.firstFrame = frameNumbers(track, stream.frameRate)(firstDts);
+    return fbaFrames(decoded);
+  };
+  const mp4 = new Mp4Track({
+    name,
+    onTrack: (t) => {
+      track = t;
+      if (t.kind === 'fba') {
+        openFbaDecoder();
+        fbaHeaderOut = fbaHeader(total);
+        post(fbaFrames(stream.push(t.dsi)), generation);
+        return;
+      }
+      mp4Units = [];
+      stream = bs.openBbaTrack(t.header, t.model, { concealment: 'hold' });
+      frameOf = frameNumbers(t, stream.header.frameRate);
+      self.postMessage({ type: 'header', header: stream.header, total });
+      postSkeleton();
+    },
+    onSamples: (samples) => {
+      for (const x of samples) {
+        if (track.kind === 'fba') {
+          if (firstDts === null) firstDts = x.dts;
+          const frames = fbaTrackFrames(stream.push(x.data));
+          if (frames.length) fbaHeaderOut();
+          post(frames, generation);
+          continue;
+        }
+        // a seek starts at a sync sample whose unit is intra (its first bit, SPEC.md §2.2)
+        const unit = { frame: frameOf(x.dts), sync: x.sync && x.data.length > 0 && (x.data[0] & 0x80) !== 0, data: x.data };
+        if (mp4Units.length && unit.frame <= mp4Units[mp4Units.length - 1].frame)
+          throw new Error(`${name}: sample ${mp4Units.length + 1} has frame ${unit.frame} (dts ${x.dts}), not after the previous sample's ${mp4Units[mp4Units.length - 1].frame}`);
+        mp4Units.push(unit);
+        post(stream.pushUnit(unit.frame, unit.data), generation);
+      }
+    },
+  });
+  for await (const chunk of chunks) {
+    loaded += chunk.length;
+    mp4.push(chunk);
+    if (stream) self.postMessage(status());
+  }
+  const end = mp4.end();
+  complete = true;
+  const damage = end.truncated ? [`${name}: the input ends inside sample ${end.samples + 1} of the ${end.listed} the track lists (mp4box.js)`] : [];
+  if (track.kind === 'fba') {
+    const frames = fbaTrackFrames([...stream.push(FBA_END_CODE), ...stream.end()]);
+    if (fba.frames.length === 0) throw new Error(`${name}: no FBA frame in the MP4 FBA track (truncated before its first sample?)`);
+    fbaHeaderOut();
+    post(frames, generation);
+    self.postMessage({ ...status(), type: 'end', truncated: end.truncated, damage, unitErrors: [] });
+    return;
+  }
+  post(stream.flush(), generation);
+  await skeletonPosted;
+  for (const d of damage) self.postMessage({ type: 'damage', offset: loaded, size: 0, message: d });
+  self.postMessage({ ...status(), type: 'end', truncated: end.truncated, damage, unitErrors: stream.unitErrors });
 }
 
 async function openLiveStream(name, topic) {
@@ -163,13 +224,9 @@ async function open(source, name, topic) {
   if (typeof source === 'string' && isLiveUrl(name)) return openLiveStream(name, topic);
   const c = streamContainer(name);
   container = c.container;
-  let { total, chunks } = await openSource(source, name);
+  const { total, chunks } = await openSource(source, name);
   if (c.kind === 'fba') return openFbaStream(chunks, total);
-  if (c.container !== 'bba') {  // an MP4 FBA track (SPEC-FBA.md §10) plays as an .fba does
-    const sniffed = await sniffMp4(chunks);
-    chunks = sniffed.chunks;
-    if (sniffed.kind === 'fba') return openFbaStream(chunks, total, { mp4: true });
-  }
+  if (c.container !== 'bba') return openMp4Stream(chunks, total, name);
   stream = bs.openBba({ concealment: 'hold' });
   let headerSent = false;
   for await (const chunk of chunks) {
@@ -206,12 +263,21 @@ function seek(frame, seekGeneration) {
     self.postMessage({ type: 'seeked', frame, generation });
     return;
   }
-  let offset = 0, unitFrame = 0;
-  if (container === 'bba') ({ offset, unitFrame } = stream.seek(frame));
-  else {  // MP4 / DASH: from the first byte again
-    stream.close();
-    stream = bs.openBba({ concealment: 'hold' });
+  if (!stream || (container !== 'bba' && !mp4Units)) {  // nothing to decode yet (an MP4 before its moov)
+    self.postMessage({ type: 'seeked', frame, generation });
+    return;
   }
+  if (mp4Units) {  // MP4 / DASH: from the sync sample at or before `frame`
+    let k = 0;
+    for (let i = 0; i < mp4Units.length && mp4Units[i].frame <= frame; ++i) if (mp4Units[i].sync) k = i;
+    stream.seekUnits(frame);
+    self.postMessage({ type: 'seeking', frame, offset: 0, unitFrame: mp4Units.length ? mp4Units[k].frame : 0, sample: k, generation });
+    for (let i = k; i < mp4Units.length; ++i) post(stream.pushUnit(mp4Units[i].frame, mp4Units[i].data), generation, frame);
+    if (complete) post(stream.flush(), generation, frame);
+    self.postMessage({ type: 'seeked', frame, generation });
+    return;
+  }
+  const { offset, unitFrame } = stream.seek(frame);
   self.postMessage({ type: 'seeking', frame, offset, unitFrame, generation });
   for (let o = offset; o < loaded; o += SEEK_CHUNK) post(stream.push(bytes.subarray(o, Math.min(o + SEEK_CHUNK, loaded))), generation, frame);
   if (complete) post(stream.end(), generation, frame);

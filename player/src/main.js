@@ -182,7 +182,7 @@ function openStream(source, name, topic = null) {
   worker = new Worker(new URL('./decoder_worker.js', import.meta.url), { type: 'module' });
   Object.assign(player, { header: null, boneMap: null, frames: new Map(), lastFrame: -1, ended: null, error: null, time: 0,
                           shownFrame: -1, generation: 0, live: typeof source === 'string' && LIVE_URL.test(name), liveStatus: null,
-                          streamSkeleton: null, fit: null });
+                          streamSkeleton: null, fit: null, seekFrom: null });
   $('error').hidden = true;
   player.streamReady = new Promise((resolve) => (player.resolveStream = resolve));
   worker.onmessage = (e) => onWorker(e.data);
@@ -227,6 +227,8 @@ function onWorker(m) {
   } else if (m.type === 'live') {
     player.liveStatus = m.live;
     if (m.live.subscribed) player.resolveStream();  // a live stream is ready once subscribed
+  } else if (m.type === 'seeking') {  // the worker decodes again from the intra unit (sync sample) at unitFrame
+    if (m.generation === player.generation) player.seekFrom = m.unitFrame;
   } else if (m.type === 'seeked') {
     if (player.pendingSeek && m.generation === player.generation) finishSeek();
   } else if (m.type === 'error') {
@@ -460,6 +462,7 @@ window.bonestreamPlayer = {
     frameJoinGap: !!player.shownJoinGap,
     lastFrame: player.lastFrame,
     truncated: !!(player.ended && player.ended.truncated),
+    seekFrom: player.seekFrom,  // the intra unit's frame the worker's last seek decoded from (null: none yet)
     error: player.error,
     rebased: player.fit ? player.fit.rebased : 0,  // model bones whose values are rebased (another registration)
     warnings: player.fit ? player.fit.warnings : [],

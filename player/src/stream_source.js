@@ -1,16 +1,16 @@
 // Where a stream's bytes come from: a URL fetched progressively, a local File / ArrayBuffer
 // (drag and drop), or a DASH presentation (the MPD's init segment then its media segments, in
 // order). Every source is an async iterator of Uint8Array chunks plus the total size when known.
-// Containers by extension (CONTAINERS): a .bba / .fba file is its own elementary stream; an
-// .mp4 (progressive or fragmented) and the concatenation init + segments of a DASH
-// presentation go to the same WASM demuxer as a .bba (it tells them apart by the first box,
-// codec/include/bonestream/bonestream.h bs_demuxer_create). Live MQTT topics: mqtt_source.js.
+// Containers by extension (CONTAINERS): a .bba / .fba file is its own elementary stream (the
+// WASM demuxer / FBA decoder read it); an .mp4 (progressive or fragmented) and the
+// concatenation init + segments of a DASH presentation are demuxed by mp4box.js in the worker
+// (mp4_track.js). Live MQTT topics: mqtt_source.js.
 import { parseMpd } from './dash_mpd.js';
 
 export const CONTAINERS = {
   bba: { kind: 'bba', container: 'bba' },
   fba: { kind: 'fba', container: 'fba' },
-  mp4: { kind: 'bba', container: 'mp4' },  // or an FBA track: the worker asks the demuxer (decoder_worker.js sniffMp4)
+  mp4: { kind: 'bba', container: 'mp4' },  // or an FBA track: mp4box.js's track says (mp4_track.js)
   m4s: { kind: 'bba', container: 'mp4' },
   mpd: { kind: 'bba', container: 'dash' },
 };

@@ -48,7 +48,7 @@ export function readRecords(b) {
   return out;
 }
 
-function controlRecord(type, payload) {
+export function controlRecord(type, payload) {
   const head = [0xb0, 0xe0 + type, ...varint(payload.length)];
   const body = new Uint8Array(head.length + payload.length);
   body.set(head);

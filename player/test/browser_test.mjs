@@ -9,8 +9,12 @@
 // 3. the stream cut inside a unit plays up to the unit before the cut and the overlay says so;
 // 4. a screenshot is not blank (the model covers 1%..90% of the view): WORK_DIR/player.png;
 // 5. MP4 / DASH: clip.mp4 (bap_encode -o X.mp4), a fragmented one, and a DASH folder
-//    (bba_package) served here: state at t equals sb_pose --stream on the same stream; seeks
-//    in an MP4 (decoded again from its first byte) land on the frame;
+//    (bba_package) served here, demuxed by the page with mp4box.js: state at t equals
+//    sb_pose --stream on the same stream; seeks in an MP4 land on the frame, decoded from the
+//    sync sample at or before it; a moov-last MP4, an MP4 cut inside a sample (played to the
+//    last whole sample), an MP4 whose track is not a BBA track (refused, its track listed);
+// 5e. (node, first) the page's mp4_track.js on every conformance .mp4 equals the C API's MP4
+//    demuxer (frames, values, model record);
 // 5d. sb_pose --stream's rule (stream_fit.js): a model whose joints rest in another
 //    registration (animation_with_skeleton.glb through .bt and back) plays its original clip
 //    rebased, bones and skin equal to sb_pose's; an unnamed, scaled skeleton record is refused
@@ -30,7 +34,7 @@ import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { serve } from '../serve.mjs';
-import { modelPayload, readSkeleton, replaceModel, writeSkeleton } from './bba_records.mjs';
+import { controlRecord, modelPayload, readRecords, readSkeleton, replaceModel, writeSkeleton } from './bba_records.mjs';
 const playerDir = new URL('..', import.meta.url).pathname;
 
 const [siteDir, wasmDist, binDir, workDir, modelPath, bapPath] = process.argv.slice(2).map((p) => resolve(p));
@@ -260,6 +264,45 @@ function liveHead(type, seq, extra = 0) {
   v.setBigUint64(5, 0n);
   return m;
 }
+// The page's MP4 demuxer (mp4_track.js: mp4box.js + SPEC.md §12's mapping, as the worker
+// uses it) under node on every conformance .mp4, against the C API's own MP4 demuxer in the
+// WASM build: the same frames (numbers, flags, every value), the same model record.
+async function mp4TrackCheck(streams = null) {
+  const { Mp4Track, frameNumbers } = await import(pathToFileURL(join(playerDir, 'src/mp4_track.js')).href);
+  if (!streams) {
+    const dir = join(playerDir, '..', 'conformance', 'streams');
+    const { readdirSync } = await import('node:fs');
+    streams = readdirSync(dir).filter((n) => n.endsWith('.mp4')).sort().map((n) => ({ name: `conformance ${n}`, bytes: new Uint8Array(readFileSync(join(dir, n))) }));
+  }
+  for (const { name, bytes } of streams) {
+    const fbaTrack = bs.mp4TrackKind(bytes) === 'fba';
+    const ref = fbaTrack ? bs.openFba({ mp4: true }) : bs.openBba();
+    const want = [...ref.push(bytes), ...ref.end()];
+    const wantModel = fbaTrack ? null : ref.model;
+    ref.close();
+    let got = [], s = null, frameOf = null, kind = null, model = null, track = null;
+    const t = new Mp4Track({ name, onTrack: (tr) => {
+      kind = tr.kind;
+      track = tr;
+      if (kind === 'fba') { s = bs.openFba(); got.push(...s.push(tr.dsi)); return; }
+      s = bs.openBbaTrack(tr.header, tr.model);
+      model = s.model;
+      frameOf = frameNumbers(tr, s.header.frameRate);
+    }, onSamples: (samples) => { for (const x of samples) got.push(...(kind === 'fba' ? s.push(x.data) : s.pushUnit(frameOf(x.dts), x.data))); } });
+    for (let at = 0; at < bytes.length; at += 1000) t.push(bytes.subarray(at, at + 1000));  // in chunks, as fetched
+    const end = t.end();
+    got.push(...(kind === 'fba' ? [...s.push(new Uint8Array([0, 0, 1, 0xb1])), ...s.end()] : s.flush()));
+    s.close();
+    const same = (a, b) => a.number === b.number && a.flags === b.flags &&
+      (fbaTrack ? a.baps.size === b.baps.size && [...a.baps].every(([k, v]) => b.baps.get(k) === v)
+                : a.bones.length === b.bones.length && a.bones.every((v, k) => Object.is(v, b.bones[k])));
+    const bad = got.findIndex((f, i) => !want[i] || !same(f, want[i]));
+    const sameModel = !wantModel ? !model : !!model && model.type === wantModel.type && model.bytes.length === wantModel.bytes.length && model.bytes.every((v, i) => v === wantModel.bytes[i]);
+    check(kind === (fbaTrack ? 'fba' : 'bba') && got.length === want.length && bad < 0 && sameModel && !end.truncated,
+          `mp4_track.js (mp4box.js) on ${name}: ${kind} track${track && track.emptyEdit ? ' (an empty edit)' : ''}, ${got.length} frames (${got.length ? got[0].number : '-'}..${got.length ? got[got.length - 1].number : '-'}) equal the C demuxer's ${want.length}${bad >= 0 ? ` (first difference at frame index ${bad})` : ''}, model ${wantModel ? `type ${wantModel.type}, ${wantModel.bytes.length} bytes` : 'none'}: ${sameModel ? 'the same' : 'differs'}`);
+  }
+}
+
 async function liveReceiverCheck() {
   const { LiveReceiver } = await import(pathToFileURL(join(playerDir, 'src/live_receiver.js')).href);
   run('bap_encode', [modelPath, '--intra-period', '10', '-o', join(data, 'clip_ip10.bba')]);
@@ -408,6 +451,8 @@ let refusingPage = null;  // Testwuson.glb, kept from 5c for 5d (a page less to 
 
 try {
   await liveReceiverCheck();
+  await mp4TrackCheck();
+  lap('1 (after the node checks)');
   const rest = sbPose(0);
   const size = extent(rest.joints.map((j) => j.position));
   console.log(`model size (joint extent) ${size}`);
@@ -490,6 +535,7 @@ try {
   }
 
   // 5. MP4 / DASH: the same clips in an .mp4 (progressive), a fragmented .mp4 and a DASH folder
+  lap('5 (MP4 / DASH)');
   {
     run('bap_encode', [modelPath, '-o', join(data, 'clip.mp4')]);
     run('bap_encode', [modelPath, '--intra-period', '10', '--fragment', '0.3', '-o', join(data, 'clip_frag.mp4')]);
@@ -510,17 +556,76 @@ try {
       else await page.close();
     }
     check(segments > 1, `the DASH folder has several media segments (${segments})`);
+    {  // the page's MP4 mapping (node) on a stream whose first unit is frame 10 (an empty edit,
+       // SPEC.md §12), on DASH joined at its second segment and on the MP4s above
+      const b = new Uint8Array(readFileSync(join(data, 'clip_ip10.bba')));
+      const records = readRecords(b);
+      const first = records.findIndex((r) => r.form === 0xc0 && r.offset > records.find((x) => x.form === 0xc0).offset);  // the second intra unit
+      const kept = [b.subarray(0, 12), ...records.filter((r, i) => r.form >= 0xe0 ? r.form !== 0xe2 && r.form !== 0xe3 : i >= first).map((r) => b.subarray(r.offset, r.offset + r.size))];
+      const end = records.find((r) => r.form === 0xe3), p = b.slice(end.payloadOffset, end.payloadOffset + end.payloadSize);
+      p.fill(0, 0, 8);  // no INDEX
+      writeFileSync(join(data, 'late.bba'), Buffer.concat([...kept, controlRecord(3, p)].map((x) => Buffer.from(x.buffer, x.byteOffset, x.byteLength))));
+      run('bba_package', [join(data, 'late.bba'), '-o', join(data, 'late_dash'), '--segment', '0']);
+      const dashBytes = (dir, from = 1) => {  // init.mp4, then seg-FROM.m4s, seg-FROM+1.m4s, ... (bba_package's names)
+        const parts = [readFileSync(join(data, dir, 'init.mp4'))];
+        for (let k = from; existsSync(join(data, dir, `seg-${k}.m4s`)); ++k) parts.push(readFileSync(join(data, dir, `seg-${k}.m4s`)));
+        return new Uint8Array(Buffer.concat(parts));
+      };
+      await mp4TrackCheck([{ name: 'DASH of a stream starting at frame 10 (late.bba)', bytes: dashBytes('late_dash') },
+                           { name: 'DASH joined at its second segment', bytes: dashBytes('dash', 2) },
+                           ...['clip.mp4', 'clip_frag.mp4'].map((n) => ({ name: n, bytes: new Uint8Array(readFileSync(join(data, n))) }))]);
+    }
     const page = fragPage;
+    // the intra units of the fragmented MP4 (intra period 10), from the WASM demuxer under node
+    // (the C API's MP4 reader: a second implementation beside the page's mp4box.js)
+    const intraOf = (file) => {
+      const intra = [], last = { frame: -1 };
+      const st = bs.openBba({ onEvent: (e) => { if (e.type === 'unit') { last.frame = e.frame; if (e.intra) intra.push(e.frame); } } });
+      try { st.push(new Uint8Array(readFileSync(join(data, file)))); st.end(); } catch (e) { last.error = e.message; }
+      st.close();
+      return { intra, last };
+    };
+    const fragIntra = intraOf('clip_frag.mp4').intra;
     await page.evaluate(() => window.bonestreamPlayer.setCache(8));
     for (const g of [frameCount - 2, 2, Math.floor(frameCount / 2)]) {
       await page.evaluate((t) => window.bonestreamPlayer.seek(t), g / fps);
       const s = await state(page);
-      check(s.frame === g, `clip_frag.mp4: a seek to frame ${g} (decoded again from the first byte) lands on it (got ${s.frame})`);
+      const from = Math.max(...fragIntra.filter((k) => k <= g));
+      check(s.frame === g && s.seekFrom === from,
+            `clip_frag.mp4: a seek to frame ${g} lands on it (got ${s.frame}), decoded from the sync sample at frame ${from} (the page: ${s.seekFrom})`);
       compareBones(s, sbPose(g, 'clip_frag.mp4').joints, size, `clip_frag.mp4 after the seek to frame ${g}`);
     }
+    // more MP4s through the page's mp4box.js demuxer, in the same page (bonestreamPlayer.open):
+    // moov last (mp4box.js asks for the mdat again after the moov), a file cut inside a sample,
+    // a track that is not a BBA track (its objectTypeIndication changed: refused, tracks listed)
+    run('bap_encode', [modelPath, '--no-faststart', '-o', join(data, 'clip_last.mp4')]);
+    const mp4 = readFileSync(join(data, 'clip.mp4'));
+    writeFileSync(join(data, 'clip_cut.mp4'), mp4.subarray(0, mp4.length - 60));
+    const other = Buffer.from(mp4);
+    const dcd = other.indexOf(Buffer.from([0x04]), other.indexOf('esds'));  // DecoderConfigDescriptor: tag 4, size, OTI 0x05, streamType 3 << 2 | 1
+    const oti = other.indexOf(Buffer.from([0x05, 0x0d]), dcd);
+    other[oti] = 0x06;
+    writeFileSync(join(data, 'clip_oti6.mp4'), other);
+    await page.evaluate(() => window.bonestreamPlayer.setCache(600));
+    await page.evaluate((u) => window.bonestreamPlayer.open(u), '/data/clip_last.mp4');
+    await page.evaluate((t) => window.bonestreamPlayer.seek(t), f / fps);
+    let s = await state(page);
+    check(s.frame === f && !s.error && s.lastFrame === frameCount - 1,
+          `clip_last.mp4 (moov last): at frame ${f} (got ${s.frame}, ${s.lastFrame + 1} frames${s.error ? ', error ' + s.error : ''})`);
+    compareBones(s, sbPose(f, 'clip_last.mp4').joints, size, `clip_last.mp4 (moov last) frame ${f}`);
+    const cut = intraOf('clip_cut.mp4');
+    await page.evaluate((u) => window.bonestreamPlayer.open(u), '/data/clip_cut.mp4');
+    s = await state(page);
+    check(s.truncated && s.lastFrame === cut.last.frame && s.lastFrame < frameCount - 1 && /stream truncated/.test(s.overlay),
+          `clip.mp4 cut 60 bytes before its end: plays to frame ${s.lastFrame}, the last whole sample's (the C demuxer: ${cut.last.frame}, "${cut.last.error}"), overlay says truncated (${s.truncated})`);
+    await page.evaluate((u) => window.bonestreamPlayer.open(u), '/data/clip_oti6.mp4');
+    s = await state(page);
+    check(/no BBA track/.test(s.error || '') && /track 1: handler sdsm, sample entry mp4s, streamType 0x03, objectTypeIndication 0x06/.test(s.error || ''),
+          `an MP4 whose track has objectTypeIndication 6 is refused, its track listed: "${s.error}"`);
     await page.close();
   }
 
+  lap('5b (.sbm)');
   // 5b. a stream whose model record is a Skin&Bones .sbm (bap_encode --embed-model): the page
   // says to convert it natively; sb_convert's .glb of it plays the stream as sb_pose poses it
   {

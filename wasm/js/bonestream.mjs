@@ -11,6 +11,10 @@
 //   s.seek(frame) -> the byte offset to push from (the intra unit at or before `frame`)
 //   s.sample(frameTime) -> a frame between the last two received (interpolated)
 //   s.close()
+// A demuxer of the caller's own (an MP4 track read with mp4box.js, SPEC.md §12):
+//   const t = bs.openBbaTrack(headerBytes, { type, bytes });  // header + model: t.header, t.model
+//   for (const f of t.pushUnit(frameNumber, sampleBytes)) draw(f);   t.flush()
+//   t.seekUnits(frame): then push the units from the intra unit at or before `frame`
 import createBonestreamCore from './bonestream_core.mjs';
 
 export const Status = Object.freeze({ OK: 0, AGAIN: 1, END: 2 });
@@ -52,6 +56,21 @@ export class Bonestream {
   // options: { joinMidStream, concealment: 'hold' | 'extrapolate', maxExtrapolation, sampling,
   //            onEvent, unitData (unit events carry a copy of their access unit as `data`) }
   openBba(options = {}) { return new BbaStream(this, options); }
+  // A BBA stream whose records are not bytes of a .bba stream: the header (SPEC.md §4, e.g. an
+  // MP4 track's DecoderSpecificInfo after its afx_object_code) and the model (null, or
+  // { type: 1 skeleton record | 2 .sbm, bytes }: an MP4 track's model item), then access units
+  // by pushUnit(frameNumber, payload) as an MQTT unit message gives them. The two go to the
+  // demuxer as a .bba stream's first records (SPEC.md §2: preamble, HEADER, MODEL), the way a
+  // live join message does, so the header is checked and the model read as in a .bba stream.
+  // options: as openBba (concealment, ...).
+  openBbaTrack(header, model = null, options = {}) {
+    const s = new BbaStream(this, options);
+    try {
+      s.push(bbaPrefix(header, model));
+      if (!s.header) throw new BonestreamError(-4, 'BS_ERR_CORRUPT', `the BBA header did not parse${s.damage.length ? ': ' + s.damage[0].message : ''}`);
+    } catch (e) { s.close(); throw e; }
+    return s;
+  }
   // options: { standardBqp, mp4 (the bytes are an MP4 file / DASH segments with an FBA track,
   //            SPEC-FBA.md §10: demuxed here, its DSI, planes and end code sent to the decoder) }
   openFba(options = {}) { return new FbaStream(this, options); }
@@ -71,6 +90,47 @@ export class Bonestream {
     } finally { scratch.free(); }
     return kind === 0 ? 'bba' : kind === 1 ? 'fba' : null;
   }
+}
+
+// CRC-8/HITAG and CRC-16/CCITT-FALSE of SPEC.md §2.2.
+function crc8(bytes) {
+  let c = 0xff;
+  for (const b of bytes) { c ^= b; for (let k = 0; k < 8; ++k) c = c & 0x80 ? ((c << 1) ^ 0x1d) & 0xff : (c << 1) & 0xff; }
+  return c;
+}
+function crc16(bytes) {
+  let c = 0xffff;
+  for (const b of bytes) { c ^= b << 8; for (let k = 0; k < 8; ++k) c = c & 0x8000 ? ((c << 1) ^ 0x1021) & 0xffff : (c << 1) & 0xffff; }
+  return c;
+}
+// A control record (SPEC.md §2.2: lead 0xB0, form 0xE0 + type, varint length, payload, CRC).
+function controlRecord(type, payload) {
+  if (payload.length > 1 << 24) throw new BonestreamError(-7, 'BS_ERR_LIMIT', `a record payload of ${payload.length} bytes (at most 2^24)`);
+  const head = [0xb0, 0xe0 + type];
+  let n = payload.length;
+  do { head.push((n & 0x7f) | (n >= 0x80 ? 0x80 : 0)); n = Math.floor(n / 128); } while (n > 0);
+  const body = new Uint8Array(head.length + payload.length);
+  body.set(head);
+  body.set(payload, head.length);
+  const out = new Uint8Array(body.length + (body.length <= 30 ? 1 : 2));
+  out.set(body);
+  if (body.length <= 30) out[body.length] = crc8(body);
+  else { const c = crc16(body); out[body.length] = c >> 8; out[body.length + 1] = c & 0xff; }
+  return out;
+}
+// preamble (magic, version 3, reserved), HEADER, MODEL when there is one.
+function bbaPrefix(header, model) {
+  const parts = [new Uint8Array([0x89, 0x42, 0x42, 0x41, 0x0d, 0x0a, 0x1a, 0x0a, 3, 0, 0, 0]), controlRecord(0, header)];
+  if (model) {
+    const payload = new Uint8Array(1 + model.bytes.length);
+    payload[0] = model.type;
+    payload.set(model.bytes, 1);
+    parts.push(controlRecord(1, payload));
+  }
+  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
+  let at = 0;
+  for (const p of parts) { out.set(p, at); at += p.length; }
+  return out;
 }
 
 // Scratch memory of the module: a few words for out-parameters.
@@ -306,6 +366,14 @@ export class BbaStream {
     if (this.decoder) this.check(c._bs_bba_decoder_seek(this.decoder, frame), () => 'bs_bba_decoder_seek');
     this.ended = false;
     return { offset, unitFrame };
+  }
+
+  // Prepares a seek to `frame` for a stream whose units the caller sends (openBbaTrack +
+  // pushUnit): the caller then sends the units from the intra unit at or before `frame`;
+  // frames before `frame` are not output after it.
+  seekUnits(frame) {
+    if (this.decoder) this.check(this.core._bs_bba_decoder_seek(this.decoder, frame), () => 'bs_bba_decoder_seek');
+    this.ended = false;
   }
 
   // The pose at `frameTime` (frames, fractional) between the last two frames received.
