@@ -9,7 +9,7 @@ skip() { echo "player_browser_test: SKIP: $*"; exit 77; }
 command -v node >/dev/null || skip "node not found (Debian package nodejs)"
 chromium="${BONESTREAM_CHROMIUM:-/usr/bin/chromium}"
 [ -x "$chromium" ] || skip "$chromium not found (Debian package chromium; make deps installs it)"
-[ -d "$src/player/node_modules/playwright-core" ] && [ -d "$src/player/node_modules/three" ] && [ -d "$src/player/node_modules/mqtt" ] ||
+[ -d "$src/player/node_modules/playwright-core" ] && [ -d "$src/player/node_modules/three" ] && [ -d "$src/player/node_modules/mqtt" ] && [ -d "$src/player/node_modules/mp4box" ] ||
   skip "player/node_modules is missing (npm ci in player/; make deps runs it)"
 model="$src/../shared/data/gltf/Testwuson.glb"
 [ -f "$model" ] || skip "$model not found (the shared data folder)"
