@@ -265,6 +265,36 @@ TEST(RateSearch, FindsTheBoundaryOfAKnownFunction) {
   EXPECT_FALSE(job.Validate().ok());
 }
 
+TEST(RateSearch, ALaterCandidateWhoseBoundaryIsOutsideTheBracketGetsTheWholeInterval) {
+  // Two candidates (prediction order 1, then 2): order 1's error is 0.01 * scale (boundary 5),
+  // order 2's 0.001 * scale (boundary 50, log2 50 - log2 5 = 3.3 far beyond the bracket of
+  // +-32 grid steps of 20 / 2^20). Order 2 is searched in the bracket first; its far end meets
+  // the target, so the whole interval is searched: 21 + (1 + 21) evaluations, scale 50.
+  scene::BbaRateSearchJob job;
+  job.target.max_error = 0.05;
+  job.target.search_key_frames = false;
+  job.iterations = 20;
+  job.evaluate = [](const scene::BbaEncodeSettings& s) -> Result<scene::BbaRatePoint> {
+    const double k = s.prediction_order == 1 ? 0.01 : 0.001;
+    return scene::BbaRatePoint{100.0 / (1.0 + std::log2(1.0 + s.step_scale)), k * s.step_scale};
+  };
+  auto r = job.Run();
+  ASSERT_TRUE(r.ok()) << r.error().ToString();
+  EXPECT_EQ(r->settings.prediction_order, 2);
+  EXPECT_NEAR(r->settings.step_scale, 50.0, 50.0 * 1e-4);
+  EXPECT_LE(r->point.max_error, 0.05);
+  EXPECT_EQ(r->evaluations, 21u + 22u);
+  // the same boundary for both (order 2 no better): order 2 stays in the bracket, 1 + 1 + 6
+  job.evaluate = [](const scene::BbaEncodeSettings& s) -> Result<scene::BbaRatePoint> {
+    return scene::BbaRatePoint{100.0 / (1.0 + std::log2(1.0 + s.step_scale)), 0.01 * s.step_scale};
+  };
+  r = job.Run();
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->settings.prediction_order, 1);
+  EXPECT_NEAR(r->settings.step_scale, 5.0, 5.0 * 1e-4);
+  EXPECT_EQ(r->evaluations, 21u + 8u);
+}
+
 TEST(RateSearch, LeverAllocationIsCheaperAtTheSameErrorOnCmu) {
   auto clip = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
   ASSERT_TRUE(clip.ok()) << clip.error().ToString();
@@ -338,23 +368,27 @@ TEST(RateSearch, IntraRefreshAndBoneRefinementOnAModel) {
   ASSERT_TRUE(plain.ok()) << plain.error().ToString();
   EXPECT_EQ(plain->settings.intra_period, -1);
   EXPECT_EQ(plain->evaluations, 21u);
-  // intra refresh: 1 + ceil(3000 * 0.98 / 2) = 1471 frames, capped at 4 s = 120; one more bisection
+  // intra refresh: 1 + ceil(3000 * 0.98 / 2) = 1471 frames, capped at 4 s = 120; one more
+  // search, in the bracket of +-32 grid steps (grid 20 / 2^20) around the best scale: its far
+  // end (scale 5 * 2^(32 grid) > 5: error over 0.05) measured first, then 1 + 6 halvings
   job.intra_refresh = {.enabled = true, .frame_rate = 30, .max_seconds = 4, .intra_share = 0.02};
   auto refreshed = job.Run();
   ASSERT_TRUE(refreshed.ok());
   EXPECT_EQ(refreshed->settings.intra_period, 120);
-  EXPECT_EQ(refreshed->evaluations, 42u);
+  EXPECT_EQ(refreshed->evaluations, 21u + 8u);
+  // the bracket reaches the same grid resolution: the scale within one grid step of 5
+  EXPECT_NEAR(std::log2(refreshed->settings.step_scale), std::log2(5.0), 20.0 / std::exp2(20));
   EXPECT_LT(refreshed->point.kbps, plain->point.kbps);
   EXPECT_LE(refreshed->point.max_error, 0.05);
   // refinement: bone 0 costs error (rejected: the scale sits at the target), bone 1 is free
-  // (taken once per pass); 2 passes x 2 bones of tries
+  // (taken once per pass); pass 1 tries both bones, pass 2 only bone 1 (taken in pass 1)
   job.refine_bones = {0, 1};
   job.bone_count = 3;
   job.refine_passes = 2;
   auto refined = job.Run();
   ASSERT_TRUE(refined.ok());
   EXPECT_EQ(refined->settings.bone_step_shift_delta, (std::vector<int>{0, 2, 0}));
-  EXPECT_EQ(refined->evaluations, 46u);
+  EXPECT_EQ(refined->evaluations, 29u + 2u + 1u);
   EXPECT_NEAR(refined->point.kbps, refreshed->point.kbps * 0.99 * 0.99, 1e-9);
   EXPECT_LE(refined->point.max_error, 0.05);
   // a bone beyond the count is refused
@@ -428,4 +462,111 @@ TEST(RateSearch, ParseMaxError) {
   EXPECT_EQ(*tools::ParseMaxError("0.25", 10), 0.25);
   EXPECT_EQ(*tools::ParseMaxError("5%", 10), 0.5);
   for (const char* bad : {"", "%", "abc", "-1", "0", "1e999", "2%%"}) EXPECT_FALSE(tools::ParseMaxError(bad, 10).ok()) << bad;
+}
+
+namespace {
+
+// One root bone animated in x: its joint position is (x, 0, 0).
+scene::Skeleton OneTranslatedBone() {
+  scene::Skeleton s;
+  scene::Bone b;
+  b.id = 0;
+  b.animated = BoneMask{1u << kTx};
+  s.bones.push_back(b);
+  return s;
+}
+
+scene::Motion XMotion(const std::vector<double>& xs) {
+  scene::Motion m;
+  for (double x : xs) {
+    scene::Pose p(1);
+    p[0].fill(0.0);
+    p[0][kTx] = x;
+    m.frames.push_back(p);
+  }
+  return m;
+}
+
+// The worst joint error over every frame when only `keys` are kept from `keys_from` and the
+// rest are interpolated linearly (x only), worked out here without the library's FK.
+double WorstXError(const scene::Motion& truth, const scene::Motion& keys_from, const std::vector<size_t>& keys) {
+  double worst = 0.0;
+  for (size_t k = 0; k + 1 < keys.size(); ++k) {
+    const size_t a = keys[k], b = keys[k + 1];
+    for (size_t f = a; f <= b; ++f) {
+      const double t = static_cast<double>(f - a) / static_cast<double>(b - a);
+      const double x = keys_from.frames[a][0][kTx] * (1 - t) + keys_from.frames[b][0][kTx] * t;
+      worst = std::max(worst, std::abs(x - truth.frames[f][0][kTx]));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(KeyFrames, FewestSkipsAFrameWhoseQuantizedPoseIsBeyondTheTolerance) {
+  // Source x = 0 1 2 2 2 (a kink at frame 2); decoded frame 2 is off by 0.8 > tolerance 0.6.
+  // Greedy from 0: (0, 3) fails (frame 2 interpolates to 1.33), so frame 2 becomes a key and
+  // the stream's error is 0.8. Fewest: frame 2 is not a key when a path around it exists:
+  // 0, 1, 3, 4 (frame 2 interpolated between 1 and 3: 1.5, error 0.5).
+  const scene::Skeleton s = OneTranslatedBone();
+  const scene::Motion truth = XMotion({0, 1, 2, 2, 2});
+  const scene::Motion decoded = XMotion({0, 1, 2.8, 2, 2});
+  const auto greedy = scene::SelectKeyFrames(s, truth, decoded, 0.6, 16, scene::KeyFrameSelection::kGreedy);
+  const auto fewest = scene::SelectKeyFrames(s, truth, decoded, 0.6, 16, scene::KeyFrameSelection::kFewest);
+  EXPECT_EQ(greedy, (std::vector<size_t>{0, 2, 4}));
+  EXPECT_NEAR(WorstXError(truth, decoded, greedy), 0.8, 1e-12);
+  EXPECT_EQ(fewest, (std::vector<size_t>{0, 1, 3, 4}));
+  EXPECT_NEAR(WorstXError(truth, decoded, fewest), 0.5, 1e-12);
+}
+
+TEST(KeyFrames, FewestNeverKeepsMoreThanGreedyOnTheSource) {
+  // On the source motion every frame's own pose is exact, so the greedy chain is one of the
+  // paths the dynamic programming chooses from: at every tolerance it keeps no more frames,
+  // and its gaps (checked here by hand-coded interpolation) meet the tolerance and the
+  // maximum gap. The motion has ramps, a plateau and a drop.
+  const scene::Skeleton s = OneTranslatedBone();
+  const scene::Motion m = XMotion({0, 1, 2, 3, 3, 3, 3, 3, 0, 0, 0, 0.5, 1, 1.5, 2});
+  for (double tol : {0.05, 0.3, 1.0, 2.0}) {
+    const auto greedy = scene::SelectKeyFrames(s, m, tol, 8, scene::KeyFrameSelection::kGreedy);
+    const auto fewest = scene::SelectKeyFrames(s, m, tol, 8, scene::KeyFrameSelection::kFewest);
+    EXPECT_LE(fewest.size(), greedy.size()) << tol;
+    EXPECT_LE(WorstXError(m, m, fewest), tol + 1e-12) << tol;
+    EXPECT_EQ(fewest.front(), 0u);
+    EXPECT_EQ(fewest.back(), m.frames.size() - 1);
+    for (size_t k = 1; k < fewest.size(); ++k) EXPECT_LE(fewest[k] - fewest[k - 1], 8u);
+  }
+}
+
+TEST(KeyFrames, FewestOnTheDecodedCmuMotionNeverCostsMoreThanGreedy) {
+  // Real data (CMU 01_01, 30 fps, 240 frames), a coarse lever stream: key frames chosen on
+  // the decoded motion with the stream's own quantization error as the tolerance. The
+  // dynamic programming keeps no more frames and no more bytes than greedy, and the real
+  // decoder's output is within the tolerance (the project's error metric, DESIGN.md §4).
+  auto clip = tools::LoadSkeletalClip(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.error().ToString();
+  scene::Motion every4;
+  every4.frame_time = 4 * clip->motion.frame_time;
+  for (size_t f = 0; f < clip->motion.frames.size() && every4.frames.size() < 240; f += 4) every4.frames.push_back(clip->motion.frames[f]);
+  clip->motion = every4;
+  tools::BbaEncodeSettings s;
+  s.quant = 1;
+  s.step_scale = 16;
+  s.allocation = scene::BbaAllocation::kLever;
+  auto dense = tools::EncodeClipToBba(*clip, s);
+  ASSERT_TRUE(dense.ok()) << dense.error().ToString();
+  for (double factor : {1.0, 2.0}) {
+    const double tolerance = factor * dense->error.max_err;
+    s.keyframe_tolerance = tolerance;
+    s.keyframes_on_decoded = true;
+    s.keyframe_selection = scene::KeyFrameSelection::kGreedy;
+    auto greedy = tools::EncodeClipToBba(*clip, s);
+    s.keyframe_selection = scene::KeyFrameSelection::kFewest;
+    auto fewest = tools::EncodeClipToBba(*clip, s);
+    ASSERT_TRUE(greedy.ok() && fewest.ok());
+    EXPECT_LT(fewest->key_frames, 240u);
+    EXPECT_LE(fewest->key_frames, greedy->key_frames) << factor;
+    EXPECT_LE(fewest->bytes, greedy->bytes) << factor;
+    EXPECT_LE(fewest->error.max_err, tolerance) << factor;
+  }
 }

@@ -63,6 +63,7 @@ TEST_F(ExitCodes, EveryParseErrorClassIsTwo) {
   Expect("bap_encode " + kBvh + out + " --intra-period 1e11", 2, "--intra-period");
   Expect("bap_encode " + kBvh + out + " --intra-period auto4", 2, "--intra-period");      // a number or auto
   Expect("bap_encode " + kBvh + out + " --max-intra-seconds 8", 2, "--max-intra-seconds");  // only with auto
+  Expect("bap_encode " + kBvh + out + " --keyframe-selection best", 2, "--keyframe-selection");  // greedy or fewest
   Expect("bap_encode " + kBvh, 2, "--output");                           // required option missing
   Expect("bap_encode " + kBvh + out + " --bogus", 2, "--bogus");         // unknown option
   Expect("bap_encode " + kBvh + out + " --q", 2, "--q");                 // option without its value
@@ -110,6 +111,7 @@ TEST_F(ExitCodes, OptionsThatWouldDoNothingAreRefused) {
   Expect("bap_encode " + kBvh + " -o " + bba + " --strict", 2, "--strict");
   Expect("bap_encode " + kBap + " -o " + fba + " --embed-model", 2, "--embed-model");
   Expect("bap_encode " + kBap + " -o " + fba + " --keyframe-tolerance 0.01", 2, "--keyframe-tolerance");
+  Expect("bap_encode " + kBap + " -o " + fba + " --keyframe-selection fewest", 2, "--keyframe-selection");
   Expect("bap_encode " + kBap + " -o " + fba + " --prediction-order 2", 2, "--prediction-order");
   Expect("bap_encode " + kBap + " -o " + bba + " --union-mask", 2, "--union-mask");
   Expect("bap_encode " + kBvh + " -o " + bba + " --rotation-step 0", 2, "--rotation-step");

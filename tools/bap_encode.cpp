@@ -112,6 +112,11 @@ int main(int argc, char** argv) {
   auto* tol_opt = app.add_option("--keyframe-tolerance", settings.keyframe_tolerance,
                                  "drop frames whose interpolation stays within E model units of every joint position (.bba)")
                       ->check(CLI::NonNegativeNumber);
+  std::string keyframe_selection;
+  auto* selection_opt = app.add_option("--keyframe-selection", keyframe_selection,
+                                       ".bba key frames: greedy (from each key the farthest that fits) or fewest (the fewest keys, dynamic "
+                                       "programming). Default: fewest with --max-error/--bitrate, else greedy")
+                            ->check(CLI::IsMember({"greedy", "fewest"}));
   auto* order_opt = app.add_option("--prediction-order", settings.prediction_order, "1: previous frame, 2: linear extrapolation (.bba)")
                         ->check(CLI::Range(1, 2));
   app.add_option("--mode", mode, "coding mode: predictive or dct")->check(CLI::IsMember({"predictive", "dct"}));
@@ -163,6 +168,9 @@ int main(int argc, char** argv) {
     }
     settings.intra_period = static_cast<int>(v);
   }
+  settings.keyframe_selection = keyframe_selection == "fewest" || (keyframe_selection.empty() && targeted)
+                                    ? scene::KeyFrameSelection::kFewest
+                                    : scene::KeyFrameSelection::kGreedy;
   settings.allocation = allocation == "lever" || (allocation.empty() && targeted) ? scene::BbaAllocation::kLever : scene::BbaAllocation::kUniform;
   settings.live = !latency.empty();
   settings.latency = latency == "low" ? codec::BbaLatency::kLow : codec::BbaLatency::kNormal;
@@ -181,7 +189,7 @@ int main(int argc, char** argv) {
                  "only a glTF input carries a skinned model and only .bba / .mp4 carry a model");
   for (auto* o : {fragment_opt, faststart_opt}) rules.OnlyWith(o, out_ext == "mp4", "it is an option of the .mp4 writer");
   rules.OnlyWith(faststart_opt, fragment_opt->count() == 0, "a fragmented file always has its moov first");
-  for (auto* o : {tol_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, !fba_out, "the .fba (FBA) encoder has no such setting");
+  for (auto* o : {tol_opt, selection_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, !fba_out, "the .fba (FBA) encoder has no such setting");
   rules.OnlyWith(coder_opt, (out_ext == "bba" || out_ext == "mp4") && !fba_out && mode != "dct", "the rANS entropy coder is a profile of the predictive BBA stream");
   for (auto* o : {alloc_opt, max_error_opt, bitrate_opt})
     rules.OnlyWith(o, (out_ext == "bba" || out_ext == "mp4") && in_ext != "bap" && in_ext != "fap",

@@ -108,39 +108,109 @@ std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton) {
 }
 
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance,
-                                    size_t max_gap) {
-  return SelectKeyFrames(skeleton, motion, motion, tolerance, max_gap);
+                                    size_t max_gap, KeyFrameSelection selection) {
+  return SelectKeyFrames(skeleton, motion, motion, tolerance, max_gap, selection);
 }
 
-std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance,
-                                    size_t max_gap) {
-  const size_t n = std::min(motion.frames.size(), keys_from.frames.size());
-  std::vector<size_t> keys;
-  if (n == 0) return keys;
-  std::vector<std::vector<glm::dvec3>> truth(n);
-  for (size_t f = 0; f < n; ++f) truth[f] = JointPositions(skeleton, motion.frames[f]);
-  auto fits = [&](size_t a, size_t b) {
-    Pose pose(skeleton.bones.size());
+namespace {
+
+// Does interpolating keys_from's frames a and b (as the decoder does) keep every frame
+// strictly between them within `tolerance` of the source's joint positions `truth`?
+class GapCheck {
+ public:
+  GapCheck(const Skeleton& skeleton, const Motion& keys_from, const std::vector<std::vector<glm::dvec3>>& truth, double tolerance)
+      : skeleton_(skeleton), keys_from_(keys_from), truth_(truth), tolerance_(tolerance), pose_(skeleton.bones.size()) {}
+  bool Fits(size_t a, size_t b) {
     for (size_t f = a + 1; f < b; ++f) {
       const double t = static_cast<double>(f - a) / static_cast<double>(b - a);
-      for (size_t j = 0; j < pose.size(); ++j) {
-        pose[j] = codec::InterpolateBoneValues(keys_from.frames[a][j], keys_from.frames[b][j], t, skeleton.bones[j].rotation_order);
+      for (size_t j = 0; j < pose_.size(); ++j) {
+        pose_[j] = codec::InterpolateBoneValues(keys_from_.frames[a][j], keys_from_.frames[b][j], t, skeleton_.bones[j].rotation_order);
       }
-      const auto p = JointPositions(skeleton, pose);
+      const auto p = JointPositions(skeleton_, pose_);
       for (size_t j = 0; j < p.size(); ++j) {
-        if (glm::distance(p[j], truth[f][j]) > tolerance) return false;
+        if (glm::distance(p[j], truth_[f][j]) > tolerance_) return false;
       }
     }
     return true;
-  };
-  size_t a = 0;
-  keys.push_back(0);
-  while (a + 1 < n) {
-    size_t b = a + 1;
-    while (b + 1 < n && b + 1 - a <= max_gap && fits(a, b + 1)) ++b;
-    keys.push_back(b);
-    a = b;
   }
+
+ private:
+  const Skeleton& skeleton_;
+  const Motion& keys_from_;
+  const std::vector<std::vector<glm::dvec3>>& truth_;
+  double tolerance_;
+  Pose pose_;
+};
+
+}  // namespace
+
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance,
+                                    size_t max_gap, KeyFrameSelection selection) {
+  const size_t n = std::min(motion.frames.size(), keys_from.frames.size());
+  std::vector<size_t> keys;
+  if (n == 0) return keys;
+  max_gap = std::max<size_t>(max_gap, 1);
+  std::vector<std::vector<glm::dvec3>> truth(n);
+  for (size_t f = 0; f < n; ++f) truth[f] = JointPositions(skeleton, motion.frames[f]);
+  GapCheck check(skeleton, keys_from, truth, tolerance);
+  if (selection == KeyFrameSelection::kGreedy) {
+    size_t a = 0;
+    keys.push_back(0);
+    while (a + 1 < n) {
+      size_t b = a + 1;
+      while (b + 1 < n && b + 1 - a <= max_gap && check.Fits(a, b + 1)) ++b;
+      keys.push_back(b);
+      a = b;
+    }
+    return keys;
+  }
+  // kFewest: reach[a] = the farthest b (<= a + max_gap) such that every gap (a, b'] with
+  // b' <= b fits, found as the greedy rule finds it from a; then the fewest keys from 0 to
+  // n - 1 over those gaps (shortest path on a DAG, frames in order). The greedy chain is one
+  // of these paths, so the result never has more keys than kGreedy. A frame whose own pose
+  // in keys_from is beyond the tolerance (quantization) is not taken as a key when a path
+  // around it exists: the dropped frame is interpolated within the tolerance instead.
+  // Ties: the path whose gaps are evened out (smallest sum of squared gaps).
+  std::vector<size_t> reach(n, 0);
+  std::vector<bool> own_fits(n, true);
+  for (size_t f = 0; f < n; ++f) {
+    const auto p = JointPositions(skeleton, keys_from.frames[f]);
+    for (size_t j = 0; j < p.size() && own_fits[f]; ++j) own_fits[f] = glm::distance(p[j], truth[f][j]) <= tolerance;
+  }
+  for (size_t a = 0; a + 1 < n; ++a) {
+    size_t b = a + 1;
+    while (b + 1 < n && b + 1 - a <= max_gap && check.Fits(a, b + 1)) ++b;
+    reach[a] = b;
+  }
+  constexpr size_t kNone = static_cast<size_t>(-1);
+  auto shortest = [&](bool only_fitting) {
+    std::vector<size_t> count(n, kNone), prev(n, kNone), path;
+    std::vector<double> spread(n, 0.0);
+    count[0] = 1;
+    for (size_t a = 0; a + 1 < n; ++a) {
+      if (count[a] == kNone) continue;
+      for (size_t b = a + 1; b <= reach[a]; ++b) {
+        if (only_fitting && !own_fits[b]) continue;
+        const double g = static_cast<double>(b - a);
+        const size_t c = count[a] + 1;
+        const double sp = spread[a] + g * g;
+        if (count[b] == kNone || c < count[b] || (c == count[b] && sp < spread[b])) {
+          count[b] = c;
+          spread[b] = sp;
+          prev[b] = a;
+        }
+      }
+    }
+    if (count[n - 1] == kNone) return path;
+    for (size_t f = n - 1; f != kNone; f = prev[f]) {
+      path.push_back(f);
+      if (f == 0) break;
+    }
+    std::reverse(path.begin(), path.end());
+    return path;
+  };
+  keys = shortest(true);
+  if (keys.empty()) keys = shortest(false);  // every b in (a, a + 1] is in reach: always a path
   return keys;
 }
 

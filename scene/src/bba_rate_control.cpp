@@ -61,8 +61,9 @@ Result<BbaRateSearchResult> BbaRateSearchJob::Run() const {
     return true;
   };
 
-  // Bisection over the step scale of one candidate (every other knob as in `s0`).
-  auto bisect = [&](const BbaEncodeSettings& s0) -> Status {
+  // Bisection over the step scale of one candidate (every other knob as in `s0`) in
+  // [lo, hi] (log2 of the scale relative to the base's), `steps` halvings.
+  auto bisect_in = [&](const BbaEncodeSettings& s0, double lo, double hi, int steps) -> Status {
     BbaEncodeSettings s = s0;
     auto at = [&](double log2_scale) -> Result<BbaRatePoint> {
       s.step_scale = base.step_scale * std::exp2(log2_scale);
@@ -71,12 +72,11 @@ Result<BbaRateSearchResult> BbaRateSearchJob::Run() const {
     };
     // Feasibility grows with the scale for a rate target and shrinks for an error
     // target: bisect for the largest feasible scale (error) or the smallest (rate).
-    double lo = min_log2_scale, hi = max_log2_scale;
     BS_ASSIGN_OR_RETURN(BbaRatePoint p_lo, at(by_error ? lo : hi));
     if (!feasible(p_lo)) return Status::Ok();  // not even the finest (coarsest) steps reach it
     double good = by_error ? lo : hi;
     BbaRatePoint good_point = p_lo;
-    for (int i = 0; i < iterations; ++i) {
+    for (int i = 0; i < steps; ++i) {
       const double mid = 0.5 * (lo + hi);
       BS_ASSIGN_OR_RETURN(BbaRatePoint p, at(mid));
       if (feasible(p) == by_error) {
@@ -97,6 +97,30 @@ Result<BbaRateSearchResult> BbaRateSearchJob::Run() const {
     s.step_scale = base.step_scale * std::exp2(good);
     offer(s, good_point);
     return Status::Ok();
+  };
+  // The whole interval, `iterations` halvings: points on the grid of
+  // delta = (max - min) / 2^iterations. Once a best exists, a candidate is first searched in a
+  // bracket of +-2^m delta around the best's scale (m = min(5, iterations - 1)), which holds
+  // the same grid points: the far end (the side the target is not met at) is measured first,
+  // and only when the target is met there too does the search take the whole interval. With
+  // a boundary inside the bracket, m + 1 halvings reach the same resolution: 2 + m + 1
+  // evaluations instead of 1 + iterations (SPEC.md §7.2, "Search cost").
+  const double grid = (max_log2_scale - min_log2_scale) / std::exp2(iterations);
+  auto bisect = [&](const BbaEncodeSettings& s0) -> Status {
+    if (have_best && iterations >= 2) {
+      const int m = std::min(5, iterations - 1);
+      const double centre = std::log2(best.settings.step_scale / base.step_scale);
+      const double lo = centre - std::exp2(m) * grid, hi = centre + std::exp2(m) * grid;
+      if (lo >= min_log2_scale && hi <= max_log2_scale) {
+        BbaEncodeSettings s = s0;
+        s.step_scale = base.step_scale * std::exp2(by_error ? hi : lo);
+        ++evaluations;
+        BS_ASSIGN_OR_RETURN(BbaRatePoint far, evaluate(s));
+        offer(s, far);
+        if (!feasible(far)) return bisect_in(s0, lo, hi, m + 1);
+      }
+    }
+    return bisect_in(s0, min_log2_scale, max_log2_scale, iterations);
   };
 
   std::vector<int> orders = {base.prediction_order};
@@ -129,19 +153,22 @@ Result<BbaRateSearchResult> BbaRateSearchJob::Run() const {
     }
   }
   // Per-bone refinement by measured error: coarsen one bone more while the target holds.
+  // Pass 1 tries every listed bone; a later pass only the bones the previous pass coarsened
+  // (coarsening other bones only adds error, so a bone refused once stays refused).
   if (have_best && by_error && !refine_bones.empty()) {
-    for (int pass = 0; pass < refine_passes; ++pass) {
-      bool changed = false;
-      for (size_t b : refine_bones) {
+    std::vector<size_t> trying = refine_bones;
+    for (int pass = 0; pass < refine_passes && !trying.empty(); ++pass) {
+      std::vector<size_t> taken;
+      for (size_t b : trying) {
         BbaEncodeSettings s = best.settings;
         s.bone_step_shift_delta.resize(bone_count, 0);
         if (b >= s.bone_step_shift_delta.size() || s.bone_step_shift_delta[b] >= codec::kMaxBoneStepShift) continue;
         ++s.bone_step_shift_delta[b];
         ++evaluations;
         BS_ASSIGN_OR_RETURN(BbaRatePoint p, evaluate(s));
-        changed = offer(s, p) || changed;
+        if (offer(s, p)) taken.push_back(b);
       }
-      if (!changed) break;
+      trying = std::move(taken);
     }
   }
   best.evaluations = evaluations;

@@ -22,6 +22,12 @@ enum class BbaAllocation {
   kLever,    // rotation/scale steps coarsened per bone by its lever (header extension 2)
 };
 
+// How SelectKeyFrames chooses among the key-frame sets that meet the tolerance (SPEC.md §7.2).
+enum class KeyFrameSelection {
+  kGreedy,  // from each key, the farthest next key that fits (the §7 rule)
+  kFewest,  // the fewest keys over the same gaps (dynamic programming; never more than kGreedy)
+};
+
 struct BbaEncodeSettings {
   int quant = 1;                    // Q 0..31 (0 = lossless at the source precision)
   int intra_period = -1;            // frames; -1 = one second
@@ -40,6 +46,8 @@ struct BbaEncodeSettings {
   // every frame (keys_from of SelectKeyFrames), so that the tolerance bounds the final error
   // of the interpolated frames (quantization included); false: on the source motion.
   bool keyframes_on_decoded = false;
+  // With keyframe_tolerance > 0: how the key frames are chosen (the rate search: kFewest).
+  KeyFrameSelection keyframe_selection = KeyFrameSelection::kGreedy;
   bool embed_model = false;         // model record = the clip's .sbm model (else the skeleton)
   // Encode as a live stream (BbaEncoder::Start / PushFrame, header fixed before the first
   // frame) with this latency; false: the whole-clip encoder (ranges from every frame).
@@ -77,12 +85,14 @@ codec::BbaSourceFrame BbaSourceFrameOf(const codec::BbaFrameMask& mask, const Po
 // The frames to keep so that interpolating the others (as the decoder does) stays within
 // `tolerance` of every world joint position. Always keeps the first and last frame; no gap
 // is longer than `max_gap` frames.
-std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance, size_t max_gap);
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance, size_t max_gap,
+                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy);
 // The same with the kept frames' poses taken from `keys_from` (the decoded, quantized
 // motion, frame for frame), interpolated as the decoder does and compared with `motion` (the
 // source): the interpolated frames' error is then the decoded stream's own (SPEC.md §7.2,
 // key frames on the decoded motion).
-std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance, size_t max_gap);
+std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance, size_t max_gap,
+                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy);
 
 MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded);
 
