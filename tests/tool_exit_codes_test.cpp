@@ -112,6 +112,7 @@ TEST_F(ExitCodes, OptionsThatWouldDoNothingAreRefused) {
   Expect("bap_encode " + kBap + " -o " + fba + " --embed-model", 2, "--embed-model");
   Expect("bap_encode " + kBap + " -o " + fba + " --keyframe-tolerance 0.01", 2, "--keyframe-tolerance");
   Expect("bap_encode " + kBap + " -o " + fba + " --keyframe-selection fewest", 2, "--keyframe-selection");
+  Expect("bap_encode " + kBvh + " -o " + bba + " --keyframe-selection fewest", 2, "--keyframe-selection");  // no key frames dropped
   Expect("bap_encode " + kBap + " -o " + fba + " --prediction-order 2", 2, "--prediction-order");
   Expect("bap_encode " + kBap + " -o " + bba + " --union-mask", 2, "--union-mask");
   Expect("bap_encode " + kBvh + " -o " + bba + " --rotation-step 0", 2, "--rotation-step");

@@ -202,6 +202,8 @@ int main(int argc, char** argv) {
   rules.OnlyWith(format_opt, IsStdio(output), "it names the stream written to standard output; -o " + output + " names its own");
   rules.OnlyWith(max_intra_opt, auto_intra, "it caps --intra-period auto");
   rules.OnlyWith(refine_opt, !max_error.empty(), "it refines the steps of a --max-error search");
+  rules.OnlyWith(selection_opt, tol_opt->count() > 0 || !max_error.empty(),
+                 "it chooses the key frames of --keyframe-tolerance or of a --max-error search");
   rules.OnlyWith(intra_opt, intra_text != "auto" || ((out_ext == "bba" || out_ext == "mp4") && !bap_input && latency.empty()),
                  "auto sizes the period from a whole-clip .bba encode (.bvh / glTF input, no --latency)");
   if (!rules.ok()) return rules.exit_code();
