@@ -343,18 +343,20 @@ int RunFapToFba(const FbaEncodeOptions& o) {
 }
 
 namespace {
-// Only the components of BAPs the frames set are animated (the BBA encoder's masks).
-void MarkAnimated(const scene::HanimBody& body, const std::vector<codec::BapFrame>& frames, scene::Skeleton* skeleton) {
-  for (auto& b : skeleton->bones) b.animated = 0;
-  for (const codec::BapFrame& f : frames) {
-    for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
-      const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
-      if (f.has(n) && s.bone >= 0) {
-        auto& m = skeleton->bones[static_cast<size_t>(s.bone)].animated;
-        m = static_cast<codec::BoneMask>(m | (1u << s.component));
-      }
+// The components of the BAPs one frame sets are animated (the BBA encoder's masks).
+void MarkAnimatedFrame(const scene::HanimBody& body, const codec::BapFrame& f, scene::Skeleton* skeleton) {
+  for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
+    const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
+    if (f.has(n) && s.bone >= 0) {
+      auto& m = skeleton->bones[static_cast<size_t>(s.bone)].animated;
+      m = static_cast<codec::BoneMask>(m | (1u << s.component));
     }
   }
+}
+// Only the components of BAPs the frames set are animated.
+void MarkAnimated(const scene::HanimBody& body, const std::vector<codec::BapFrame>& frames, scene::Skeleton* skeleton) {
+  for (auto& b : skeleton->bones) b.animated = 0;
+  for (const codec::BapFrame& f : frames) MarkAnimatedFrame(body, f, skeleton);
 }
 }  // namespace
 
@@ -382,18 +384,6 @@ Result<SkeletalClip> LoadBapClip(const std::string& path, bool strict, std::vect
   if (warnings) clip.warnings = *warnings;
   return clip;
 }
-
-namespace {
-void MarkAnimatedFrame(const scene::HanimBody& body, const codec::BapFrame& f, scene::Skeleton* skeleton) {
-  for (int n = 1; n <= codec::kNumStandardBaps; ++n) {
-    const scene::BapSlot& s = body.slots[static_cast<size_t>(n)];
-    if (f.has(n) && s.bone >= 0) {
-      auto& m = skeleton->bones[static_cast<size_t>(s.bone)].animated;
-      m = static_cast<codec::BoneMask>(m | (1u << s.component));
-    }
-  }
-}
-}  // namespace
 
 bool BapStreamEncodable(const FbaEncodeOptions& o, const BbaEncodeSettings& settings) {
   if (settings.keyframe_tolerance > 0 || settings.embed_model || !o.recon.empty()) return false;
