@@ -40,11 +40,11 @@ elif [ ! -d "$JS_DIR/node_modules/gltf-validator" ] || [ ! -d "$JS_DIR/node_modu
   (cd "$JS_DIR" && npm ci --no-audit --no-fund --silent) ||
     echo "install-deps: npm ci failed (offline?): gltf_validator_test and the mp4box.js test will fail until it succeeds" >&2
 fi
-# The browser player's packages (player/package-lock.json pins three, mqtt, esbuild, playwright-core;
+# The browser player's packages (player/package-lock.json pins three, mqtt, mp4box, esbuild, playwright-core;
 # no browser is downloaded: the tests drive Debian's chromium).
 PLAYER_DIR="$(cd "$(dirname "$0")/.." && pwd)/player"
-if command -v npm >/dev/null && { [ ! -d "$PLAYER_DIR/node_modules/three" ] || [ ! -d "$PLAYER_DIR/node_modules/mqtt" ]; }; then
-  echo "install-deps: npm ci in player/ (three, mqtt, esbuild, playwright-core)" >&2
+if command -v npm >/dev/null && { [ ! -d "$PLAYER_DIR/node_modules/three" ] || [ ! -d "$PLAYER_DIR/node_modules/mqtt" ] || [ ! -d "$PLAYER_DIR/node_modules/mp4box" ]; }; then
+  echo "install-deps: npm ci in player/ (three, mqtt, mp4box, esbuild, playwright-core)" >&2
   (cd "$PLAYER_DIR" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --silent) ||
     echo "install-deps: npm ci in player/ failed (offline?): the player tests will be skipped" >&2
 fi
