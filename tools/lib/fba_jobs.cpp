@@ -107,26 +107,36 @@ BapError CompareBaps(const std::vector<codec::BapFrame>& source, const std::vect
   return e;
 }
 
-Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
-  FbaEncodeResult r;
-  BS_ASSIGN_OR_RETURN(r.source, ReadSource(o.input, o.strict, &r.warnings));
+namespace {
+// The codec's options of a tool's FBA encode (the whole-clip and the frame-by-frame path alike).
+codec::FbaEncodeOptions CodecOptions(const FbaEncodeOptions& o) {
   codec::FbaEncodeOptions eo;
   eo.quant = o.quant;
   eo.intra_period = o.intra_period;
   eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
   eo.union_mask = o.union_mask;
   eo.dct = o.dct;
+  return eo;
+}
+// An encoder error, named by its input; a range error says the way out (issue 10): coarser
+// steps, or the BBA stream's escapes.
+Error EncoderFailure(const std::string& name, const Error& e) {
+  std::string msg = name + ": " + e.message;
+  if (e.code == ErrorCode::kOutOfRange)
+    msg += "; a larger --q (coarser steps) brings the value into range, or encode to .bba, whose escapes carry any value";
+  return MakeError(e.code, msg);
+}
+}  // namespace
+
+Result<FbaEncodeResult> EncodeBapToFba(const FbaEncodeOptions& o) {
+  FbaEncodeResult r;
+  BS_ASSIGN_OR_RETURN(r.source, ReadSource(o.input, o.strict, &r.warnings));
+  const codec::FbaEncodeOptions eo = CodecOptions(o);
   // the frames move into the sequence and back (no copy of the clip)
   codec::BapSequence sequence{r.source.header.fps, std::move(r.source.frames)};
   auto enc = codec::FbaEncoder(eo).Encode(sequence);
   r.source.frames = std::move(sequence.frames);
-  if (!enc.ok()) {
-    std::string msg = o.input + ": " + enc.error().message;
-    // the way out of a range error (issue 10): coarser steps, or the BBA stream's escapes
-    if (enc.error().code == ErrorCode::kOutOfRange)
-      msg += "; a larger --q (coarser steps) brings the value into range, or encode to .bba, whose escapes carry any value";
-    return MakeError(enc.error().code, msg);
-  }
+  if (!enc.ok()) return EncoderFailure(o.input, enc.error());
   r.encoded = std::move(enc).value();
   r.error = CompareBaps(r.source.frames, r.encoded.recon);
   r.duration_s = Duration(r.source.frames, r.source.header.fps);
@@ -197,34 +207,22 @@ Result<FbaStreamEncodeResult> EncodeBapStreamToFba(const FbaEncodeOptions& o, st
   codec::BapTextReader reader(src.in, src.name, {.strict = o.strict}, &r.warnings);
   BS_RETURN_IF_ERROR(reader.ReadHeader());
   const double fps = reader.header().fps;
-  codec::FbaEncodeOptions eo;
-  eo.quant = o.quant;
-  eo.intra_period = o.intra_period;
-  eo.bqp = o.standard_bqp ? codec::BqpTable::kStandard : codec::BqpTable::kActive;
-  eo.union_mask = o.union_mask;
-  eo.dct = o.dct;
+  const codec::FbaEncodeOptions eo = CodecOptions(o);
   codec::FbaStreamEncoder encoder(eo);
-  auto encode_error = [&](const Error& e) {
-    std::string msg = src.name + ": " + e.message;
-    // the way out of a range error (issue 10): coarser steps, or the BBA stream's escapes
-    if (e.code == ErrorCode::kOutOfRange)
-      msg += "; a larger --q (coarser steps) brings the value into range, or encode to .bba, whose escapes carry any value";
-    return MakeError(e.code, msg);
-  };
-  if (Status st = encoder.Start(fps, &all); !st.ok()) return encode_error(st.error());
+  if (Status st = encoder.Start(fps, &all); !st.ok()) return EncoderFailure(src.name, st.error());
   codec::BapFrame f;
   size_t frames = 0;
   int last = -1;
   for (;;) {
     BS_ASSIGN_OR_RETURN(const bool more, reader.Next(&f));
     if (!more) break;
-    if (Status st = encoder.PushFrame(f, &r.bytes, recon); !st.ok()) return encode_error(st.error());
+    if (Status st = encoder.PushFrame(f, &r.bytes, recon); !st.ok()) return EncoderFailure(src.name, st.error());
     ++frames;
     last = f.number;
   }
   if (src.in->bad()) return MakeError(ErrorCode::kIo, src.name + ": read failed");
   if (frames == 0) return MakeError(ErrorCode::kParse, src.name + ": no frame left to encode");
-  if (Status st = encoder.Finish(&r.bytes, recon); !st.ok()) return encode_error(st.error());
+  if (Status st = encoder.Finish(&r.bytes, recon); !st.ok()) return EncoderFailure(src.name, st.error());
   const codec::FbaEncodeError& e = encoder.error();
   r.error.max_err = e.max_err;
   r.error.values = static_cast<long>(e.values);
