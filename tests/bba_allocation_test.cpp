@@ -334,6 +334,11 @@ TEST(RateSearch, AutoIntraPeriodByHand) {
   EXPECT_EQ(scene::AutoIntraPeriod(r, 100, 0), 600);
   r.intra_share = 0.5;  // 1 + ceil(1000 * 0.5 / (0.5 * 10)) = 101
   EXPECT_EQ(scene::AutoIntraPeriod(r, 1000, 10), 101);
+  // the defaults (SPEC.md §7.2): 2 %, capped at 10 s: 364 frames at 30 fps stay 300
+  const scene::BbaIntraRefresh d{.enabled = true, .frame_rate = 30};
+  EXPECT_EQ(scene::AutoIntraPeriod(d, 2000, 270), 300);
+  // 1 + ceil(2000 * 0.98 / (0.02 * 500)) = 1 + 196 = 197 frames (6.6 s: the old 4 s cap gave 120)
+  EXPECT_EQ(scene::AutoIntraPeriod(d, 2000, 500), 197);
 }
 
 // A model of a stream: N frames, one intra unit of I bits per period, predicted units of p

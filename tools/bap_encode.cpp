@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
   auto* intra_opt = app.add_option("--intra-period", intra_text,
                                    "frames between intra frames: N, -1 (one second) or auto (.bba: sized by rate, intra units at most 2 % "
                                    "of the stream, between 1 s and --max-intra-seconds). Default: auto with --max-error/--bitrate, else -1");
-  double max_intra_seconds = 4.0;
+  double max_intra_seconds = 10.0;
   auto* max_intra_opt = app.add_option("--max-intra-seconds", max_intra_seconds,
-                                       "with --intra-period auto: the longest intra period in seconds (the seek / join latency cap; default 4)")
+                                       "with --intra-period auto: the longest intra period in seconds (the seek / join latency cap; default 10)")
                             ->check(CLI::Range(1.0, 3600.0));
   bool refine_bones = true;
   auto* refine_opt = app.add_flag("--refine-bones,!--no-refine-bones", refine_bones,

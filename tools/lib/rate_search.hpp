@@ -20,7 +20,7 @@ struct RateSearchRequest {
   bool search_key_frames = true;   // false when --keyframe-tolerance was given
   bool search_prediction_order = true;  // false when --prediction-order was given
   bool auto_intra_period = false;  // size the intra period by rate (scene::BbaIntraRefresh)
-  double max_intra_seconds = 4.0;  // its cap (seek / join latency)
+  double max_intra_seconds = 10.0;  // its cap (seek / join latency)
   bool refine_bones = false;       // per-bone refinement by measured error (error target only)
 };
 

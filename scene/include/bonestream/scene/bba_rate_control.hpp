@@ -41,7 +41,7 @@ struct BbaRatePoint {
 struct BbaIntraRefresh {
   bool enabled = false;
   double frame_rate = 0.0;    // of the clip (frames per second)
-  double max_seconds = 4.0;   // >= 1
+  double max_seconds = 10.0;  // >= 1
   double intra_share = 0.02;  // in (0, 1)
 };
 
