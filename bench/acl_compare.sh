@@ -79,8 +79,10 @@ row() {
 
 row "CMU 01_01 120fps" "$cmu" acl fba
 row "CMU 01_01 120fps" "$cmu" acl rans
+row "CMU 01_01 120fps" "$cmu" acl rans1  # entropy_coder 1: explicit rANS states per unit (rans = 2, chained)
 row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% fba
 row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% rans
+row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% rans1
 row "held-out: 01_01 2nd half 120fps" "$work/01_01_2nd_half.bvh" acl fba
 row "held-out: 01_01 2nd half 30fps" "$work/01_01_2nd_half_30fps.bvh" 0.5% fba
 shopt -s nullglob

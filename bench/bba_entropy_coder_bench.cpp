@@ -38,8 +38,8 @@ const SkeletalClip* Clip(int c) {
   return (clips[c] = std::move(p)).get();
 }
 
-enum Variant { kFba = 0, kRans = 1, kDct = 2 };
-const char* kVariantNames[] = {"fba", "rans", "dct"};
+enum Variant { kFba = 0, kRans = 1, kDct = 2, kRansChained = 3 };
+const char* kVariantNames[] = {"fba", "rans", "dct", "rans-chained"};
 
 struct Coded {
   codec::BbaFile file;
@@ -59,7 +59,9 @@ const Coded& Get(int clip, Variant v, int quant, int keyframes) {
   BbaEncodeSettings s;
   s.quant = quant;
   s.mode = v == kDct ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
-  s.entropy_coder = v == kRans ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
+  s.entropy_coder = v == kRans          ? codec::BbaEntropyCoder::kRans
+                    : v == kRansChained ? codec::BbaEntropyCoder::kRansChained
+                                        : codec::BbaEntropyCoder::kFba;
   if (keyframes) s.keyframe_tolerance = 0.005 * Clip(clip)->skeleton.Height();
   auto r = EncodeClipToBba(*Clip(clip), s);
   if (!r.ok()) {
@@ -114,9 +116,11 @@ void Args(benchmark::internal::Benchmark* b) {
     for (int q : {1, 8}) {
       b->Args({clip, kFba, q, 0});
       b->Args({clip, kRans, q, 0});
+      b->Args({clip, kRansChained, q, 0});
     }
     b->Args({clip, kFba, 1, 1});
     b->Args({clip, kRans, 1, 1});
+    b->Args({clip, kRansChained, 1, 1});
     b->Args({clip, kDct, 16, 0});
   }
 }

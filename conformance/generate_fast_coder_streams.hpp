@@ -18,14 +18,38 @@ inline Status SameAsFbaCoder(BbaHeader h, const std::vector<BbaSourceFrame>& fra
   return Status::Ok();
 }
 
-inline Result<Made> FastCoderCase(BbaHeader h, const std::vector<BbaSourceFrame>& frames, std::vector<std::string> required) {
+// entropy_coder 2 (chained states): the entropy_coder-1 stream of the same frames decodes
+// to the same values and is larger (its predicted units carry 8 bytes of initial states
+// where a chained unit carries none).
+inline Status SameAsExplicitStates(BbaHeader h, const std::vector<BbaSourceFrame>& frames, const std::vector<BbaDecodedFrame>& chained,
+                                   size_t chained_bytes) {
   h.entropy_coder = BbaEntropyCoder::kRans;
+  BS_ASSIGN_OR_RETURN(auto bytes, EncodeFile(h, frames, Keep()));
+  BS_ASSIGN_OR_RETURN(auto explicit_states, DecodeAll(bytes));
+  if (explicit_states.size() != chained.size()) return MakeError(ErrorCode::kCorrupt, "the entropy_coder-1 stream has another frame count");
+  for (size_t i = 0; i < chained.size(); ++i) {
+    if (explicit_states[i].bones != chained[i].bones) {
+      return MakeError(ErrorCode::kCorrupt, "frame " + std::to_string(chained[i].frame_number) + " differs from the entropy_coder-1 stream's");
+    }
+  }
+  if (chained_bytes >= bytes.size()) return MakeError(ErrorCode::kCorrupt, "the chained stream is not smaller than the entropy_coder-1 stream");
+  return Status::Ok();
+}
+
+inline Result<Made> FastCoderCase(BbaHeader h, const std::vector<BbaSourceFrame>& frames, std::vector<std::string> required,
+                                  BbaEntropyCoder coder = BbaEntropyCoder::kRans, BbaEncoderOptions options = Keep()) {
+  h.entropy_coder = coder;
   Made m;
-  BS_ASSIGN_OR_RETURN(m.bytes, EncodeFile(h, frames, Keep()));
+  BS_ASSIGN_OR_RETURN(m.bytes, EncodeFile(h, frames, options));
   BS_ASSIGN_OR_RETURN(auto out, DecodeAll(m.bytes));
   BS_RETURN_IF_ERROR(CheckAgainstSource(h, frames, out));
   BS_RETURN_IF_ERROR(SameAsFbaCoder(h, frames, out));
-  required.push_back("entropy_coder=rans");
+  if (coder == BbaEntropyCoder::kRansChained) {
+    BS_RETURN_IF_ERROR(SameAsExplicitStates(h, frames, out, m.bytes.size()));
+    required.push_back("entropy_coder=rans-chained");
+  } else {
+    required.push_back("entropy_coder=rans");
+  }
   m.required = std::move(required);
   return m;
 }
@@ -33,8 +57,7 @@ inline Result<Made> FastCoderCase(BbaHeader h, const std::vector<BbaSourceFrame>
 // value_coding 2 (contexts per class and previous token): every value jumps at random by
 // similar amounts, so the shared class models learn fastest; one jump of 2^20 levels at
 // frame 25 takes the escape token.
-inline Result<Made> FastCoderClassContexts() {
-  BbaHeader h = MakeHeader(Ids(6), 1, 0);
+inline std::vector<BbaSourceFrame> ClassContextFrames(const BbaHeader& h) {
   std::mt19937 rng(77);
   const double step = h.QStep(kClassTranslation);
   std::vector<BbaSourceFrame> frames;
@@ -50,7 +73,12 @@ inline Result<Made> FastCoderClassContexts() {
     }
     frames.push_back(f);
   }
-  return FastCoderCase(h, frames, {"value_coding=2"});
+  return frames;
+}
+
+inline Result<Made> FastCoderClassContexts() {
+  BbaHeader h = MakeHeader(Ids(6), 1, 0);
+  return FastCoderCase(h, ClassContextFrames(h), {"value_coding=2"});
 }
 
 // value_coding 3 (one model per value): values of very different, steady statistics over a
@@ -79,8 +107,7 @@ inline Result<Made> FastCoderValueContexts() {
 
 // Prediction order 2, intra refresh every 8 frames, dropped frames (KeyFrameIndex), a mask
 // change and the mask-repeat flag, rotations and translations.
-inline Result<Made> FastCoderOrder2Keyframes() {
-  BbaHeader h = MakeHeader(Ids(3, 40), 4, 8, 2);
+inline std::vector<BbaSourceFrame> Order2KeyframeFrames(const BbaHeader& h) {
   std::vector<BbaSourceFrame> frames;
   for (uint32_t n = 0; n < 40; ++n) {
     if (n % 7 == 3 || n % 7 == 4) continue;  // gaps of 2 frames
@@ -92,7 +119,31 @@ inline Result<Made> FastCoderOrder2Keyframes() {
     }
     frames.push_back(f);
   }
-  return FastCoderCase(h, frames, {"order=2", "key_frame_index", "mask_repeat", "p_mask_explicit"});
+  return frames;
+}
+
+inline Result<Made> FastCoderOrder2Keyframes() {
+  BbaHeader h = MakeHeader(Ids(3, 40), 4, 8, 2);
+  return FastCoderCase(h, Order2KeyframeFrames(h), {"order=2", "key_frame_index", "mask_repeat", "p_mask_explicit"});
+}
+
+// entropy_coder 2 (SPEC.md §10.2): the frames of rans_order2_keyframes.bba, each intra
+// period one chain of states (intra unit explicit, every predicted unit chained, the last
+// unit of a period ending at 2^23), over 5 intra periods.
+inline Result<Made> FastCoderChained() {
+  BbaHeader h = MakeHeader(Ids(3, 40), 4, 8, 2);
+  return FastCoderCase(h, Order2KeyframeFrames(h), {"order=2", "key_frame_index", "mask_repeat", "p_mask_explicit"},
+                       BbaEntropyCoder::kRansChained);
+}
+
+// entropy_coder 2, chains cut every 4 units (the encoder option rans_chain_units): predicted
+// units with explicit states (carry_states of the unit before them 0) inside an intra period
+// of 30 frames, value_coding 2 with its escape token.
+inline Result<Made> FastCoderChainedCut() {
+  BbaHeader h = MakeHeader(Ids(6), 1, 0);
+  BbaEncoderOptions o = Keep();
+  o.rans_chain_units = 4;
+  return FastCoderCase(h, ClassContextFrames(h), {"value_coding=2"}, BbaEntropyCoder::kRansChained, o);
 }
 
 inline void AddFastCoderCases(std::vector<Case>& cases) {
@@ -101,4 +152,8 @@ inline void AddFastCoderCases(std::vector<Case>& cases) {
   cases.push_back({"rans_value_coding_3.bba", "rANS profile: value_coding 3 (one model per value), long period", FastCoderValueContexts});
   cases.push_back({"rans_order2_keyframes.bba", "rANS profile: prediction order 2, intra refresh, KeyFrameIndex gaps, mask change / repeat",
                    FastCoderOrder2Keyframes});
+  cases.push_back({"rans_chained.bba", "rANS profile, chained states (entropy_coder 2): chains through 5 intra periods, order 2, gaps",
+                   FastCoderChained});
+  cases.push_back({"rans_chained_cut.bba", "rANS profile, chained states: chains of 4 units, explicit predicted units, escape token",
+                   FastCoderChainedCut});
 }

@@ -24,6 +24,7 @@
 #include "bonestream/codec/bba_container.hpp"
 #include "bonestream/codec/bba_demuxer.hpp"
 #include "bonestream/codec/bba_stream.hpp"
+#include "bonestream/codec/bit_reader.hpp"
 #include "bonestream/codec/bit_writer.hpp"
 #include "bonestream/codec/crc32.hpp"
 #include "bonestream/codec/euler.hpp"

@@ -220,12 +220,16 @@ inline void FuzzMp4(const uint8_t* data, size_t size) {
 
 // rANS-profile units (SPEC.md §10): a .bba image (CRCs rewritten) whose predictive header is
 // switched to the rANS entropy coder, so that every unit it carries, damaged or not, goes
-// through the rANS value decoder; seeded from the conformance rANS streams.
+// through the rANS value decoder; seeded from the conformance rANS streams. A header already
+// naming a rANS coder keeps it (entropy_coder 2: chained states, §10.2); an FBA-coded one
+// becomes entropy_coder 1 or 2 by the input's length.
 inline void FuzzRansUnits(const uint8_t* data, size_t size) {
   const std::vector<uint8_t> fixed = FixBbaCrcs(data, size);
   auto file = codec::ParseBbaFile(fixed.data(), fixed.size(), "fuzz.bba");
   if (!file.ok() || file->header.mode != codec::BbaCodingMode::kPredictive) return;
-  file->header.entropy_coder = codec::BbaEntropyCoder::kRans;
+  if (!codec::IsRans(file->header.entropy_coder)) {
+    file->header.entropy_coder = size % 2 ? codec::BbaEntropyCoder::kRansChained : codec::BbaEntropyCoder::kRans;
+  }
   file->header.version = file->header.WrittenVersion();
   if (!file->header.Validate().ok()) return;
   for (const auto& u : file->units) (void)codec::InspectBbaUnit(file->header, u);

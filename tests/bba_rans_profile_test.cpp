@@ -4,6 +4,7 @@
 // coder's, and truncated / damaged units reported, never crashed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "bba_jobs.hpp"
@@ -58,6 +59,55 @@ void ExpectSameValues(const BbaEncodeSettings& s, double max_rate_ratio) {
   EXPECT_EQ(fba.error.max_err, rans.error.max_err);
   EXPECT_LT(static_cast<double>(rans.stream_bytes), max_rate_ratio * static_cast<double>(fba.stream_bytes))
       << "rANS " << rans.stream_bytes << " bytes, FBA " << fba.stream_bytes;
+  // entropy_coder 2 (chained states, SPEC.md §10.2): the same levels, hence the same values;
+  // only the bits differ
+  const BbaEncodeReport chained = Encode(s, codec::BbaEntropyCoder::kRansChained);
+  ASSERT_EQ(chained.file.header.entropy_coder, codec::BbaEntropyCoder::kRansChained);
+  const auto cbytes = codec::SerializeBbaFile(chained.file);
+  auto cparsed = codec::ParseBbaFile(cbytes.data(), cbytes.size(), "mem.bba");
+  ASSERT_TRUE(cparsed.ok()) << cparsed.error().ToString();
+  EXPECT_EQ(cparsed->header.entropy_coder, codec::BbaEntropyCoder::kRansChained);
+  const auto c = DecodeAll(*cparsed);
+  ASSERT_EQ(c.size(), b.size());
+  for (size_t f = 0; f < c.size(); ++f) {
+    ASSERT_EQ(c[f].frame_number, b[f].frame_number);
+    ASSERT_EQ(c[f].bones, b[f].bones) << "frame " << f;
+  }
+  ASSERT_EQ(chained.file.units.size(), rans.file.units.size());
+  size_t intra = 0;
+  for (const auto& u : rans.file.units) intra += u.intra ? 1 : 0;
+  const size_t predicted = rans.file.units.size() - intra;
+  if (s.live && s.latency == codec::BbaLatency::kLow) {
+    // every unit explicit: at most the carry_states bit (one byte) more a unit
+    EXPECT_GE(chained.stream_bytes, rans.stream_bytes);
+    EXPECT_LE(chained.stream_bytes, rans.stream_bytes + rans.file.units.size());
+  } else {
+    // each chained unit saves its 8 bytes of initial states less log2(X / 2^23) < 8 bits
+    // and the carry_states bit
+    EXPECT_LT(chained.stream_bytes + 6 * predicted, rans.stream_bytes)
+        << "chained " << chained.stream_bytes << " bytes, explicit " << rans.stream_bytes << ", " << predicted << " predicted units";
+  }
+}
+
+// Decodes `units` through one decoder, with the units of `lost` replaced by SendLost (or, with
+// `silent`, simply left out); the errors SendUnit reported are counted in *errors.
+std::vector<codec::BbaDecodedFrame> DecodeWithLoss(const codec::BbaFile& file, const std::vector<size_t>& lost, bool silent,
+                                                   int* errors) {
+  codec::BbaDecoder d;
+  EXPECT_TRUE(d.Init(file.header).ok());
+  std::vector<codec::BbaDecodedFrame> out;
+  *errors = 0;
+  for (size_t k = 0; k < file.units.size(); ++k) {
+    if (std::find(lost.begin(), lost.end(), k) != lost.end()) {
+      if (!silent) d.SendLost();
+      continue;
+    }
+    if (!codec::DecodeUnitInto(d, file.units[k], &out).ok()) ++*errors;
+  }
+  d.Flush();
+  codec::BbaDecodedFrame f;
+  while (d.ReceiveFrame(&f) == codec::BbaReceiveStatus::kFrame) out.push_back(f);
+  return out;
 }
 
 }  // namespace
@@ -114,8 +164,78 @@ TEST(BbaRansProfile, DecodesTheFbaCodersValuesExactlyWithDroppedFramesAndLiveEnc
   ExpectSameValues(live, 1.15);
 }
 
-TEST(BbaRansProfile, TruncatedAndDamagedUnitsAreReported) {
-  const BbaEncodeReport rans = Encode({}, codec::BbaEntropyCoder::kRans);
+// A lost unit inside a chain (SPEC.md §6.8, §10.2): the decoder conceals to the next intra
+// unit and from there decodes exactly; a unit left out silently makes its successor's
+// KeyFrameIndex wrong (an error, then the same concealment), never a decode from states it
+// does not have.
+TEST(BbaRansProfile, ChainedUnitLostConcealsToTheNextIntraUnit) {
+  const BbaEncodeReport chained = Encode({}, codec::BbaEntropyCoder::kRansChained);
+  const auto& units = chained.file.units;
+  ASSERT_GT(units.size(), 260u);
+  int errors = 0;
+  const auto clean = DecodeWithLoss(chained.file, {}, false, &errors);
+  ASSERT_EQ(errors, 0);
+  ASSERT_EQ(clean.size(), Clip().motion.frames.size());
+  const size_t lost = 57;  // a predicted unit in the middle of the first intra period's chain
+  ASSERT_FALSE(units[lost].intra);
+  size_t next_intra = lost;
+  while (!units[next_intra].intra) ++next_intra;
+  for (bool silent : {false, true}) {
+    const auto got = DecodeWithLoss(chained.file, {lost}, silent, &errors);
+    EXPECT_EQ(errors, silent ? 1 : 0);
+    ASSERT_EQ(got.size(), clean.size()) << silent;
+    for (size_t f = 0; f < got.size(); ++f) {
+      ASSERT_EQ(got[f].frame_number, clean[f].frame_number);
+      const uint32_t n = got[f].frame_number;
+      if (n >= units[lost].frame_number && n < units[next_intra].frame_number) {
+        EXPECT_TRUE(got[f].concealed) << n;
+      } else {
+        EXPECT_FALSE(got[f].concealed) << n;
+        EXPECT_EQ(got[f].bones, clean[f].bones) << "frame " << n;
+      }
+    }
+  }
+}
+
+// Seeking lands on an intra unit, which starts its chain with explicit states: the frames
+// from the target on equal the whole decode's.
+TEST(BbaRansProfile, ChainedStreamSeeksToAnyFrame) {
+  const BbaEncodeReport chained = Encode({}, codec::BbaEntropyCoder::kRansChained);
+  const auto& units = chained.file.units;
+  int errors = 0;
+  const auto clean = DecodeWithLoss(chained.file, {}, false, &errors);
+  for (uint32_t target : {uint32_t{1}, uint32_t{130}, uint32_t{245}}) {
+    size_t start = 0;  // the intra unit at or before the target
+    for (size_t k = 0; k < units.size() && units[k].frame_number <= target; ++k) {
+      if (units[k].intra) start = k;
+    }
+    codec::BbaDecoder d;
+    ASSERT_TRUE(d.Init(chained.file.header).ok());
+    d.Seek(target);
+    std::vector<codec::BbaDecodedFrame> got;
+    for (size_t k = start; k < units.size(); ++k) ASSERT_TRUE(codec::DecodeUnitInto(d, units[k], &got).ok()) << k;
+    d.Flush();
+    codec::BbaDecodedFrame f;
+    while (d.ReceiveFrame(&f) == codec::BbaReceiveStatus::kFrame) got.push_back(f);
+    ASSERT_FALSE(got.empty());
+    EXPECT_EQ(got.front().frame_number, target);
+    for (const auto& g : got) {
+      ASSERT_LT(g.frame_number, clean.size());
+      EXPECT_EQ(g.bones, clean[g.frame_number].bones) << "frame " << g.frame_number;
+    }
+  }
+}
+
+class BbaRansTruncation : public ::testing::TestWithParam<codec::BbaEntropyCoder> {};
+
+INSTANTIATE_TEST_SUITE_P(Coders, BbaRansTruncation,
+                         ::testing::Values(codec::BbaEntropyCoder::kRans, codec::BbaEntropyCoder::kRansChained),
+                         [](const ::testing::TestParamInfo<codec::BbaEntropyCoder>& p) {
+                           return std::string(p.param == codec::BbaEntropyCoder::kRans ? "ExplicitStates" : "ChainedStates");
+                         });
+
+TEST_P(BbaRansTruncation, TruncatedAndDamagedUnitsAreReported) {
+  const BbaEncodeReport rans = Encode({}, GetParam());
   const auto& units = rans.file.units;
   ASSERT_GT(units.size(), 130u);
   std::mt19937 rng(5);

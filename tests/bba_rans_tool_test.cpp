@@ -39,6 +39,25 @@ TEST_F(BbaRansTool, EncodeInfoDecodeGiveTheDefaultCodersMotion) {
   EXPECT_EQ(a, Slurp(Path("rans.bvh")));
 }
 
+// rans writes entropy_coder 2 (chained states), rans1 entropy_coder 1: bba_info names them,
+// both decode to the same motion, the chained file is the smaller.
+TEST_F(BbaRansTool, RansIsChainedStatesAndRans1ExplicitStates) {
+  const std::string src = BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh";
+  for (const char* c : {"rans", "rans1"}) {
+    auto r = RunToolCaptured("bap_encode " + src + " -o " + Path(std::string(c) + ".bba") + " --q 4 --entropy-coder " + c);
+    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(RunToolCaptured("bba_decode " + Path(std::string(c) + ".bba") + " -o " + Path(std::string(c) + ".bvh")).code, 0);
+  }
+  auto r = RunToolCaptured("bba_info " + Path("rans.bba") + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"entropy_coder\": \"rans-chained\""), std::string::npos) << r.out;
+  r = RunToolCaptured("bba_info " + Path("rans1.bba") + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"entropy_coder\": \"rans\""), std::string::npos) << r.out;
+  EXPECT_EQ(Slurp(Path("rans.bvh")), Slurp(Path("rans1.bvh")));
+  EXPECT_LT(Slurp(Path("rans.bba")).size(), Slurp(Path("rans1.bba")).size());
+}
+
 TEST_F(BbaRansTool, DctModeRefusesTheRansCoder) {
   const auto r = RunToolCaptured("bap_encode " BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh -o " + Path("x.bba") +
                                  " --mode dct --entropy-coder rans");

@@ -132,9 +132,10 @@ TEST(CApiBba, EveryConformanceStreamInAnyChunksEqualsTheCppDecode) {
   EXPECT_GE(streams, 20);
 }
 
-TEST(CApiBba, DamagedUnitIsConcealedUntilTheNextIntraUnit) {
+static void ExpectDamagedUnitConcealedUntilTheNextIntraUnit(const std::string& stream) {
+  SCOPED_TRACE(stream);
   BbaFile file;
-  const auto clean = V2Bytes(kStreams + "/intra_refresh.bba", &file);
+  const auto clean = V2Bytes(kStreams + "/" + stream, &file);
   auto want = DecodeBbaUnits(file);
   ASSERT_TRUE(want.ok());
   const auto intra = file.IntraUnits();
@@ -189,9 +190,17 @@ TEST(CApiBba, DamagedUnitIsConcealedUntilTheNextIntraUnit) {
   EXPECT_EQ(got.frames.size(), want->size());
 }
 
-TEST(CApiBba, SeekThroughTheIndexEqualsDecodingFromTheStart) {
+// rans_chained.bba: the damaged unit is in the middle of a chain of rANS states (SPEC.md
+// §10.2); the units after it in its chain are not decoded either.
+TEST(CApiBba, DamagedUnitIsConcealedUntilTheNextIntraUnit) {
+  ExpectDamagedUnitConcealedUntilTheNextIntraUnit("intra_refresh.bba");
+  ExpectDamagedUnitConcealedUntilTheNextIntraUnit("rans_chained.bba");
+}
+
+static void ExpectSeekEqualsDecodingFromTheStart(const std::string& stream) {
+  SCOPED_TRACE(stream);
   BbaFile file;
-  const auto bytes = V2Bytes(kStreams + "/intra_refresh.bba", &file);
+  const auto bytes = V2Bytes(kStreams + "/" + stream, &file);
   auto want = DecodeBbaUnits(file);
   ASSERT_TRUE(want.ok());
   // read the whole stream once (index record at the end)
@@ -233,6 +242,11 @@ TEST(CApiBba, SeekThroughTheIndexEqualsDecodingFromTheStart) {
   bs_bba_frame_destroy(frame);
   bs_bba_decoder_destroy(dec);
   bs_demuxer_destroy(dmx);
+}
+
+TEST(CApiBba, SeekThroughTheIndexEqualsDecodingFromTheStart) {
+  ExpectSeekEqualsDecodingFromTheStart("intra_refresh.bba");
+  ExpectSeekEqualsDecodingFromTheStart("rans_chained.bba");  // lands on an intra unit: explicit states
 }
 
 TEST(CApiBba, SampleCloneAndMisuse) {

@@ -447,5 +447,65 @@ TEST(RansCoder, DamageInAdaptiveSymbolsIsCaughtByTheFinalState) {
   EXPECT_GE(detected * 100, static_cast<int>(bytes.size()) * 99) << detected << " of " << bytes.size();
 }
 
+
+// Chained states (SPEC.md §10.2, entropy_coder 2): segments coded last first, each from the
+// next one's initial states, decode one after the other from the carried states; cut at
+// value boundaries of even index, the chain is byte for byte the single segment of all the
+// symbols (the same rANS stream, cut where each unit's symbols end).
+TEST(RansCoder, ChainedSegmentsAreOneStreamCutAtUnitBoundaries) {
+  std::mt19937 rng(91);
+  constexpr int kUnits = 5;
+  std::vector<std::vector<std::pair<int, int>>> units(kUnits);  // (symbol, raw bits) per value
+  for (auto& u : units) {
+    const int values = 2 * static_cast<int>(rng() % 40);  // even (0 too): lanes line up
+    for (int v = 0; v < values; ++v) u.push_back({static_cast<int>(rng() % 16), static_cast<int>(rng() % 16)});
+  }
+  auto record = [](RansEncoder& e, RansModel& m, const std::vector<std::pair<int, int>>& values) {
+    for (const auto& [s, raw] : values) {
+      e.Put(s, m);
+      e.PutRaw(static_cast<uint32_t>(raw), 4);
+      e.NextValue();
+    }
+  };
+  // the whole stream as one segment
+  RansModel whole_model;
+  RansEncoder whole;
+  for (const auto& u : units) record(whole, whole_model, u);
+  std::vector<uint8_t> single;
+  whole.Finish(&single);
+  // the chain: models forward, segments backward
+  RansModel m;
+  std::vector<RansEncoder> enc(kUnits);
+  for (int k = 0; k < kUnits; ++k) record(enc[static_cast<size_t>(k)], m, units[static_cast<size_t>(k)]);
+  std::vector<std::vector<uint8_t>> seg(kUnits);
+  uint32_t states[kRansStates] = {kRansLow, kRansLow};
+  for (int k = kUnits; k-- > 0;) enc[static_cast<size_t>(k)].FinishChained(states, k == 0, &seg[static_cast<size_t>(k)]);
+  std::vector<uint8_t> joined;
+  for (const auto& s : seg) joined.insert(joined.end(), s.begin(), s.end());
+  EXPECT_EQ(joined, single);
+  // decoding unit by unit from the carried states
+  RansModel dm;
+  uint32_t carry[kRansStates];
+  for (int k = 0; k < kUnits; ++k) {
+    const auto& s = seg[static_cast<size_t>(k)];
+    RansDecoder d;
+    if (k == 0) {
+      ASSERT_TRUE(d.Start(s.data(), s.size()));
+    } else {
+      d.StartChained(s.data(), s.size(), s.size(), carry);
+    }
+    for (const auto& [sym, raw] : units[static_cast<size_t>(k)]) {
+      ASSERT_EQ(d.Get(dm), sym) << k;
+      ASSERT_EQ(d.GetRaw(4), static_cast<uint32_t>(raw)) << k;
+      d.NextValue();
+    }
+    if (k + 1 < kUnits) {
+      ASSERT_EQ(d.FinishCarry(units[static_cast<size_t>(k)].size(), carry), RansDecoder::End::kOk) << k;
+    } else {
+      EXPECT_EQ(d.Finish(), RansDecoder::End::kOk);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bonestream::codec

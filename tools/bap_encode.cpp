@@ -122,8 +122,9 @@ int main(int argc, char** argv) {
                         ->check(CLI::Range(1, 2));
   app.add_option("--mode", mode, "coding mode: predictive or dct")->check(CLI::IsMember({"predictive", "dct"}));
   std::string coder;
-  auto* coder_opt = app.add_option("--entropy-coder", coder, "predictive .bba: fba (MPEG-4 arithmetic coder, default) or rans (fast profile)")
-                        ->check(CLI::IsMember({"fba", "rans"}));
+  auto* coder_opt = app.add_option("--entropy-coder", coder, "predictive .bba: fba (MPEG-4 arithmetic coder, default), rans (fast profile, rANS states chained "
+                                    "through each intra period: entropy_coder 2) or rans1 (states explicit in every unit: entropy_coder 1)")
+                        ->check(CLI::IsMember({"fba", "rans", "rans1"}));
   auto* rot_opt = app.add_option("--rotation-step", settings.rotation_step, "base rotation step in rad, > 0 (.bba; 0 = the default 2e-4)")
                       ->check(CLI::PositiveNumber);
   auto* tr_opt = app.add_option("--translation-step", settings.translation_step,
@@ -154,7 +155,9 @@ int main(int argc, char** argv) {
   auto* union_opt = app.add_flag("--union-mask", fba.union_mask, ".bap -> .fba: one mask for the clip, unset BAPs hold their value (fewer intra frames)");
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
-  settings.entropy_coder = coder == "rans" ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
+  settings.entropy_coder = coder == "rans"    ? codec::BbaEntropyCoder::kRansChained
+                           : coder == "rans1" ? codec::BbaEntropyCoder::kRans
+                                              : codec::BbaEntropyCoder::kFba;
 
   const bool targeted = !max_error.empty() || bitrate > 0;
   bool auto_intra = targeted && intra_text.empty();

@@ -138,7 +138,9 @@ int main(int argc, char** argv) {
                    {"q", h.quant},
                    {"intra_period", h.intra_period},
                    {"prediction_order", h.prediction_order},
-                   {"entropy_coder", h.entropy_coder == codec::BbaEntropyCoder::kRans ? "rans" : "fba"},
+                   {"entropy_coder", h.entropy_coder == codec::BbaEntropyCoder::kRansChained ? "rans-chained"
+                                    : h.entropy_coder == codec::BbaEntropyCoder::kRans      ? "rans"
+                                                                                             : "fba"},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
   if (!h.bone_step_shift.empty()) doc["header"]["bone_step_shift"] = h.bone_step_shift;
@@ -218,7 +220,10 @@ int main(int argc, char** argv) {
   }
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
-  if (h.entropy_coder == codec::BbaEntropyCoder::kRans) std::printf("  rANS entropy coder (SPEC.md §10)\n");
+  if (h.entropy_coder == codec::BbaEntropyCoder::kRans) std::printf("  rANS entropy coder (SPEC.md §10, entropy_coder 1)\n");
+  if (h.entropy_coder == codec::BbaEntropyCoder::kRansChained) {
+    std::printf("  rANS entropy coder, states chained through intra periods (SPEC.md §10, entropy_coder 2)\n");
+  }
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());
   if (!h.bone_step_shift.empty()) {
     // SPEC.md §4.1: rotation, scale and scaleOrientation-angle steps of a bone times 2^shift

@@ -84,7 +84,7 @@ void FastValueCoder::EncodePredicted(RansEncoder& e, int prediction_order, const
 }
 
 Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels,
-                                   size_t n) {
+                                   size_t n, uint32_t* carry_out) {
   RansDecoder d;
   if (!d.Start(data, size)) return BadStart(size);
   for (size_t i = 0; i < n; ++i) {
@@ -98,7 +98,7 @@ Status FastValueCoder::DecodeIntra(const uint8_t* data, size_t size, const BbaHe
     levels[i] = r.min + static_cast<int64_t>(v);
     Start(i, levels[i]);
   }
-  return SegmentEnd(d.Finish(), d.consumed(data), size);
+  return SegmentEnd(carry_out ? d.FinishCarry(n, carry_out) : d.Finish(), d.consumed(data), size);
 }
 
 namespace {
@@ -113,9 +113,13 @@ constexpr size_t kPadding = 32;
 // keeps the two states, the read position and its pointers in registers).
 template <bool kPerClass, bool kOrder2, typename SlotT>
 Status DecodePredictedValues(const uint8_t* data, size_t size, SlotT* slots, RansModel* models, const FastValueKey* keys,
-                             double* values, size_t n) {
+                             double* values, size_t n, const uint32_t* carry_in, uint32_t* carry_out) {
   RansDecoder d;
-  if (!d.Start(data, size, size + kPadding)) return BadStart(size);
+  if (carry_in) {
+    d.StartChained(data, size, size + kPadding, carry_in);
+  } else if (!d.Start(data, size, size + kPadding)) {
+    return BadStart(size);
+  }
   for (size_t i = 0; i < n; ++i) {
     const FastValueKey& key = keys[i];
     SlotT& slot = slots[key.slot];
@@ -166,13 +170,13 @@ Status DecodePredictedValues(const uint8_t* data, size_t size, SlotT* slots, Ran
     // the output value here, off the decoder's dependency chain
     values[i] = static_cast<double>(level) * key.step;
   }
-  return SegmentEnd(d.Finish(), d.consumed(data), size);
+  return SegmentEnd(carry_out ? d.FinishCarry(n, carry_out) : d.Finish(), d.consumed(data), size);
 }
 
 }  // namespace
 
 Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const FastValueKey* keys,
-                                       double* values, size_t n) {
+                                       double* values, size_t n, const uint32_t* carry_in, uint32_t* carry_out) {
   // history only matters to order 2 (prediction_order is the header's: fixed for the stream)
   // decode from a zero-padded copy (a few dozen bytes): no end-of-data test per byte anywhere
   // in a valid segment
@@ -184,11 +188,11 @@ Status FastValueCoder::DecodePredicted(const uint8_t* data, size_t size, int pre
   Slot* slots = slots_.data();
   RansModel* models = models_.data();
   if (prediction_order == 2) {
-    return per_class ? DecodePredictedValues<true, true>(data, size, slots, models, keys, values, n)
-                     : DecodePredictedValues<false, true>(data, size, slots, models, keys, values, n);
+    return per_class ? DecodePredictedValues<true, true>(data, size, slots, models, keys, values, n, carry_in, carry_out)
+                     : DecodePredictedValues<false, true>(data, size, slots, models, keys, values, n, carry_in, carry_out);
   }
-  return per_class ? DecodePredictedValues<true, false>(data, size, slots, models, keys, values, n)
-                   : DecodePredictedValues<false, false>(data, size, slots, models, keys, values, n);
+  return per_class ? DecodePredictedValues<true, false>(data, size, slots, models, keys, values, n, carry_in, carry_out)
+                   : DecodePredictedValues<false, false>(data, size, slots, models, keys, values, n, carry_in, carry_out);
 }
 
 }  // namespace bonestream::codec::bba

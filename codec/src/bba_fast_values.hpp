@@ -1,5 +1,5 @@
 // Internal: the values() segment of a predictive-mode unit under the rANS entropy coder
-// (entropy_coder 1, SPEC.md §10.3), encoder and decoder. The state of an intra period is
+// (entropy_coder 1 and 2, SPEC.md §10.3), encoder and decoder. The state of an intra period is
 // kept per slot in flat arrays (the decoder's steady state allocates nothing).
 #pragma once
 
@@ -43,12 +43,15 @@ class FastValueCoder {
                        const int64_t* levels, size_t n);
 
   // Decoder: the segment is exactly [data, data + size). On error the state is unusable
-  // until the next Begin.
-  Status DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels, size_t n);
+  // until the next Begin. Chained states (entropy_coder 2, SPEC.md §10.2): `carry_in` null:
+  // the segment starts with its 8 explicit bytes, else with X[0], X[1] = carry_in[0..1];
+  // `carry_out` null: the final states must be 2^23, else they are stored there.
+  Status DecodeIntra(const uint8_t* data, size_t size, const BbaHeader& h, const int* classes, int64_t* levels, size_t n,
+                     uint32_t* carry_out = nullptr);
   // Gives values[i] = level_i * keys[i].step (the decoded levels themselves stay in the
   // slots' state).
   Status DecodePredicted(const uint8_t* data, size_t size, int prediction_order, const FastValueKey* keys, double* values,
-                         size_t n);
+                         size_t n, const uint32_t* carry_in = nullptr, uint32_t* carry_out = nullptr);
 
  private:
   RansModel& ModelFor(int cls, size_t slot) {

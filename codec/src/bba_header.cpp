@@ -78,10 +78,10 @@ Status BbaHeader::Validate() const {
   if (bones.size() > static_cast<size_t>(kMaxIdCount) || muscles.size() > static_cast<size_t>(kMaxIdCount)) {
     return MakeError(ErrorCode::kLimit, "more than 1024 bones or muscles");
   }
-  if (entropy_coder != BbaEntropyCoder::kFba && entropy_coder != BbaEntropyCoder::kRans) {
+  if (entropy_coder != BbaEntropyCoder::kFba && !IsRans(entropy_coder)) {
     return MakeError(ErrorCode::kUnsupported, "unknown entropy coder " + std::to_string(static_cast<int>(entropy_coder)));
   }
-  if (entropy_coder == BbaEntropyCoder::kRans && mode != BbaCodingMode::kPredictive) {
+  if (IsRans(entropy_coder) && mode != BbaCodingMode::kPredictive) {
     return MakeError(ErrorCode::kUnsupported, "the rANS entropy coder is defined for the predictive mode only");
   }
   std::set<int> seen;
@@ -194,8 +194,9 @@ Status ReadExtensions(BitReader& r, BbaHeader* h) {
       seen_coder = true;
       what = "entropy_coder";
       BS_ASSIGN_OR_RETURN(uint32_t coder, r.ReadUe());
-      if (coder > static_cast<uint32_t>(BbaEntropyCoder::kRans)) {
-        return MakeError(ErrorCode::kUnsupported, r.Where() + "entropy_coder " + std::to_string(coder) + " (0 FBA, 1 rANS)");
+      if (coder > static_cast<uint32_t>(BbaEntropyCoder::kRansChained)) {
+        return MakeError(ErrorCode::kUnsupported,
+                         r.Where() + "entropy_coder " + std::to_string(coder) + " (0 FBA, 1 rANS, 2 rANS with chained states)");
       }
       h->entropy_coder = static_cast<BbaEntropyCoder>(coder);
     } else if (type % 2 == 0) {

@@ -152,19 +152,50 @@ struct PeriodCode {
 // frame's keys, then Code every frame of the period in order (the intra frame first).
 class PeriodCoder {
  public:
-  void Begin(const BbaHeader& h, const PlannedFrame& intra, bba::ValueCoding coding, std::vector<LevelRange> key_ranges) {
+  // `chain`: under entropy_coder 2, the rANS states run through the whole period (its units
+  // are completed by FinishChain); otherwise (and always under low latency) every unit's
+  // segment is complete when Code returns.
+  void Begin(const BbaHeader& h, const PlannedFrame& intra, bba::ValueCoding coding, std::vector<LevelRange> key_ranges,
+             bool chain = false) {
     h_ = &h;
     coding_ = coding;
+    chain_ = chain && h.entropy_coder == BbaEntropyCoder::kRansChained;
+    pending_.clear();
     key_ranges_ = std::move(key_ranges);
     position_.clear();
     for (size_t i = 0; i < intra.keys.size(); ++i) position_[intra.keys[i]] = i;
     slots_.assign(intra.keys.size(), bba::PredictedSlot{});
-    if (h.entropy_coder == BbaEntropyCoder::kRans) {
+    if (IsRans(h.entropy_coder)) {
       fast_.Begin(intra.keys.size(), coding);
     } else if (coding == bba::kCodingMagnitude) {
       magnitude_.Reset();
     }
     have_previous_mask_ = false;
+  }
+
+  // A chained period (Begin with chain): codes the recorded segments of units[first ..]
+  // (the units Code gave, in order) last first, each from the next one's initial states
+  // (SPEC.md §10.2), appends them to the units, clears carry_states in the last unit, and
+  // adds their bits to *bits.
+  // `max_units` > 0: a chain runs through at most that many units (unit k of the period
+  // starts one explicitly when k is a multiple of it).
+  void FinishChain(std::vector<BbaAccessUnit>& units, size_t first, uint32_t max_units, uint64_t* bits) {
+    uint32_t states[kRansStates] = {kRansLow, kRansLow};
+    std::vector<uint8_t> segment;
+    auto starts_chain = [&](size_t k) { return k == 0 || (max_units > 0 && k % max_units == 0); };
+    for (size_t k = pending_.size(); k-- > 0;) {
+      Pending& p = pending_[k];
+      std::vector<uint8_t>& bytes = units[first + k].bytes;
+      if (k + 1 == pending_.size() || starts_chain(k + 1)) {  // the last unit of a chain
+        bytes[p.carry_bit / 8] = static_cast<uint8_t>(bytes[p.carry_bit / 8] & ~(0x80u >> (p.carry_bit % 8)));
+        states[0] = states[1] = kRansLow;
+      }
+      segment.clear();
+      p.encoder.FinishChained(states, starts_chain(k), &segment);
+      bytes.insert(bytes.end(), segment.begin(), segment.end());
+      *bits += segment.size() * 8;
+    }
+    pending_.clear();
   }
   bool Carries(uint32_t key) const { return position_.count(key) != 0; }
 
@@ -189,7 +220,7 @@ class PeriodCoder {
     }
     previous_mask_ = f.mask;
     have_previous_mask_ = true;
-    if (h.entropy_coder == BbaEntropyCoder::kRans) {
+    if (IsRans(h.entropy_coder)) {
       CodeFast(f, w);
       *bits += w.bit_count();
       return {f.frame_number, f.intra, w.TakeBytes()};
@@ -226,8 +257,11 @@ class PeriodCoder {
   }
 
  private:
-  // values() under the rANS coder (SPEC.md §10.3): byte aligned, one rANS segment.
+  // values() under the rANS coder (SPEC.md §10.3): carry_states under entropy_coder 2, byte
+  // aligned, one rANS segment (in a chain: recorded, coded by FinishChain).
   void CodeFast(const PlannedFrame& f, BitWriter& w) {
+    const uint64_t carry_bit = w.bit_count();
+    if (h_->entropy_coder == BbaEntropyCoder::kRansChained) w.WriteBit(chain_);  // the last unit's is cleared by FinishChain
     w.AlignZero();
     classes_.resize(f.keys.size());
     slot_of_.resize(f.keys.size());
@@ -241,6 +275,10 @@ class PeriodCoder {
     } else {
       fast_.EncodePredicted(e, h_->prediction_order, classes_.data(), slot_of_.data(), f.levels.data(), f.keys.size());
     }
+    if (chain_) {
+      pending_.push_back({std::move(e), carry_bit});
+      return;
+    }
     std::vector<uint8_t> bytes;
     e.Finish(&bytes);
     w.WriteBytes(bytes.data(), bytes.size());
@@ -248,6 +286,14 @@ class PeriodCoder {
 
   const BbaHeader* h_ = nullptr;
   bba::FastValueCoder fast_;
+  // a chained period: the recorded segment of every unit coded so far, and where its
+  // carry_states bit is
+  struct Pending {
+    RansEncoder encoder;
+    uint64_t carry_bit;
+  };
+  bool chain_ = false;
+  std::vector<Pending> pending_;
   std::vector<int> classes_;
   std::vector<size_t> slot_of_;
   bba::ValueCoding coding_ = bba::kCodingClassRanges;
@@ -289,33 +335,35 @@ std::vector<LevelRange> KeyRanges(const BbaHeader& h, const std::vector<PlannedF
   return key_ranges;
 }
 
-PeriodCode CodePeriod(const BbaHeader& h, const std::vector<PlannedFrame>& period, bba::ValueCoding coding) {
+PeriodCode CodePeriod(const BbaHeader& h, const std::vector<PlannedFrame>& period, bba::ValueCoding coding,
+                      const BbaEncoderOptions& options) {
   PeriodCode out;
   PeriodCoder coder;
-  coder.Begin(h, period.front(), coding, KeyRanges(h, period, coding));
+  coder.Begin(h, period.front(), coding, KeyRanges(h, period, coding), true);
   for (const PlannedFrame& f : period) out.units.push_back(coder.Code(f, &out.bits, &out.escapes));
+  coder.FinishChain(out.units, 0, options.rans_chain_units, &out.bits);
   return out;
 }
 
 // The value coding of a live low-latency stream (one frame at a time: no choice).
 bba::ValueCoding LiveCoding(const BbaHeader& h) {
-  return h.entropy_coder == BbaEntropyCoder::kRans ? bba::kCodingMagnitude : bba::kCodingClassRanges;
+  return IsRans(h.entropy_coder) ? bba::kCodingMagnitude : bba::kCodingClassRanges;
 }
 
 // The cheapest of the value codings for a whole period (SPEC.md §7; §10.4 for rANS).
 PeriodCode CodePeriodBest(const BbaHeader& h, const std::vector<PlannedFrame>& period, const BbaEncoderOptions& options) {
-  if (h.entropy_coder == BbaEntropyCoder::kRans) {
-    PeriodCode best = CodePeriod(h, period, bba::kCodingMagnitude);
+  if (IsRans(h.entropy_coder)) {
+    PeriodCode best = CodePeriod(h, period, bba::kCodingMagnitude, options);
     if (period.size() > 1) {
-      PeriodCode other = CodePeriod(h, period, bba::kCodingMagnitudePerValue);
+      PeriodCode other = CodePeriod(h, period, bba::kCodingMagnitudePerValue, options);
       if (other.bits < best.bits) best = std::move(other);
     }
     return best;
   }
-  PeriodCode best = CodePeriod(h, period, bba::kCodingClassRanges);
+  PeriodCode best = CodePeriod(h, period, bba::kCodingClassRanges, options);
   if (!options.header_ranges_only && period.size() > 1) {
     for (bba::ValueCoding c : {bba::kCodingValueRanges, bba::kCodingMagnitude}) {
-      PeriodCode other = CodePeriod(h, period, c);
+      PeriodCode other = CodePeriod(h, period, c, options);
       if (other.bits < best.bits) best = std::move(other);
     }
   }
@@ -599,6 +647,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
   void Resync() override {
     have_intra_ = false;
     have_previous_ = false;
+    carried_ = false;
   }
 
   Result<BbaUnitSummary> Inspect(const BbaUnitView& unit) const override {
@@ -625,7 +674,7 @@ class PredictiveDecoder final : public BbaModeDecoder {
   BbaDecodeEvents events() const override { return events_; }
 
  private:
-  bool fast() const { return header_.entropy_coder == BbaEntropyCoder::kRans; }
+  bool fast() const { return IsRans(header_.entropy_coder); }
   Status DecodeArith(BitReader& r, bool intra, bool per_key_ranges);
   Status DecodeFast(BitReader& r, const BbaUnitView& unit, bool intra);
   // The decoded levels into current_: value = level * step (SPEC.md §6.2). Bone values go
@@ -672,6 +721,10 @@ class PredictiveDecoder final : public BbaModeDecoder {
   bba::ValueCoding coding_ = bba::kCodingClassRanges;
   bba::MagnitudeModels magnitude_;
   bba::FastValueCoder fast_;  // rANS coder state (SPEC.md §10)
+  // entropy_coder 2: the last unit said carry_states = 1 and decoded without error; its
+  // final states are carry_ (the next predicted unit's initial states, SPEC.md §10.2)
+  bool carried_ = false;
+  uint32_t carry_[kRansStates] = {0, 0};
   bba::FrameInterpolator interpolator_;  // scratch: a KeyFrameIndex gap (points into previous_, current_)
 };
 
@@ -735,6 +788,17 @@ Status PredictiveDecoder::DecodeArith(BitReader& r, bool intra, bool per_key_ran
 // values() through the rANS coder (SPEC.md §10.3): zero bits to a byte boundary, then one
 // rANS segment that ends with the unit.
 Status PredictiveDecoder::DecodeFast(BitReader& r, const BbaUnitView& unit, bool intra) {
+  // entropy_coder 2 (SPEC.md §10.2): a predicted unit after a unit with carry_states = 1
+  // starts from its final states; this unit's carry_states says whether its own final states
+  // carry into the next unit (then they are not checked against 2^23)
+  bool carry = false;
+  if (header_.entropy_coder == BbaEntropyCoder::kRansChained) {
+    auto c = r.ReadBit();
+    if (!c.ok()) return c.error();
+    carry = *c;
+  }
+  const bool chained_in = !intra && carried_;
+  carried_ = false;
   const int pad_bits = static_cast<int>(r.bits_left() % 8);
   auto pad = r.ReadBits(pad_bits);
   if (!pad.ok() || *pad != 0) return MakeError(ErrorCode::kCorrupt, r.Where() + "non-zero padding before the rANS segment");
@@ -743,10 +807,16 @@ Status PredictiveDecoder::DecodeFast(BitReader& r, const BbaUnitView& unit, bool
   const size_t size = unit.size - at;
   // predicted frames: the values computed in the decoding loop (off its dependency chain)
   values_.resize(keys_.size());
-  Status st = intra ? fast_.DecodeIntra(data, size, header_, classes_.data(), levels_.data(), keys_.size())
-                    : fast_.DecodePredicted(data, size, header_.prediction_order, fast_keys_.data(), values_.data(), keys_.size());
+  uint32_t* carry_out = carry ? carry_ : nullptr;
+  Status st = intra ? fast_.DecodeIntra(data, size, header_, classes_.data(), levels_.data(), keys_.size(), carry_out)
+                    : fast_.DecodePredicted(data, size, header_.prediction_order, fast_keys_.data(), values_.data(), keys_.size(),
+                                            chained_in ? carry_ : nullptr, carry_out);
   have_values_ = !intra;
-  if (!st.ok()) return MakeError(st.error().code, "byte " + std::to_string(at) + " of the unit: " + st.error().message);
+  if (!st.ok()) {
+    return MakeError(st.error().code, "byte " + std::to_string(at) + " of the unit" + (chained_in ? " (chained states)" : "") + ": " +
+                                          st.error().message);
+  }
+  carried_ = carry;
   return Status::Ok();
 }
 

@@ -15,11 +15,15 @@ void RansEncoder::PutWide(uint64_t value, int n) {
 }
 
 void RansEncoder::Finish(std::vector<uint8_t>* out) {
+  uint32_t states[kRansStates] = {kRansLow, kRansLow};
+  FinishChained(states, true, out);
+}
+
+void RansEncoder::FinishChained(uint32_t states[kRansStates], bool explicit_start, std::vector<uint8_t>* out) {
   // Code backwards, each symbol through its own state; the bytes come out in the reverse of
   // the order the decoder reads them.
   std::vector<uint8_t> rev;
   rev.reserve(ops_.size() + kRansHeadBytes);
-  uint32_t states[kRansStates] = {kRansLow, kRansLow};
   for (size_t i = ops_.size(); i-- > 0;) {
     uint32_t& x = states[ops_[i].lane];
     const uint32_t freq = ops_[i].freq;
@@ -32,7 +36,7 @@ void RansEncoder::Finish(std::vector<uint8_t>* out) {
   }
   // state 1, then state 0, least significant byte first: the segment starts with state 0's
   // 4 bytes, most significant first, then state 1's
-  for (int k = kRansStates; k-- > 0;) {
+  for (int k = kRansStates; explicit_start && k-- > 0;) {
     for (int b = 0; b < 4; ++b) rev.push_back(static_cast<uint8_t>(states[k] >> (8 * b)));
   }
   out->insert(out->end(), rev.rbegin(), rev.rend());

@@ -25,8 +25,12 @@ enum class BbaCodingMode : uint8_t { kPredictive = 0, kDct = 1 };
 
 // The entropy coder of the predictive mode's values (SPEC.md §10, header extension field
 // entropy_coder): the MPEG-4 FBA arithmetic coder (§3, the default; a header without the
-// field) or the fast rANS profile (rans_coder.hpp; predictive mode only).
-enum class BbaEntropyCoder : uint8_t { kFba = 0, kRans = 1 };
+// field) or the fast rANS profile (rans_coder.hpp; predictive mode only), with explicit
+// initial states in every unit (1) or with states chained across the units of an intra
+// period (2, §10.2).
+enum class BbaEntropyCoder : uint8_t { kFba = 0, kRans = 1, kRansChained = 2 };
+// entropy_coder 1 or 2: the values are rANS-coded (SPEC.md §10).
+constexpr bool IsRans(BbaEntropyCoder c) { return c == BbaEntropyCoder::kRans || c == BbaEntropyCoder::kRansChained; }
 
 // Quantization classes: one base step (and one default range) per class.
 enum BbaClass : int {
@@ -195,6 +199,9 @@ struct BbaEncoderOptions {
   // intra level, and from the intra frame those that stay 0 (the intra default).
   bool keep_masks = false;
   BbaLatency latency = BbaLatency::kNormal;  // live encoding (Start / PushFrame) only
+  // entropy_coder 2 (SPEC.md §10.2): the most units one chain of rANS states runs through;
+  // 0 = a whole intra period (the default; latency low: every unit explicit, always).
+  uint32_t rans_chain_units = 0;
 };
 
 struct BbaEncodeStats {

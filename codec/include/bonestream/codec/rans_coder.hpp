@@ -11,6 +11,11 @@
 //
 // rANS decodes in the reverse order of encoding: RansEncoder records the symbols of a
 // segment in decoding order and codes them backwards in Finish.
+//
+// Chained states (entropy_coder 2, SPEC.md §10.2): a segment may start from the previous
+// segment's final states instead of 8 explicit bytes, and end without returning to 2^23;
+// the encoder then codes the segments of a chain last first, each from the next one's
+// initial states (FinishChained), the decoder carries the states (Start / FinishCarry).
 #pragma once
 
 #include <bit>
@@ -167,6 +172,12 @@ class RansEncoder {
   // Codes the recorded symbols and appends the segment's bytes to *out; clears the encoder
   // (the next segment starts again with state 0).
   void Finish(std::vector<uint8_t>* out);
+  // A segment of a chain (SPEC.md §10.2, entropy_coder 2): codes the recorded symbols from
+  // the states[0..1] the decoder has after the segment's last symbol (2^23 for the last
+  // segment of a chain, else the next segment's initial states) and leaves in states[] this
+  // segment's initial decoder states; writes them as the 8 leading bytes if `explicit_start`
+  // (the first segment of a chain), else not. Appends the segment to *out; clears the encoder.
+  void FinishChained(uint32_t states[kRansStates], bool explicit_start, std::vector<uint8_t>* out);
   size_t symbols() const { return ops_.size(); }
 
  private:
@@ -187,6 +198,16 @@ class RansDecoder {
 
   // false if the data is shorter than 8 bytes or an initial state is outside [2^23, 2^31).
   bool Start(const uint8_t* data, size_t size) { return Start(data, size, size); }
+  // A chained segment (SPEC.md §10.2, entropy_coder 2): no explicit initial states, X[0] and
+  // X[1] are `states` (the previous segment's final states: in [2^23, 2^31)).
+  void StartChained(const uint8_t* data, size_t size, size_t readable, const uint32_t states[kRansStates]) {
+    p_ = data;
+    end_ = data + size;
+    limit_ = data + readable;
+    over_ = 0;
+    x_ = states[0];
+    y_ = states[1];
+  }
   // The same segment in a buffer of `readable` >= size bytes whose bytes past `size` are 0
   // (a padded copy): the fast calls may then run up to the segment's end and past it (reading
   // those zeros, counted as bytes past the end like the checked calls count theirs).
@@ -290,6 +311,16 @@ class RansDecoder {
   End Finish() const {
     if (over_ > 0 || p_ > end_) return End::kTruncated;
     if (x_ != kRansLow || y_ != kRansLow) return End::kBadState;
+    if (p_ != end_) return End::kTrailing;
+    return End::kOk;
+  }
+  // After the last symbol of a segment whose final states carry into the next one (chained,
+  // SPEC.md §10.2): every byte read, none past the end; states[] = X[0], X[1] after `values`
+  // values (each NextValue swapped the two).
+  End FinishCarry(size_t values, uint32_t states[kRansStates]) const {
+    states[0] = values % 2 == 0 ? x_ : y_;
+    states[1] = values % 2 == 0 ? y_ : x_;
+    if (over_ > 0 || p_ > end_) return End::kTruncated;
     if (p_ != end_) return End::kTrailing;
     return End::kOk;
   }
