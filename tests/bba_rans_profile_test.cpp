@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <random>
 
 #include "bba_jobs.hpp"
@@ -133,6 +134,18 @@ TEST(BbaRansProfile, HeaderFieldRoundTripsAndIsAbsentForTheFbaCoder) {
   EXPECT_EQ(q->entropy_coder, codec::BbaEntropyCoder::kFba);
   // every shorter header fails
   for (size_t n = 0; n < fast.size(); ++n) EXPECT_FALSE(codec::ParseBbaHeader(fast.data(), n).ok()) << n;
+  // entropy_coder 2 (chained states): the same layout, ue(2) = "011" in place of "010"
+  h->entropy_coder = codec::BbaEntropyCoder::kRansChained;
+  const auto chained = codec::SerializeBbaHeader(*h);
+  ASSERT_EQ(chained.size(), fast.size());
+  EXPECT_EQ(chained[0], 2);
+  auto c = codec::ParseBbaHeader(chained.data(), chained.size());
+  ASSERT_TRUE(c.ok()) << c.error().ToString();
+  EXPECT_EQ(c->entropy_coder, codec::BbaEntropyCoder::kRansChained);
+  size_t differing_bits = 0;
+  for (size_t i = 0; i < fast.size(); ++i) differing_bits += static_cast<size_t>(std::popcount(static_cast<unsigned>(fast[i] ^ chained[i])));
+  EXPECT_EQ(differing_bits, 1u);
+  h->entropy_coder = codec::BbaEntropyCoder::kRans;
   // DCT mode has no rANS profile
   h->mode = codec::BbaCodingMode::kDct;
   EXPECT_FALSE(h->Validate().ok());
