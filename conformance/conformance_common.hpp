@@ -137,10 +137,12 @@ inline std::string DumpFapPart(const codec::FapFrame& f) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Comparing a dump with its expectation (SPEC.md §6.9): every line byte for byte, except
-// that a BBA interpolated frame ("<n> I ...") conforms when it has the same tokens and each
-// number differs from the expected one by at most kInterpolationTolerance * max(1, |expected|)
-// (sin, cos, acos, atan2 and sqrt of different C libraries may differ in the last bits).
+// Comparing a dump with its expectation (SPEC.md §6.6.7): every line byte for byte, except
+// that a BBA interpolated frame ("<n> I ...") of a slerp stream conforms when it has the same
+// tokens and each number differs from the expected one by at most kInterpolationTolerance *
+// max(1, |expected|) (sin, cos, acos, atan2 and sqrt of different C libraries may differ in
+// the last bits). A linear-interpolation stream (header extension 6) calls no library
+// function: its interpolated frames too are compared byte for byte (`exact_interpolation`).
 inline constexpr double kInterpolationTolerance = 1e-9;
 
 inline std::vector<std::string> SplitTokens(const std::string& line) {
@@ -152,10 +154,11 @@ inline std::vector<std::string> SplitTokens(const std::string& line) {
 }
 
 // "" when the lines conform, else why not.
-inline std::string CompareDumpLine(const std::string& got, const std::string& want) {
+inline std::string CompareDumpLine(const std::string& got, const std::string& want, bool exact_interpolation = false) {
   if (got == want) return "";
   const auto g = SplitTokens(got), w = SplitTokens(want);
   if (w.size() < 2 || w[1] != "I") return "differs (a key frame or FBA frame must match byte for byte)";
+  if (exact_interpolation) return "differs (an interpolated frame of a linear-interpolation stream must match byte for byte)";
   if (g.size() != w.size()) return "has " + std::to_string(g.size()) + " tokens, expected " + std::to_string(w.size());
   for (size_t i = 0; i < w.size(); ++i) {
     if (g[i] == w[i]) continue;
@@ -173,14 +176,14 @@ inline std::string CompareDumpLine(const std::string& got, const std::string& wa
 }
 
 // "" when the dumps conform, else the first line that does not.
-inline std::string CompareDumps(const std::string& got, const std::string& want) {
+inline std::string CompareDumps(const std::string& got, const std::string& want, bool exact_interpolation = false) {
   std::istringstream a(got), b(want);
   std::string la, lb;
   for (size_t line = 1;; ++line) {
     const bool ha = static_cast<bool>(std::getline(a, la)), hb = static_cast<bool>(std::getline(b, lb));
     if (!ha && !hb) return "";
     if (ha != hb) return "line " + std::to_string(line) + ": " + (ha ? "an extra frame" : "a frame missing");
-    const std::string why = CompareDumpLine(la, lb);
+    const std::string why = CompareDumpLine(la, lb, exact_interpolation);
     if (!why.empty()) return "line " + std::to_string(line) + " " + why;
   }
 }
@@ -211,6 +214,7 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   f.insert("bones=" + std::to_string(h.bones.size()));
   f.insert("muscles=" + std::to_string(h.muscles.size()));
   if (h.entropy_coder == BbaEntropyCoder::kRans) f.insert("entropy_coder=rans");
+  if (h.interpolation == BbaInterpolation::kLinear) f.insert("interpolation=linear");
   std::set<int> orders;
   for (const auto& b : h.bones) orders.insert(b.rotation_order);
   if (!h.bones.empty()) f.insert("rotation_orders=" + std::to_string(orders.size()));
@@ -384,6 +388,7 @@ inline std::string FbaFeatures(const codec::FbaDecoded& d, const uint8_t* data, 
 struct Decoded {
   std::string dump;
   std::string features;
+  bool exact_interpolation = false;  // a linear-interpolation BBA stream: `I` lines byte for byte too
 };
 
 inline bool EndsWith(const std::string& s, const std::string& suffix) {
@@ -412,6 +417,7 @@ inline Result<Decoded> DecodeBbaConformance(const std::vector<uint8_t>& bytes, c
                                                 : codec::ParseBbaFile(bytes.data(), bytes.size(), name));
   BS_ASSIGN_OR_RETURN(std::vector<codec::BbaDecodedFrame> frames, codec::DecodeBbaUnits(file, 0));
   Decoded out;
+  out.exact_interpolation = file.header.interpolation == codec::BbaInterpolation::kLinear;
   std::vector<std::string> lines;
   for (const auto& f : frames) lines.push_back(DumpBbaFrame(f));
   for (const auto& l : lines) out.dump += l;

@@ -59,8 +59,9 @@ int Run(const fs::path& dir, bool verbose) {
       fail(stem + ".expected.txt: SHA-256 differs from the manifest");
       continue;
     }
-    // key frames byte for byte, interpolated frames within the tolerance of SPEC.md §6.9
-    const std::string mismatch = CompareDumps(decoded->dump, *expected);
+    // key frames byte for byte, interpolated frames within the tolerance of SPEC.md §6.6.7
+    // (those of a linear-interpolation stream byte for byte)
+    const std::string mismatch = CompareDumps(decoded->dump, *expected, decoded->exact_interpolation);
     if (!mismatch.empty()) {
       fail(e.file + ": decoded output differs from " + stem + ".expected.txt: " + mismatch);
       continue;

@@ -414,6 +414,7 @@ Result<Made> BytesAfterEnd() {
 Status CheckInterpolationMargins(const std::vector<uint8_t>& bytes, const std::string& name) {
   if (name.size() < 4 || name.substr(name.size() - 4) != ".bba") return Status::Ok();
   BS_ASSIGN_OR_RETURN(BbaFile file, ParseBbaFile(bytes.data(), bytes.size(), name));
+  if (file.header.interpolation == BbaInterpolation::kLinear) return Status::Ok();  // no library function: exact (§6.6.7)
   BS_ASSIGN_OR_RETURN(auto out, DecodeBbaUnits(file, 0));
   constexpr double kMargin = 1e-6;
   for (size_t f = 0; f < out.size(); ++f) {

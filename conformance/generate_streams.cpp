@@ -1071,8 +1071,8 @@ std::vector<NegCase> NegativeCases() {
                  }});
   };
   head_case("header_version_3.bba", "unsupported", "BBA stream version 3", "stream version 3 (1 and 2 exist)", [](RawHeader& h) { h.version = 3; });
-  head_case("header_extension_type_6.bba", "unsupported", "header extension type 6", "version 2, a required extension of unknown type 6",
-            [](RawHeader& h) { h.version = 2, h.extensions = {{6, 1, {0}}}; });
+  head_case("header_extension_type_8.bba", "unsupported", "header extension type 8", "version 2, a required extension of unknown type 8",
+            [](RawHeader& h) { h.version = 2, h.extensions = {{8, 1, {0}}}; });
   head_case("header_shift_length_mismatch.bba", "corrupt", "bone step shifts shorter than their extension length",
             "extension 2 declares 5 bits for two 1-bit shifts", [](RawHeader& h) { h.version = 2, h.extensions = {{2, 5, {0, 0}, 3}}; });
   head_case("header_shift_21.bba", "out of range", "bone step shift 21 over 20", "a bone step shift of 21",
@@ -1277,6 +1277,7 @@ std::vector<NegCase> NegativeCases() {
 }  // namespace bonestream::conformance
 
 #include "generate_edge_streams.hpp"  // EdgePositiveCases(), EdgeNegativeCases()
+#include "generate_interpolation_streams.hpp"  // InterpolationPositiveCases(), InterpolationNegativeCases()
 
 namespace bonestream::conformance {
 namespace {
@@ -1291,6 +1292,7 @@ Status Run(const fs::path& dir) {
   std::string table = "| stream | syntax elements | features read back from the stream |\n|---|---|---|\n";
   std::vector<Case> cases = PositiveCases();
   for (Case& c : EdgePositiveCases()) cases.push_back(std::move(c));
+  for (Case& c : InterpolationPositiveCases()) cases.push_back(std::move(c));
   for (const Case& c : cases) {
     auto made = c.make();
     if (!made.ok()) return MakeError(made.error().code, c.file + ": " + made.error().message);
@@ -1319,6 +1321,7 @@ Status Run(const fs::path& dir) {
   std::string neg_table = "| stream | malformation | error code | message contains |\n|---|---|---|---|\n";
   std::vector<NegCase> negs = NegativeCases();
   for (NegCase& c : EdgeNegativeCases()) negs.push_back(std::move(c));
+  for (NegCase& c : InterpolationNegativeCases()) negs.push_back(std::move(c));
   for (const NegCase& c : negs) {
     const auto bytes = c.make();
     const NegativeEntry e{c.file, c.code, c.substring};

@@ -107,7 +107,7 @@ TEST(BbaHeaderV2, ExtensionRules) {
   ASSERT_TRUE(p.ok()) << p.error().ToString();
   EXPECT_EQ(p->bone_step_shift, (std::vector<uint8_t>{1, 1, 1}));
   // an unknown even type changes decoding: unsupported
-  auto even = HandHeader(h, 2, {{6, {0}}});
+  auto even = HandHeader(h, 2, {{8, {0}}});  // (6 is interpolation, bba_linear_interpolation_test)
   p = ParseBbaHeader(even.data(), even.size());
   ASSERT_FALSE(p.ok());
   EXPECT_EQ(p.error().code, ErrorCode::kUnsupported);

@@ -122,6 +122,10 @@ TEST(ConformanceTolerance, InterpolatedFramesWithinToleranceKeyFramesExact) {
   EXPECT_NE(CompareDumps(key, key + interp), "");
   EXPECT_NE(CompareDumps(key + interp + interp, key + interp), "");
   EXPECT_NE(CompareDumps(key + "3 I b0 0.5 1000 -0 nan\n", key + interp), "");
+  // a linear-interpolation stream (header extension 6): interpolated frames byte for byte too
+  EXPECT_EQ(CompareDumps(key + interp, key + interp, true), "");
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.50000000040000003 1000 -0 0.25\n", key + interp, true), "");
+  EXPECT_NE(CompareDumps(key + "3 I b0 0.5 1000 0 0.25\n", key + interp, true), "");
 }
 
 // The runner program applies the tolerance: a copy of the suite whose expected interpolated

@@ -2,7 +2,9 @@
 // the decoder): every interpolated frame of every BBA conformance stream, computed here from
 // the decoder's key frames, must equal the expected dump bit for bit (glibc), and the sum
 // order of N in QuatToMat must matter (the textbook order gives other bits on
-// rotation_orders_24.bba), so the text's order is the one that reproduces the suite.
+// rotation_orders_24.bba), so the text's order is the one that reproduces the suite. Streams
+// with linear interpolation (header extension 6) take §6.5's InterpolateLinear, and must not
+// match the slerp.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -150,8 +152,9 @@ std::array<double, 4> QuatToAxisAngle(Q q) {
 }
 
 // §6.5 Interpolate(A, B, t)
+// (§6.5 InterpolateLinear when `linear`: the lerp of every component, nothing else)
 codec::BbaDecodedFrame Interpolate(const codec::BbaHeader& h, const codec::BbaDecodedFrame& A, const codec::BbaDecodedFrame& B,
-                                   double t, bool textbook_sum = false) {
+                                   double t, bool textbook_sum = false, bool linear = false) {
   codec::BbaDecodedFrame R = B;
   R.interpolated = true;
   for (size_t b = 0; b < B.bones.size(); ++b) {
@@ -160,6 +163,7 @@ codec::BbaDecodedFrame Interpolate(const codec::BbaHeader& h, const codec::BbaDe
     auto& r = R.bones[b];
     const int order = h.bones[b].rotation_order;
     for (size_t c = 0; c < 16; ++c) r[c] = a[c] + (v[c] - a[c]) * t;
+    if (linear) continue;
     const Q qa = EulerToQuat(a[3], a[4], a[5], order), qb = EulerToQuat(v[3], v[4], v[5], order);
     const auto e = MatToEuler(QuatToMat(Slerp(qa, qb, t), textbook_sum), order);
     r[3] = e[0];
@@ -187,9 +191,11 @@ codec::BbaDecodedFrame Interpolate(const codec::BbaHeader& h, const codec::BbaDe
   return R;
 }
 
-// The interpolated lines of a stream's dump recomputed from its key frames; returns how many
+// The interpolated lines of a stream's dump recomputed from its key frames (with the
+// header's interpolation, or with the other one when `other_rule`); returns how many
 // interpolated lines differ from `expected` (and counts them in *lines).
-size_t RecomputedDifferences(const fs::path& stream, const std::string& expected, bool textbook_sum, size_t* lines) {
+size_t RecomputedDifferences(const fs::path& stream, const std::string& expected, bool textbook_sum, size_t* lines,
+                             bool other_rule = false) {
   auto bytes = ReadFileBytes(stream.string());
   EXPECT_TRUE(bytes.ok());
   auto file = codec::ParseBbaFile(bytes->data(), bytes->size(), stream.string());
@@ -206,8 +212,9 @@ size_t RecomputedDifferences(const fs::path& stream, const std::string& expected
     while ((*frames)[a].interpolated) --a;
     while ((*frames)[b].interpolated) ++b;
     const uint32_t k = f.frame_number - (*frames)[a].frame_number, n1 = (*frames)[b].frame_number - (*frames)[a].frame_number;
+    const bool linear = (file->header.interpolation == codec::BbaInterpolation::kLinear) != other_rule;
     codec::BbaDecodedFrame r = Interpolate(file->header, (*frames)[a], (*frames)[b], static_cast<double>(k) / static_cast<double>(n1),
-                                           textbook_sum);
+                                           textbook_sum, linear);
     r.frame_number = f.frame_number;
     ++*lines;
     if (DumpBbaFrame(r) != want + "\n") ++differ;
@@ -221,7 +228,7 @@ TEST(InterpolationSpec, TheTextReproducesEveryInterpolatedFrameOfTheSuite) {
   ASSERT_TRUE(manifest.ok());
   auto entries = ParseStreamManifest(*manifest, "MANIFEST.txt");
   ASSERT_TRUE(entries.ok());
-  size_t lines = 0, streams = 0;
+  size_t lines = 0, streams = 0, linear_streams = 0;
   for (const auto& e : *entries) {
     if (!e.file.ends_with(".bba")) continue;
     auto expected = ReadFileText((dir / (e.file.substr(0, e.file.size() - 4) + ".expected.txt")).string());
@@ -229,7 +236,15 @@ TEST(InterpolationSpec, TheTextReproducesEveryInterpolatedFrameOfTheSuite) {
     const size_t before = lines;
     EXPECT_EQ(RecomputedDifferences(dir / e.file, *expected, false, &lines), 0u) << e.file;
     streams += lines > before ? 1 : 0;
+    if (e.features.find("interpolation=linear") != std::string::npos) {
+      // the linear rule reproduces its frames; the slerp rule does not (the header decides)
+      size_t n = 0;
+      EXPECT_GT(RecomputedDifferences(dir / e.file, *expected, false, &n, true), 0u) << e.file;
+      ++linear_streams;
+    }
   }
+  // linear_keyframes.bba (17 interpolated frames), rans_linear_keyframes.bba (14)
+  EXPECT_GE(linear_streams, 2u);
   // keyframe_slerp 5, rotation_orders_24 5 (of 24 bones), interp_scale_orientation 7,
   // interp_muscles 5, interp_across_intra 2 interpolated frames
   EXPECT_GE(streams, 5u);

@@ -11,9 +11,10 @@
 
 namespace bonestream::codec {
 
-BoneValues InterpolateBoneValues(const BoneValues& a, const BoneValues& b, double t, int order) {
+BoneValues InterpolateBoneValues(const BoneValues& a, const BoneValues& b, double t, int order, BbaInterpolation interpolation) {
   BoneValues r{};
   for (int c = 0; c < kBoneComponents; ++c) r[c] = a[c] + (b[c] - a[c]) * t;
+  if (interpolation == BbaInterpolation::kLinear) return r;  // SPEC.md §6.5: every component the lerp
   const Quat qa = EulerToQuat({a[kRa], a[kRb], a[kRc]}, order);
   const Quat qb = EulerToQuat({b[kRa], b[kRb], b[kRc]}, order);
   const Euler e = QuatToEuler(Slerp(qa, qb, t), order);
@@ -38,8 +39,23 @@ namespace bba {
 
 void InterpolateFrame(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out) {
   out->bones.resize(b.bones.size());
-  for (size_t i = 0; i < b.bones.size(); ++i) out->bones[i] = InterpolateBoneValues(a.bones[i], b.bones[i], t, h.bones[i].rotation_order);
+  if (h.interpolation == BbaInterpolation::kLinear) {
+    LerpBones(a.bones.data(), b.bones.data(), t, b.bones.size(), out->bones.data());
+  } else {
+    for (size_t i = 0; i < b.bones.size(); ++i) out->bones[i] = InterpolateBoneValues(a.bones[i], b.bones[i], t, h.bones[i].rotation_order);
+  }
   InterpolateMuscles(a, b, t, out);
+}
+
+void LerpBones(const BoneValues* __restrict a, const BoneValues* __restrict b, double t, size_t n, BoneValues* __restrict out) {
+  // one straight loop over 16 doubles a bone: the compiler vectorizes it (no contraction:
+  // the codec is compiled with -ffp-contract=off, so each step stays one rounded operation)
+  for (size_t i = 0; i < n; ++i) {
+    const double* x = a[i].data();
+    const double* y = b[i].data();
+    double* r = out[i].data();
+    for (int c = 0; c < kBoneComponents; ++c) r[c] = x[c] + (y[c] - x[c]) * t;
+  }
 }
 
 void InterpolateMuscles(const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out) {

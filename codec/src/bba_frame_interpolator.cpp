@@ -23,6 +23,8 @@ bool AllZero(const BoneValues& v) {
 void FrameInterpolator::Prepare(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b) {
   a_ = &a;
   b_ = &b;
+  linear_ = h.interpolation == BbaInterpolation::kLinear;
+  if (linear_) return;  // nothing per gap: every component is the lerp (LerpBones)
   bones_.resize(b.bones.size());
   last_b_.resize(b.bones.size());
   for (size_t i = 0; i < b.bones.size(); ++i) {
@@ -59,6 +61,11 @@ void FrameInterpolator::Interpolate(double t, BbaDecodedFrame* out) const {
   const BbaDecodedFrame& a = *a_;
   const BbaDecodedFrame& b = *b_;
   out->bones.resize(b.bones.size());
+  if (linear_) {
+    LerpBones(a.bones.data(), b.bones.data(), t, b.bones.size(), out->bones.data());
+    InterpolateMuscles(a, b, t, out);
+    return;
+  }
   // bones that are 0 in both frames: the same result for every such bone of one rotation
   // order, computed once per order and t
   std::array<bool, kEulerOrders> zero_done{};

@@ -2,7 +2,8 @@
 // frames, as the predictive decoder fills a KeyFrameIndex gap. Gives bit for bit what
 // bba::InterpolateFrame gives for each t, with what depends only on the two key frames (the
 // Euler -> quaternion conversions, the slerp angles) computed once per pair instead of once
-// per frame.
+// per frame. Under linear interpolation (header extension 6) a pair needs nothing but its
+// two pointers.
 #pragma once
 
 #include <cstdint>
@@ -43,6 +44,7 @@ class FrameInterpolator {
   };
   const BbaDecodedFrame* a_ = nullptr;
   const BbaDecodedFrame* b_ = nullptr;
+  bool linear_ = false;  // the header's interpolation is linear: no per-bone plan
   std::vector<Bone> bones_;
   std::vector<KeyQuats> last_b_;
 };

@@ -44,6 +44,7 @@ bool BbaHeader::HasBoneStepShifts() const {
 }
 
 uint32_t BbaHeader::WrittenVersion() const {
+  if (interpolation != BbaInterpolation::kSlerp) return kBbaStreamVersionExtended;  // extension 6
   return HasBoneStepShifts() || entropy_coder != BbaEntropyCoder::kFba ? kBbaStreamVersionExtended : kBbaStreamVersion;
 }
 
@@ -83,6 +84,9 @@ Status BbaHeader::Validate() const {
   }
   if (entropy_coder == BbaEntropyCoder::kRans && mode != BbaCodingMode::kPredictive) {
     return MakeError(ErrorCode::kUnsupported, "the rANS entropy coder is defined for the predictive mode only");
+  }
+  if (interpolation != BbaInterpolation::kSlerp && interpolation != BbaInterpolation::kLinear) {
+    return MakeError(ErrorCode::kUnsupported, "unknown interpolation " + std::to_string(static_cast<int>(interpolation)));
   }
   std::set<int> seen;
   for (const auto& b : bones) {
@@ -145,6 +149,7 @@ Result<LevelRange> ReadRange(BitReader& r) {
 // informative (an unknown one is skipped).
 constexpr uint32_t kExtensionBoneStepShift = 2;
 constexpr uint32_t kExtensionEntropyCoder = 4;
+constexpr uint32_t kExtensionInterpolation = 6;
 
 void WriteExtension(BitWriter& w, uint32_t type, const std::vector<uint32_t>& ue_values) {
   BitWriter payload;
@@ -159,15 +164,18 @@ void WriteExtension(BitWriter& w, uint32_t type, const std::vector<uint32_t>& ue
 void WriteExtensions(BitWriter& w, const BbaHeader& h) {
   const bool shifts = h.HasBoneStepShifts();
   const bool coder = h.entropy_coder != BbaEntropyCoder::kFba;
-  w.WriteUe((shifts ? 1u : 0u) + (coder ? 1u : 0u));  // extension_count
+  const bool interpolation = h.interpolation != BbaInterpolation::kSlerp;  // 0 (slerp): omitted
+  w.WriteUe((shifts ? 1u : 0u) + (coder ? 1u : 0u) + (interpolation ? 1u : 0u));  // extension_count
   if (shifts) WriteExtension(w, kExtensionBoneStepShift, std::vector<uint32_t>(h.bone_step_shift.begin(), h.bone_step_shift.end()));
   if (coder) WriteExtension(w, kExtensionEntropyCoder, {static_cast<uint32_t>(h.entropy_coder)});
+  if (interpolation) WriteExtension(w, kExtensionInterpolation, {static_cast<uint32_t>(h.interpolation)});
 }
 
 Status ReadExtensions(BitReader& r, BbaHeader* h) {
   BS_ASSIGN_OR_RETURN(uint32_t count, r.ReadUe());
   if (count > 64) return MakeError(ErrorCode::kLimit, r.Where() + "header extension count " + std::to_string(count) + " over 64");
   bool seen_shift = false, seen_coder = false;
+  bool seen_interpolation = false;
   for (uint32_t e = 0; e < count; ++e) {
     BS_ASSIGN_OR_RETURN(uint32_t type, r.ReadUe());
     BS_ASSIGN_OR_RETURN(uint32_t bits, r.ReadUe());
@@ -198,8 +206,17 @@ Status ReadExtensions(BitReader& r, BbaHeader* h) {
         return MakeError(ErrorCode::kUnsupported, r.Where() + "entropy_coder " + std::to_string(coder) + " (0 FBA, 1 rANS)");
       }
       h->entropy_coder = static_cast<BbaEntropyCoder>(coder);
+    } else if (type == kExtensionInterpolation) {
+      if (seen_interpolation) return MakeError(ErrorCode::kCorrupt, r.Where() + "header extension 6 (interpolation) twice");
+      seen_interpolation = true;
+      what = "interpolation";
+      BS_ASSIGN_OR_RETURN(uint32_t interpolation, r.ReadUe());
+      if (interpolation > static_cast<uint32_t>(BbaInterpolation::kLinear)) {
+        return MakeError(ErrorCode::kUnsupported, r.Where() + "interpolation " + std::to_string(interpolation) + " (0 slerp, 1 linear)");
+      }
+      h->interpolation = static_cast<BbaInterpolation>(interpolation);
     } else if (type % 2 == 0) {
-      return MakeError(ErrorCode::kUnsupported, r.Where() + "header extension type " + std::to_string(type) + " (this decoder knows types 2 and 4)");
+      return MakeError(ErrorCode::kUnsupported, r.Where() + "header extension type " + std::to_string(type) + " (this decoder knows types 2, 4 and 6)");
     } else {
       for (uint32_t i = 0; i < bits; ++i) BS_RETURN_IF_ERROR(r.ReadBit().status());
       continue;

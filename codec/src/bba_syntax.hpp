@@ -42,6 +42,9 @@ double Unwrap(std::map<uint32_t, double>& previous, uint32_t key, double v);
 // Interpolates every bone and muscle of two complete frames (SPEC.md §6.5) into *out
 // (t > 1 extrapolates: concealment).
 void InterpolateFrame(const BbaHeader& h, const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out);
+// The bones of InterpolateFrame under linear interpolation (SPEC.md §6.5, header extension
+// 6): out[i][c] = a[i][c] + (b[i][c] - a[i][c]) * t for n bones (out may not alias a or b).
+void LerpBones(const BoneValues* __restrict a, const BoneValues* __restrict b, double t, size_t n, BoneValues* __restrict out);
 // The muscle part of InterpolateFrame (control points, weights, knots: linear in t).
 void InterpolateMuscles(const BbaDecodedFrame& a, const BbaDecodedFrame& b, double t, BbaDecodedFrame* out);
 

@@ -97,7 +97,8 @@ for (const entry of manifest) {
   for (let i = 0; !why && i < lines.length; ++i) {
     if (lines[i] === exp[i]) continue;
     const a = lines[i].split(' '), b = exp[i].split(' ');
-    const interpolated = !fba && b[1] === 'I';
+    // a linear-interpolation stream (header extension 6) calls no libm: its I lines byte for byte too
+    const interpolated = !fba && b[1] === 'I' && !entry.includes(' interpolation=linear');
     let ok = interpolated && a.length === b.length;
     for (let k = 0; ok && k < a.length; ++k) {
       if (a[k] === b[k]) continue;

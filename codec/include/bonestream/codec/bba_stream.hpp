@@ -28,6 +28,12 @@ enum class BbaCodingMode : uint8_t { kPredictive = 0, kDct = 1 };
 // field) or the fast rANS profile (rans_coder.hpp; predictive mode only).
 enum class BbaEntropyCoder : uint8_t { kFba = 0, kRans = 1 };
 
+// How the decoder fills a KeyFrameIndex gap, conceals by extrapolation and samples between
+// frames (SPEC.md §6.5, header extension 6): the slerp of §6.5 (the default; a header
+// without the extension) or the linear interpolation of every bone component (the fast
+// profile: no library function, bit-exact on every platform).
+enum class BbaInterpolation : uint8_t { kSlerp = 0, kLinear = 1 };
+
 // Quantization classes: one base step (and one default range) per class.
 enum BbaClass : int {
   kClassTranslation = 0,
@@ -86,6 +92,8 @@ struct BbaHeader {
   std::vector<BbaMuscleInfo> muscles;  // the muscle ID set, <= 1024 entries, unique IDs
   // Header extension 4 (SPEC.md §4.1, §10.1): written only when not kFba.
   BbaEntropyCoder entropy_coder = BbaEntropyCoder::kFba;
+  // Header extension 6 (SPEC.md §4.1, §6.5): written only when not kSlerp.
+  BbaInterpolation interpolation = BbaInterpolation::kSlerp;
   // Per-bone step shifts (header extension 2, SPEC.md §4.1), one per entry of `bones`, or
   // empty (all 0). Bone b's rotation, scale and scaleOrientation-angle values use the step
   // LevelStep(class) * 2^bone_step_shift[b]: an encoder coarsens the bones whose errors move
@@ -101,7 +109,7 @@ struct BbaHeader {
   double BoneLevelStep(size_t bone, int component) const;
   bool HasBoneStepShifts() const;  // any shift not 0
   // The version this header is written with: 2 when it needs an extension (bone step
-  // shifts, an entropy coder other than the FBA coder), else 1.
+  // shifts, an entropy coder other than the FBA coder, linear interpolation), else 1.
   uint32_t WrittenVersion() const;
   Status Validate() const;
 };
@@ -266,10 +274,12 @@ inline Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaA
   return InspectBbaUnit(header, ViewOf(unit));
 }
 
-// Key-frame interpolation as the decoder performs it (SPEC.md §6): linear for translation,
-// scale and center; slerp (shortest arc) of the rotation in the bone's rotationOrder and of
-// the scaleOrientation rotation. t in [0, 1].
-BoneValues InterpolateBoneValues(const BoneValues& a, const BoneValues& b, double t, int rotation_order);
+// Key-frame interpolation as the decoder performs it (SPEC.md §6.5). kSlerp: linear for
+// translation, scale and center; slerp (shortest arc) of the rotation in the bone's
+// rotationOrder and of the scaleOrientation rotation. kLinear: a + (b - a) t for all 16
+// components (rotation_order unused). t in [0, 1] (> 1 extrapolates: concealment).
+BoneValues InterpolateBoneValues(const BoneValues& a, const BoneValues& b, double t, int rotation_order,
+                                 BbaInterpolation interpolation = BbaInterpolation::kSlerp);
 
 // Header (de)serialization (SPEC.md §4): a byte-aligned bit string.
 std::vector<uint8_t> SerializeBbaHeader(const BbaHeader& header);
