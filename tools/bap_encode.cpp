@@ -43,6 +43,7 @@ nlohmann::json ReportJson(const BbaEncodeReport& r) {
           {"height", r.error.height},
           {"q", r.file.header.quant},
           {"mode", r.file.header.mode == codec::BbaCodingMode::kDct ? "dct" : "predictive"},
+          {"interpolation", r.file.header.interpolation == codec::BbaInterpolation::kLinear ? "linear" : "slerp"},
           {"intra_frames", r.stats.intra_frames},
           {"predicted_frames", r.stats.predicted_frames},
           {"escapes", r.stats.escapes}};
@@ -124,6 +125,11 @@ int main(int argc, char** argv) {
   std::string coder;
   auto* coder_opt = app.add_option("--entropy-coder", coder, "predictive .bba: fba (MPEG-4 arithmetic coder, default) or rans (fast profile)")
                         ->check(CLI::IsMember({"fba", "rans"}));
+  std::string interpolation;
+  auto* interpolation_opt = app.add_option("--interpolation", interpolation,
+                                           ".bba: how the decoder fills dropped frames: slerp (rotations along the shortest arc, default) or "
+                                           "linear (every value linearly: faster, bit-exact everywhere; the fast profile with --entropy-coder rans)")
+                                ->check(CLI::IsMember({"slerp", "linear"}));
   auto* rot_opt = app.add_option("--rotation-step", settings.rotation_step, "base rotation step in rad, > 0 (.bba; 0 = the default 2e-4)")
                       ->check(CLI::PositiveNumber);
   auto* tr_opt = app.add_option("--translation-step", settings.translation_step,
@@ -155,6 +161,7 @@ int main(int argc, char** argv) {
   if (const int code = ParseCommandLine(kTool, app, common, argc, argv); code >= 0) return code;
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
   settings.entropy_coder = coder == "rans" ? codec::BbaEntropyCoder::kRans : codec::BbaEntropyCoder::kFba;
+  settings.interpolation = interpolation == "linear" ? codec::BbaInterpolation::kLinear : codec::BbaInterpolation::kSlerp;
 
   const bool targeted = !max_error.empty() || bitrate > 0;
   bool auto_intra = targeted && intra_text.empty();
@@ -201,6 +208,7 @@ int main(int argc, char** argv) {
   rules.OnlyWith(faststart_opt, fragment_opt->count() == 0, "a fragmented file always has its moov first");
   for (auto* o : {tol_opt, selection_opt, order_opt, rot_opt, tr_opt}) rules.OnlyWith(o, !fba_out, "the .fba (FBA) encoder has no such setting");
   rules.OnlyWith(coder_opt, (out_ext == "bba" || out_ext == "mp4") && !fba_out && mode != "dct", "the rANS entropy coder is a profile of the predictive BBA stream");
+  rules.OnlyWith(interpolation_opt, (out_ext == "bba" || out_ext == "mp4") && !fba_out, "it is a field of the BBA stream header (.bba / .mp4)");
   for (auto* o : {alloc_opt, max_error_opt, bitrate_opt})
     rules.OnlyWith(o, (out_ext == "bba" || out_ext == "mp4") && in_ext != "bap" && in_ext != "fap",
                    "it allocates skeleton steps: .bvh / glTF input to .bba / .mp4");

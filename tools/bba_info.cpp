@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
                    {"entropy_coder", h.entropy_coder == codec::BbaEntropyCoder::kRans ? "rans" : "fba"},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
+  doc["header"]["interpolation"] = h.interpolation == codec::BbaInterpolation::kLinear ? "linear" : "slerp";
   if (!h.bone_step_shift.empty()) doc["header"]["bone_step_shift"] = h.bone_step_shift;
   nlohmann::json classes = nlohmann::json::array();
   for (int c = 0; c < codec::kBbaClasses; ++c) {
@@ -219,6 +220,7 @@ int main(int argc, char** argv) {
   std::printf("  %s mode, Q %d, %.6g fps, intra every %u frames, prediction order %d\n",
               h.mode == codec::BbaCodingMode::kDct ? "DCT" : "predictive", h.quant, h.frame_rate, h.intra_period, h.prediction_order);
   if (h.entropy_coder == codec::BbaEntropyCoder::kRans) std::printf("  rANS entropy coder (SPEC.md §10)\n");
+  if (h.interpolation == codec::BbaInterpolation::kLinear) std::printf("  linear interpolation of dropped frames (SPEC.md §6.5)\n");
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());
   if (!h.bone_step_shift.empty()) {
     // SPEC.md §4.1: rotation, scale and scaleOrientation-angle steps of a bone times 2^shift

@@ -37,6 +37,7 @@ Result<codec::BbaHeader> MakeBbaHeader(const Skeleton& skeleton, double frame_ti
   h.quant = settings.quant;
   h.prediction_order = settings.prediction_order;
   h.entropy_coder = settings.entropy_coder;
+  h.interpolation = settings.interpolation;
   h.intra_period = settings.intra_period >= 0 ? static_cast<uint32_t>(settings.intra_period)
                                               : static_cast<uint32_t>(std::max(1.0, std::round(h.frame_rate)));
   const double height = std::max(skeleton.Height(), 1e-9);
@@ -108,23 +109,36 @@ std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton) {
 }
 
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance,
-                                    size_t max_gap, KeyFrameSelection selection) {
-  return SelectKeyFrames(skeleton, motion, motion, tolerance, max_gap, selection);
+                                    size_t max_gap, KeyFrameSelection selection, codec::BbaInterpolation interpolation) {
+  return SelectKeyFrames(skeleton, motion, motion, tolerance, max_gap, selection, interpolation);
 }
 
 namespace {
 
-// Does interpolating keys_from's frames a and b (as the decoder does) keep every frame
-// strictly between them within `tolerance` of the source's joint positions `truth`?
+// Does interpolating keys_from's frames a and b (as the decoder does, with `interpolation`)
+// keep every frame strictly between them within `tolerance` of the source's joint positions
+// `truth`?
 class GapCheck {
  public:
-  GapCheck(const Skeleton& skeleton, const Motion& keys_from, const std::vector<std::vector<glm::dvec3>>& truth, double tolerance)
-      : skeleton_(skeleton), keys_from_(keys_from), truth_(truth), tolerance_(tolerance), pose_(skeleton.bones.size()) {}
+  GapCheck(const Skeleton& skeleton, const Motion& keys_from, const std::vector<std::vector<glm::dvec3>>& truth, double tolerance,
+           codec::BbaInterpolation interpolation)
+      : skeleton_(skeleton), keys_from_(keys_from), truth_(truth), tolerance_(tolerance), interpolation_(interpolation),
+        pose_(skeleton.bones.size()) {}
   bool Fits(size_t a, size_t b) {
     for (size_t f = a + 1; f < b; ++f) {
       const double t = static_cast<double>(f - a) / static_cast<double>(b - a);
       for (size_t j = 0; j < pose_.size(); ++j) {
-        pose_[j] = codec::InterpolateBoneValues(keys_from_.frames[a][j], keys_from_.frames[b][j], t, skeleton_.bones[j].rotation_order);
+        const codec::BoneValues& from = keys_from_.frames[a][j];
+        codec::BoneValues to = keys_from_.frames[b][j];
+        if (interpolation_ == codec::BbaInterpolation::kLinear) {
+          // the encoder unwraps each angle track against the last key sent (SPEC.md §7), so
+          // the decoder lerps b's angle as the multiple of 2 pi nearest a's (a slerp does
+          // not depend on it)
+          for (int c : {codec::kRa, codec::kRb, codec::kRc, codec::kSoAngle}) {
+            to[c] += 2 * std::numbers::pi * std::round((from[c] - to[c]) / (2 * std::numbers::pi));
+          }
+        }
+        pose_[j] = codec::InterpolateBoneValues(from, to, t, skeleton_.bones[j].rotation_order, interpolation_);
       }
       const auto p = JointPositions(skeleton_, pose_);
       for (size_t j = 0; j < p.size(); ++j) {
@@ -139,20 +153,21 @@ class GapCheck {
   const Motion& keys_from_;
   const std::vector<std::vector<glm::dvec3>>& truth_;
   double tolerance_;
+  codec::BbaInterpolation interpolation_;
   Pose pose_;
 };
 
 }  // namespace
 
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance,
-                                    size_t max_gap, KeyFrameSelection selection) {
+                                    size_t max_gap, KeyFrameSelection selection, codec::BbaInterpolation interpolation) {
   const size_t n = std::min(motion.frames.size(), keys_from.frames.size());
   std::vector<size_t> keys;
   if (n == 0) return keys;
   max_gap = std::max<size_t>(max_gap, 1);
   std::vector<std::vector<glm::dvec3>> truth(n);
   for (size_t f = 0; f < n; ++f) truth[f] = JointPositions(skeleton, motion.frames[f]);
-  GapCheck check(skeleton, keys_from, truth, tolerance);
+  GapCheck check(skeleton, keys_from, truth, tolerance, interpolation);
   if (selection == KeyFrameSelection::kGreedy) {
     size_t a = 0;
     keys.push_back(0);

@@ -45,9 +45,10 @@ Result<BbaEncodeReport> EncodeClipToBba(const SkeletalClip& clip, const BbaEncod
       dense.keyframes_on_decoded = false;
       BS_ASSIGN_OR_RETURN(BbaEncodeReport all, EncodeClipToBba(clip, dense));
       BS_ASSIGN_OR_RETURN(DecodedClip decoded, DecodeBbaToClip(all.file));
-      keys = SelectKeyFrames(clip.skeleton, clip.motion, decoded.motion, settings.keyframe_tolerance, max_gap, settings.keyframe_selection);
+      keys = SelectKeyFrames(clip.skeleton, clip.motion, decoded.motion, settings.keyframe_tolerance, max_gap, settings.keyframe_selection,
+                             header.interpolation);
     } else {
-      keys = SelectKeyFrames(clip.skeleton, clip.motion, settings.keyframe_tolerance, max_gap, settings.keyframe_selection);
+      keys = SelectKeyFrames(clip.skeleton, clip.motion, settings.keyframe_tolerance, max_gap, settings.keyframe_selection, header.interpolation);
     }
   } else {
     keys.resize(n);

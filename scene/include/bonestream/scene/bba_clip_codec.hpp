@@ -35,6 +35,9 @@ struct BbaEncodeSettings {
   int prediction_order = 1;         // 1 or 2
   codec::BbaCodingMode mode = codec::BbaCodingMode::kPredictive;
   codec::BbaEntropyCoder entropy_coder = codec::BbaEntropyCoder::kFba;  // predictive mode: FBA or rANS
+  // How the decoder interpolates (header extension 6, SPEC.md §6.5): the key frames are
+  // chosen, and every error measured, with this interpolation.
+  codec::BbaInterpolation interpolation = codec::BbaInterpolation::kSlerp;
   double rotation_step = 0.0;       // base step in rad; 0 = default (SPEC.md §7)
   double translation_step = 0.0;    // base step in model units; 0 = default
   double step_scale = 1.0;          // multiplies both base steps (Q >= 1): the rate search's knob
@@ -82,17 +85,19 @@ std::vector<uint8_t> LeverStepShifts(const Skeleton& skeleton);
 codec::BbaFrameMask AnimatedMask(const Skeleton& skeleton);
 codec::BbaSourceFrame BbaSourceFrameOf(const codec::BbaFrameMask& mask, const Pose& pose, uint32_t frame_number);
 
-// The frames to keep so that interpolating the others (as the decoder does) stays within
-// `tolerance` of every world joint position. Always keeps the first and last frame; no gap
-// is longer than `max_gap` frames.
+// The frames to keep so that interpolating the others (as the decoder does, with the
+// stream's `interpolation`) stays within `tolerance` of every world joint position. Always
+// keeps the first and last frame; no gap is longer than `max_gap` frames.
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, double tolerance, size_t max_gap,
-                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy);
+                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy,
+                                    codec::BbaInterpolation interpolation = codec::BbaInterpolation::kSlerp);
 // The same with the kept frames' poses taken from `keys_from` (the decoded, quantized
 // motion, frame for frame), interpolated as the decoder does and compared with `motion` (the
 // source): the interpolated frames' error is then the decoded stream's own (SPEC.md §7.2,
 // key frames on the decoded motion).
 std::vector<size_t> SelectKeyFrames(const Skeleton& skeleton, const Motion& motion, const Motion& keys_from, double tolerance, size_t max_gap,
-                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy);
+                                    KeyFrameSelection selection = KeyFrameSelection::kGreedy,
+                                    codec::BbaInterpolation interpolation = codec::BbaInterpolation::kSlerp);
 
 MotionError CompareMotions(const Skeleton& skeleton, const Motion& reference, const Motion& decoded);
 
