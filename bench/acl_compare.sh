@@ -50,6 +50,9 @@ printf 'clip\ttarget\tcoder\tframes\tfps\theight\tacl_shell\tacl_precision\tacl_
 row() {
   local label=$1 file=$2 target=$3 coder=$4
   shift 4
+  # the coder column: "rans, linear" for --interpolation linear
+  local shown=$coder
+  [[ " $* " == *" --interpolation linear "* ]] && shown="$coder, linear"
   local acl_args=() bs_target
   if [ "$target" = acl ]; then
     "$bin/acl_compare" "$file" --rounds 1 --cold-samples 0 --json "$work/a.json"
@@ -67,11 +70,11 @@ row() {
     [ "$k2" -lt "$k1" ] && acl_args+=(--shell-distance "$scaled")
     bs_target=$target
   fi
-  echo "acl_compare: $label: bap_encode --max-error $bs_target --entropy-coder $coder" >&2
+  echo "acl_compare: $label: bap_encode --max-error $bs_target --entropy-coder $coder $*" >&2
   "$bin/bap_encode" "$file" -o "$work/b.bba" --max-error "$bs_target" --entropy-coder "$coder" "$@" -q
   "$bin/acl_compare" "$file" "${acl_args[@]}" --bba "$work/b.bba" --rounds "$rounds" --json "$work/c.json"
-  cp "$work/c.json" "$work/row-$label-$coder.json"
-  jq -r --arg l "$label" --arg t "$target" --arg c "$coder" '[$l, $t, $c, .frames, .fps, .height, .acl.shell_distance, .acl.precision, .acl.kbps, .acl.error.max_err,
+  cp "$work/c.json" "$work/row-$label-$shown.json"
+  jq -r --arg l "$label" --arg t "$target" --arg c "$shown" '[$l, $t, $c, .frames, .fps, .height, .acl.shell_distance, .acl.precision, .acl.kbps, .acl.error.max_err,
       .acl.error.max_err_no_end_sites, .bonestream.kbps, .bonestream.kbps_no_model, .bonestream.stream_kbps, .bonestream.error.max_err, .size_ratio_file,
       .acl.decode_warm.bone_samples_per_s_median / 1e6, .acl.decode_cold_bone_samples_per_s / 1e6,
       .bonestream.decode_warm.bone_samples_per_s_median / 1e6, .decode_ratio_median] | @tsv' "$work/c.json" >> "$tsv.new"
@@ -79,13 +82,18 @@ row() {
 
 row "CMU 01_01 120fps" "$cmu" acl fba
 row "CMU 01_01 120fps" "$cmu" acl rans
+row "CMU 01_01 120fps" "$cmu" acl rans --interpolation linear
 row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% fba
 row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% rans
+row "CMU 01_01 30fps" "$work/01_01_30fps.bvh" 0.5% rans --interpolation linear
 row "held-out: 01_01 2nd half 120fps" "$work/01_01_2nd_half.bvh" acl fba
+row "held-out: 01_01 2nd half 120fps" "$work/01_01_2nd_half.bvh" acl rans --interpolation linear
 row "held-out: 01_01 2nd half 30fps" "$work/01_01_2nd_half_30fps.bvh" 0.5% fba
+row "held-out: 01_01 2nd half 30fps" "$work/01_01_2nd_half_30fps.bvh" 0.5% rans --interpolation linear
 shopt -s nullglob
 for g in "$shared"/gltf/*.glb; do
   row "held-out: $(basename "$g") 30fps" "$g" 0.5% fba
+  row "held-out: $(basename "$g") 30fps" "$g" 0.5% rans --interpolation linear
 done
 mv "$tsv.new" "$tsv"
 
