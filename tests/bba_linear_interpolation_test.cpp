@@ -292,6 +292,58 @@ TEST(LinearInterpolation, DecoderFillsGapsConcealsAndSamplesWithTheLerp) {
   }
 }
 
+// A bone turning about X at a constant 0.1 rad a frame from 2.9 to 3.6, its angle given
+// wrapped into [-pi, pi] as a BVH would (2.9 3.0 3.1 then 3.2 - 2 pi ...), with a joint 1
+// unit away. The encoder unwraps the track (SPEC.md §7), so the decoder's lerp from 2.9 to
+// 3.6 is exact for a one-axis turn: the key-frame selection must see the same (only the
+// first and last frames kept), not the long way from 2.9 to 3.6 - 2 pi.
+TEST(LinearInterpolation, KeyFramesAreChosenOnTheUnwrappedAngles) {
+  scene::Skeleton s;
+  scene::Bone root;
+  root.id = 0;
+  root.animated = BoneMask{1u << kRa};
+  s.bones.push_back(root);
+  scene::Bone tip;
+  tip.id = 1;
+  tip.parent = 0;
+  tip.end_site = true;
+  tip.rest.translation = glm::dvec3(0.0, 1.0, 0.0);
+  s.bones.push_back(tip);
+  scene::Motion m;
+  for (int f = 0; f < 8; ++f) {
+    scene::Pose p(2);
+    p[0].fill(0.0);
+    p[1].fill(0.0);
+    const double a = 2.9 + 0.1 * f;
+    p[0][kRa] = a > std::numbers::pi ? a - 2 * std::numbers::pi : a;
+    m.frames.push_back(p);
+  }
+  for (auto selection : {scene::KeyFrameSelection::kGreedy, scene::KeyFrameSelection::kFewest}) {
+    EXPECT_EQ(scene::SelectKeyFrames(s, m, 1e-6, 30, selection, BbaInterpolation::kLinear), (std::vector<size_t>{0, 7}));
+    EXPECT_EQ(scene::SelectKeyFrames(s, m, 1e-6, 30, selection, BbaInterpolation::kSlerp), (std::vector<size_t>{0, 7}));
+  }
+  // and the decoder does lerp the unwrapped angles: a stream of frames 0 and 7 gives frame 3
+  // at 3.2 (up to the quantization), past pi
+  BbaHeader h;
+  h.frame_rate = 30;
+  h.quant = 1;
+  h.step.fill(1e-4);
+  h.bones = {{0, 0}, {1, 0}};
+  h.interpolation = BbaInterpolation::kLinear;
+  std::vector<BbaSourceFrame> frames;
+  for (size_t f : {size_t{0}, size_t{7}}) frames.push_back(scene::BbaSourceFrameOf(scene::AnimatedMask(s), m.frames[f], static_cast<uint32_t>(f)));
+  BbaEncoder enc;
+  auto units = enc.Encode(&h, frames);
+  ASSERT_TRUE(units.ok()) << units.error().ToString();
+  BbaFile file;
+  file.header = h;
+  file.units = *units;
+  auto out = DecodeBbaUnits(file);
+  ASSERT_TRUE(out.ok()) << out.error().ToString();
+  ASSERT_EQ(out->size(), 8u);
+  EXPECT_NEAR((*out)[3].bones[0][kRa], 3.2, 1e-4);
+}
+
 // Every 4th frame of the project's CMU 01_01 copy (150 frames at 30 fps), as BVH text.
 std::string Decimated(const std::string& path) {
   std::ifstream in(path);
