@@ -370,7 +370,8 @@ std::string Decimated(const std::string& path) {
 
 class LinearInterpolationTool : public tool_test::ScratchTest {};
 
-TEST_F(LinearInterpolationTool, MaxErrorHoldsOnWhatBbaDecodeOutputs) {
+// (~2 s in release, ~75 s under ASan+UBSan in Debug: _slow, which the ASan run skips)
+TEST_F(LinearInterpolationTool, MaxErrorHoldsOnWhatBbaDecodeOutputs_slow) {
   const std::string src = Path("c30.bvh");
   std::ofstream(src) << Decimated(BONESTREAM_SOURCE_DIR "/data/cmu_01_01.bvh");
   auto r = tool_test::RunToolCaptured("bap_encode " + src + " -o " + Path("lin.bba") +
