@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
                                                                                              : "fba"},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
+  doc["header"]["interpolation"] = h.interpolation == codec::BbaInterpolation::kLinear ? "linear" : "slerp";
   if (!h.bone_step_shift.empty()) doc["header"]["bone_step_shift"] = h.bone_step_shift;
   nlohmann::json classes = nlohmann::json::array();
   for (int c = 0; c < codec::kBbaClasses; ++c) {
@@ -224,6 +225,7 @@ int main(int argc, char** argv) {
   if (h.entropy_coder == codec::BbaEntropyCoder::kRansChained) {
     std::printf("  rANS entropy coder, states chained through intra periods (SPEC.md §10, entropy_coder 2)\n");
   }
+  if (h.interpolation == codec::BbaInterpolation::kLinear) std::printf("  linear interpolation of dropped frames (SPEC.md §6.5)\n");
   std::printf("  %zu bones, %zu muscles\n", h.bones.size(), h.muscles.size());
   if (!h.bone_step_shift.empty()) {
     // SPEC.md §4.1: rotation, scale and scaleOrientation-angle steps of a bone times 2^shift
