@@ -60,6 +60,35 @@ TEST(Conformance, EveryStreamDecodesToItsExpectedDump) {
   }
 }
 
+// SPEC.md §6.6.7/§6.6.8: a decoder following the text reproduces every frame byte for byte,
+// interpolated (I) frames included — the 1e-9 tolerance is only for decoders that use their C
+// library's sin/cos/acos/atan2. Ours does: line by line, every expected file.
+TEST(Conformance, InterpolatedFramesAreReproducedByteForByte) {
+  size_t interpolated = 0, streams = 0;
+  for (const auto& e : Manifest()) {
+    SCOPED_TRACE(e.file);
+    auto bytes = ReadFileBytes((kDir / "streams" / e.file).string());
+    ASSERT_TRUE(bytes.ok());
+    auto decoded = DecodeConformance(*bytes, e.file);
+    ASSERT_TRUE(decoded.ok()) << decoded.error().ToString();
+    auto expected = ReadFileText((kDir / "streams" / (e.file.substr(0, e.file.rfind('.')) + ".expected.txt")).string());
+    ASSERT_TRUE(expected.ok());
+    std::istringstream got(decoded->dump), want(*expected);
+    std::string g, w;
+    size_t here = 0;
+    while (std::getline(want, w)) {
+      ASSERT_TRUE(static_cast<bool>(std::getline(got, g)));
+      EXPECT_EQ(g, w);
+      if (w.find(" I ") != std::string::npos) ++here;
+    }
+    EXPECT_FALSE(static_cast<bool>(std::getline(got, g)));
+    interpolated += here;
+    streams += here > 0 ? 1 : 0;
+  }
+  EXPECT_GE(streams, 6u);
+  EXPECT_GE(interpolated, 30u);
+}
+
 TEST(Conformance, EveryStreamFileIsInTheManifest) {
   std::set<std::string> listed;
   for (const auto& e : Manifest()) listed.insert(e.file);

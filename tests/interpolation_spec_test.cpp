@@ -1,12 +1,15 @@
-// SPEC.md §6.5 / §6.6 written out again from the text alone (not from codec/src/euler.cpp or
-// the decoder): every interpolated frame of every BBA conformance stream, computed here from
-// the decoder's key frames, must equal the expected dump bit for bit (glibc), and the sum
-// order of N in QuatToMat must matter (the textbook order gives other bits on
-// rotation_orders_24.bba), so the text's order is the one that reproduces the suite.
+// SPEC.md §6.5 / §6.6 written out again from the text alone (not from codec/src/euler.cpp,
+// codec/src/rotation_math.hpp or the decoder), §6.6.8's Sin, Cos, Acos, Atan2 included:
+// every interpolated frame of every BBA conformance stream, computed here from the decoder's
+// key frames, must equal the expected dump bit for bit, and the sum order of N in QuatToMat
+// must matter (the textbook order gives other bits on rotation_orders_24.bba), so the text's
+// order is the one that reproduces the suite. The C library's functions in place of §6.6.8's
+// give other bits on some frames, but within the tolerance of §6.6.7.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <sstream>
 
@@ -19,6 +22,132 @@ namespace {
 namespace fs = std::filesystem;
 using Q = std::array<double, 4>;
 using M3 = std::array<std::array<double, 3>, 3>;
+
+// §6.6.8, from the text: constants, H (Horner), Reduce, Sin, Cos, Atan2, Acos.
+namespace spec {
+
+constexpr double P1 = 0x1.921fb544p+0, P2 = 0x1.0b4611a6p-34, P3 = 0x1.3198a2ep-69, P4 = 0x1.b839a252049cp-104;
+constexpr double TWO_OVER_PI = 0x1.45f306dc9c883p-1;
+constexpr double PIO2_hi = 0x1.921fb54442d18p+0, PIO2_lo = 0x1.1a62633145c07p-54;
+constexpr double PI_hi = 0x1.921fb54442d18p+1, PI_lo = 0x1.1a62633145c07p-53;
+constexpr double PIO4_hi = 0x1.921fb54442d18p-1, PIO4_lo = 0x1.1a62633145c07p-55;
+constexpr double THREE_PIO4 = 0x1.2d97c7f3321d2p+1;
+constexpr double ATAN_HALF_hi = 0x1.dac670561bb4fp-2, ATAN_HALF_lo = 0x1.a2b7f222f65e2p-56;
+constexpr double ATAN_3HALVES_hi = 0x1.f730bd281f69bp-1, ATAN_3HALVES_lo = 0x1.007887af0cbbdp-56;
+constexpr double S[] = {-0x1.5555555555555p-3, 0x1.1111111110b8fp-7, -0x1.a01a019e7b5d5p-13,
+                        0x1.71de378bcc9c1p-19, -0x1.ae5fffd81755bp-26, 0x1.5e07167c67231p-33};
+constexpr double C[] = {0x1.5555555555555p-5, -0x1.6c16c16c16955p-10, 0x1.a01a019f4a7f7p-16,
+                        -0x1.27e4fa127110ap-22, 0x1.1eeb634a813acp-29, -0x1.9079998856e1bp-37};
+constexpr double T[] = {-0x1.5555555555555p-2, 0x1.99999999998c5p-3, -0x1.2492492485514p-3, 0x1.c71c71bd2c65fp-4,
+                        -0x1.745d154cb0affp-4, 0x1.3b1375d35f6a5p-4, -0x1.110c9d417a0d6p-4, 0x1.e17087f0cbbbfp-5,
+                        -0x1.ab59ec37040bp-5,  0x1.7002752b88ab3p-5, -0x1.0f650a1288673p-5, 0x1.e41ffffc5297ep-7};
+constexpr double A[] = {0x1.555555555554fp-3, 0x1.3333333336da5p-4, 0x1.6db6db684b70cp-5, 0x1.f1c71f9524cfap-6,
+                        0x1.6e8b2b3b2d353p-6, 0x1.1c593c7a6bda7p-6, 0x1.c87265cee3568p-7, 0x1.8522de9a6dad7p-7,
+                        0x1.ff5fbc09d40f8p-8, 0x1.06b9da85cc237p-6, -0x1.6039b0b746e95p-7, 0x1.cd864face5e8p-6};
+
+template <size_t n>
+double H(double z, const double (&c)[n]) {  // p = cn; p = c(n−1) + z·p; …; p = c1 + z·p
+  double p = c[n - 1];
+  for (size_t i = n - 1; i-- > 0;) p = c[i] + z * p;
+  return p;
+}
+
+struct RCQ {
+  double r, c;
+  int64_t q;
+};
+RCQ Reduce(double x) {
+  if (!(-0x1p20 <= x && x <= 0x1p20)) x = std::fmod(x, 2.0 * PI_hi);
+  const double k = (x * TWO_OVER_PI + 0x1.8p52) - 0x1.8p52;
+  const double r1 = x - k * P1, t = k * P2;
+  const double r2 = r1 - t, v = r2 - r1, e = (r1 - (r2 - v)) + (-t - v);
+  const double u = (e - k * P3) - k * P4;
+  const double r = r2 + u, w = r - r2, c = (r2 - (r - w)) + (u - w);
+  int64_t q = static_cast<int64_t>(k) % 4;
+  if (q < 0) q += 4;
+  return {r, c, q};
+}
+double SinK(double r, double c) {
+  const double z = r * r;
+  return r + ((r * z) * H(z, S) + (c - (z * 0.5) * c));
+}
+double CosK(double r, double c) {
+  const double z = r * r, h = z * 0.5, w = 1.0 - h;
+  return w + ((((1.0 - w) - h) + (z * z) * H(z, C)) - r * c);
+}
+double Sin(double x) {
+  if (std::isnan(x) || std::isinf(x)) return std::numeric_limits<double>::quiet_NaN();
+  if (-0x1p-27 < x && x < 0x1p-27) return x;
+  const RCQ d = Reduce(x);
+  return d.q == 0 ? SinK(d.r, d.c) : d.q == 1 ? CosK(d.r, d.c) : d.q == 2 ? -SinK(d.r, d.c) : -CosK(d.r, d.c);
+}
+double Cos(double x) {
+  if (std::isnan(x) || std::isinf(x)) return std::numeric_limits<double>::quiet_NaN();
+  if (-0x1p-27 < x && x < 0x1p-27) return 1.0;
+  const RCQ d = Reduce(x);
+  return d.q == 0 ? CosK(d.r, d.c) : d.q == 1 ? -SinK(d.r, d.c) : d.q == 2 ? -CosK(d.r, d.c) : SinK(d.r, d.c);
+}
+double AtanTail(double b) {
+  const double z = b * b;
+  return (b * z) * H(z, T);
+}
+double Atan2(double y, double x) {
+  if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  double r;
+  if (ay == 0) {
+    r = std::signbit(x) ? PI_hi : 0.0;
+  } else if (ax == inf) {
+    r = ay == inf ? (std::signbit(x) ? THREE_PIO4 : PIO4_hi) : (std::signbit(x) ? PI_hi : 0.0);
+  } else if (ay == inf || ax == 0) {
+    r = PIO2_hi;
+  } else {
+    const double a = ay / ax;
+    if (a <= 7.0 / 16) {
+      r = a + AtanTail(a);
+    } else {
+      double b, hi, lo;
+      if (a <= 11.0 / 16) {
+        b = (2.0 * a - 1.0) / (2.0 + a), hi = ATAN_HALF_hi, lo = ATAN_HALF_lo;
+      } else if (a <= 19.0 / 16) {
+        b = (a - 1.0) / (a + 1.0), hi = PIO4_hi, lo = PIO4_lo;
+      } else if (a <= 39.0 / 16) {
+        b = (a - 1.5) / (1.0 + 1.5 * a), hi = ATAN_3HALVES_hi, lo = ATAN_3HALVES_lo;
+      } else {
+        b = -ax / ay, hi = PIO2_hi, lo = PIO2_lo;
+      }
+      r = hi + (b + (AtanTail(b) + lo));
+    }
+    if (std::signbit(x)) r = PI_hi - (r - PI_lo);
+  }
+  return std::signbit(y) ? -r : r;
+}
+double TwiceAsinSqrt(double z) {
+  const double s = std::sqrt(z);
+  const double v = s * 134217729.0, sh = v - (v - s);
+  const double c = (z - sh * sh) / (s + sh);
+  return 2.0 * (sh + (c + (s * z) * H(z, A)));
+}
+double Acos(double d) {
+  if (std::isnan(d) || d > 1.0 || d < -1.0) return std::numeric_limits<double>::quiet_NaN();
+  if (d == 1.0) return 0.0;
+  if (d == -1.0) return PI_hi;
+  if (d > 0.5) return TwiceAsinSqrt((1.0 - d) * 0.5);
+  if (d < -0.5) return PI_hi - (TwiceAsinSqrt((1.0 + d) * 0.5) - PI_lo);
+  const double z = d * d;
+  return PIO2_hi - (d + ((d * z) * H(z, A) - PIO2_lo));
+}
+
+}  // namespace spec
+
+// The functions the §6.6 text below calls: §6.6.8's, or (to show that they matter) the C
+// library's.
+bool g_libm = false;
+double Sin(double x) { return g_libm ? std::sin(x) : spec::Sin(x); }
+double Cos(double x) { return g_libm ? std::cos(x) : spec::Cos(x); }
+double Acos(double x) { return g_libm ? std::acos(x) : spec::Acos(x); }
+double Atan2(double y, double x) { return g_libm ? std::atan2(y, x) : spec::Atan2(y, x); }
 
 struct Parts {
   int f, s, n, i, j, k;
@@ -43,8 +172,8 @@ Q EulerToQuat(double a0, double a1, double a2, int order) {  // §6.6.3
   ti = ti * 0.5;
   tj = tj * 0.5;
   th = th * 0.5;
-  const double ci = std::cos(ti), cj = std::cos(tj), ch = std::cos(th);
-  const double si = std::sin(ti), sj = std::sin(tj), sh = std::sin(th);
+  const double ci = Cos(ti), cj = Cos(tj), ch = Cos(th);
+  const double si = Sin(ti), sj = Sin(tj), sh = Sin(th);
   const double cc = ci * ch, cs = ci * sh, sc = si * ch, ss = si * sh;
   double v[3], w;
   if (p.s == 1) {
@@ -81,23 +210,23 @@ std::array<double, 3> MatToEuler(const M3& M, int order) {  // §6.6.5
   if (p.s == 1) {
     const double sy = std::sqrt(M[i][j] * M[i][j] + M[i][k] * M[i][k]);
     if (sy > G) {
-      e0 = std::atan2(M[i][j], M[i][k]);
-      e1 = std::atan2(sy, M[i][i]);
-      e2 = std::atan2(M[j][i], -M[k][i]);
+      e0 = Atan2(M[i][j], M[i][k]);
+      e1 = Atan2(sy, M[i][i]);
+      e2 = Atan2(M[j][i], -M[k][i]);
     } else {
-      e0 = std::atan2(-M[j][k], M[j][j]);
-      e1 = std::atan2(sy, M[i][i]);
+      e0 = Atan2(-M[j][k], M[j][j]);
+      e1 = Atan2(sy, M[i][i]);
       e2 = 0;
     }
   } else {
     const double cy = std::sqrt(M[i][i] * M[i][i] + M[j][i] * M[j][i]);
     if (cy > G) {
-      e0 = std::atan2(M[k][j], M[k][k]);
-      e1 = std::atan2(-M[k][i], cy);
-      e2 = std::atan2(M[j][i], M[i][i]);
+      e0 = Atan2(M[k][j], M[k][k]);
+      e1 = Atan2(-M[k][i], cy);
+      e2 = Atan2(M[j][i], M[i][i]);
     } else {
-      e0 = std::atan2(-M[j][k], M[j][j]);
-      e1 = std::atan2(-M[k][i], cy);
+      e0 = Atan2(-M[j][k], M[j][j]);
+      e1 = Atan2(-M[k][i], cy);
       e2 = 0;
     }
   }
@@ -121,9 +250,9 @@ Q Slerp(const Q& a, Q b, double t) {  // §6.6.6
     wa = 1.0 - t;
     wb = t;
   } else {
-    const double theta = std::acos(d), st = std::sin(theta);
-    wa = std::sin((1.0 - t) * theta) / st;
-    wb = std::sin(t * theta) / st;
+    const double theta = Acos(d), st = Sin(theta);
+    wa = Sin((1.0 - t) * theta) / st;
+    wb = Sin(t * theta) / st;
   }
   Q r;
   for (int c = 0; c < 4; ++c) r[c] = wa * a[c] + wb * b[c];
@@ -138,15 +267,15 @@ Q Slerp(const Q& a, Q b, double t) {  // §6.6.6
 Q AxisAngleToQuat(double x, double y, double z, double angle) {
   const double len = std::sqrt(x * x + y * y + z * z);
   if (len == 0) return {1, 0, 0, 0};
-  const double h = angle * 0.5, S = std::sin(h) / len;
-  return {std::cos(h), x * S, y * S, z * S};
+  const double h = angle * 0.5, S = Sin(h) / len;
+  return {Cos(h), x * S, y * S, z * S};
 }
 
 std::array<double, 4> QuatToAxisAngle(Q q) {
   if (q[0] < 0) q = {-q[0], -q[1], -q[2], -q[3]};
   const double L = std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (L < 1e-15) return {0, 0, 1, 0};
-  return {q[1] / L, q[2] / L, q[3] / L, 2.0 * std::atan2(L, q[0])};
+  return {q[1] / L, q[2] / L, q[3] / L, 2.0 * Atan2(L, q[0])};
 }
 
 // §6.5 Interpolate(A, B, t)
@@ -189,7 +318,9 @@ codec::BbaDecodedFrame Interpolate(const codec::BbaHeader& h, const codec::BbaDe
 
 // The interpolated lines of a stream's dump recomputed from its key frames; returns how many
 // interpolated lines differ from `expected` (and counts them in *lines).
-size_t RecomputedDifferences(const fs::path& stream, const std::string& expected, bool textbook_sum, size_t* lines) {
+// Lines beyond §6.6.7's tolerance are counted in *beyond (when given).
+size_t RecomputedDifferences(const fs::path& stream, const std::string& expected, bool textbook_sum, size_t* lines,
+                             size_t* beyond = nullptr) {
   auto bytes = ReadFileBytes(stream.string());
   EXPECT_TRUE(bytes.ok());
   auto file = codec::ParseBbaFile(bytes->data(), bytes->size(), stream.string());
@@ -210,7 +341,11 @@ size_t RecomputedDifferences(const fs::path& stream, const std::string& expected
                                            textbook_sum);
     r.frame_number = f.frame_number;
     ++*lines;
-    if (DumpBbaFrame(r) != want + "\n") ++differ;
+    const std::string got = DumpBbaFrame(r);
+    if (got != want + "\n") {
+      ++differ;
+      if (beyond && !CompareDumpLine(got.substr(0, got.size() - 1), want).empty()) ++*beyond;
+    }
   }
   return differ;
 }
@@ -241,6 +376,23 @@ TEST(InterpolationSpec, TheTextReproducesEveryInterpolatedFrameOfTheSuite) {
   ASSERT_TRUE(expected.ok());
   size_t n = 0;
   EXPECT_GT(RecomputedDifferences(orders, *expected, true, &n), 0u);
+}
+
+TEST(InterpolationSpec, TheCLibraryFunctionsGiveOtherBitsWithinTheTolerance) {
+  // §6.6.7: a decoder using its C library's sin, cos, acos, atan2 instead of §6.6.8's (here
+  // glibc's) differs in the last bits of some interpolated frames, never beyond 1e-9.
+  const fs::path dir = fs::path(BONESTREAM_SOURCE_DIR) / "conformance" / "streams";
+  g_libm = true;
+  size_t lines = 0, differ = 0, beyond = 0;
+  for (const char* name : {"rotation_orders_24", "rans_order2_keyframes", "interp_scale_orientation", "keyframe_slerp"}) {
+    auto expected = ReadFileText((dir / (std::string(name) + ".expected.txt")).string());
+    ASSERT_TRUE(expected.ok());
+    differ += RecomputedDifferences(dir / (std::string(name) + ".bba"), *expected, false, &lines, &beyond);
+  }
+  g_libm = false;
+  EXPECT_GE(lines, 20u);
+  EXPECT_GT(differ, 0u);  // the functions matter: §6.6.8 is what reproduces the suite
+  EXPECT_EQ(beyond, 0u);
 }
 
 }  // namespace

@@ -4,8 +4,18 @@
 #include <cmath>
 #include <utility>
 
+#include "rotation_math.hpp"
+
 namespace bonestream::codec {
 namespace {
+
+// SPEC.md §6.6.8: the rotation arithmetic's own sin, cos, acos, atan2 (the same bits on every
+// C library), not <cmath>'s.
+using rotation_math::Acos;
+using rotation_math::Atan2;
+using rotation_math::Cos;
+using rotation_math::Sin;
+using rotation_math::SinCos;
 
 // Shoemake's order decomposition: inner axis i, parity n, repetition s, frame f, and the
 // other two axes j, k.
@@ -60,8 +70,10 @@ Mat3 EulerToMat3(const Euler& angles, int order) {
     tj = -tj;
     th = -th;
   }
-  const double ci = std::cos(ti), cj = std::cos(tj), ch = std::cos(th);
-  const double si = std::sin(ti), sj = std::sin(tj), sh = std::sin(th);
+  double ci, cj, ch, si, sj, sh;
+  SinCos(ti, &si, &ci);
+  SinCos(tj, &sj, &cj);
+  SinCos(th, &sh, &ch);
   const double cc = ci * ch, cs = ci * sh, sc = si * ch, ss = si * sh;
   Mat3 m{};
   const int i = p.i, j = p.j, k = p.k;
@@ -87,23 +99,23 @@ namespace {
   if (p.s) {
     const double sy = std::sqrt(m[i][j] * m[i][j] + m[i][k] * m[i][k]);
     if (sy > kGimbal) {
-      e[0] = std::atan2(m[i][j], m[i][k]);
-      e[1] = std::atan2(sy, m[i][i]);
-      e[2] = std::atan2(m[j][i], -m[k][i]);
+      e[0] = Atan2(m[i][j], m[i][k]);
+      e[1] = Atan2(sy, m[i][i]);
+      e[2] = Atan2(m[j][i], -m[k][i]);
     } else {
-      e[0] = std::atan2(-m[j][k], m[j][j]);
-      e[1] = std::atan2(sy, m[i][i]);
+      e[0] = Atan2(-m[j][k], m[j][j]);
+      e[1] = Atan2(sy, m[i][i]);
       e[2] = 0;
     }
   } else {
     const double cy = std::sqrt(m[i][i] * m[i][i] + m[j][i] * m[j][i]);
     if (cy > kGimbal) {
-      e[0] = std::atan2(m[k][j], m[k][k]);
-      e[1] = std::atan2(-m[k][i], cy);
-      e[2] = std::atan2(m[j][i], m[i][i]);
+      e[0] = Atan2(m[k][j], m[k][k]);
+      e[1] = Atan2(-m[k][i], cy);
+      e[2] = Atan2(m[j][i], m[i][i]);
     } else {
-      e[0] = std::atan2(-m[j][k], m[j][j]);
-      e[1] = std::atan2(-m[k][i], cy);
+      e[0] = Atan2(-m[j][k], m[j][j]);
+      e[1] = Atan2(-m[k][i], cy);
       e[2] = 0;
     }
   }
@@ -128,8 +140,10 @@ Quat EulerToQuat(const Euler& angles, int order) {
   ti *= 0.5;
   tj *= 0.5;
   th *= 0.5;
-  const double ci = std::cos(ti), cj = std::cos(tj), ch = std::cos(th);
-  const double si = std::sin(ti), sj = std::sin(tj), sh = std::sin(th);
+  double ci, cj, ch, si, sj, sh;
+  SinCos(ti, &si, &ci);
+  SinCos(tj, &sj, &cj);
+  SinCos(th, &sh, &ch);
   const double cc = ci * ch, cs = ci * sh, sc = si * ch, ss = si * sh;
   double a[3];
   double w;
@@ -198,8 +212,8 @@ SlerpPlan PlanSlerp(const Quat& a, const Quat& b0) {
   if (d > 1.0 - 1e-12) {
     p.linear = true;
   } else {
-    p.theta = std::acos(d);  // d <= 1 - 1e-12 here (SPEC.md §6.6.6)
-    p.sin_theta = std::sin(p.theta);
+    p.theta = Acos(d);  // d <= 1 - 1e-12 here (SPEC.md §6.6.6)
+    p.sin_theta = Sin(p.theta);
   }
   return p;
 }
@@ -211,9 +225,9 @@ Quat Slerp(const SlerpPlan& p, double t) {
     wb = t;
   } else {
     const double u = 1.0 - t;
-    wa = std::sin(u * p.theta) / p.sin_theta;
+    wa = Sin(u * p.theta) / p.sin_theta;
     // t = 0.5 (the one frame of a gap of one): the same operands, so the same weight
-    wb = u == t ? wa : std::sin(t * p.theta) / p.sin_theta;
+    wb = u == t ? wa : Sin(t * p.theta) / p.sin_theta;
   }
   Quat r{};
   double n = 0;
@@ -233,8 +247,8 @@ Quat Slerp(const Quat& a, const Quat& b0, double t) { return Slerp(PlanSlerp(a, 
 Quat AxisAngleToQuat(double x, double y, double z, double angle) {
   const double len = std::sqrt(x * x + y * y + z * z);
   if (len == 0.0) return {1.0, 0.0, 0.0, 0.0};
-  const double s = std::sin(angle * 0.5) / len;
-  return {std::cos(angle * 0.5), x * s, y * s, z * s};
+  const double s = Sin(angle * 0.5) / len;
+  return {Cos(angle * 0.5), x * s, y * s, z * s};
 }
 
 std::array<double, 4> QuatToAxisAngle(const Quat& q0) {
@@ -244,7 +258,7 @@ std::array<double, 4> QuatToAxisAngle(const Quat& q0) {
   }
   const double s = std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (s < 1e-15) return {0.0, 0.0, 1.0, 0.0};
-  const double angle = 2.0 * std::atan2(s, q[0]);
+  const double angle = 2.0 * Atan2(s, q[0]);
   return {q[1] / s, q[2] / s, q[3] / s, angle};
 }
 
