@@ -94,34 +94,34 @@ double AtanTail(double b) {
 double Atan2(double y, double x) {
   if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
+  struct Row {
+    double m1, m0, n0, n1, hi, lo;
+  };
+  static constexpr Row kRows[5] = {{1.0, 0.0, 1.0, 0.0, 0.0, 0.0},
+                                   {2.0, 1.0, 2.0, 1.0, ATAN_HALF_hi, ATAN_HALF_lo},
+                                   {1.0, 1.0, 1.0, 1.0, PIO4_hi, PIO4_lo},
+                                   {1.0, 1.5, 1.0, 1.5, ATAN_3HALVES_hi, ATAN_3HALVES_lo},
+                                   {0.0, 1.0, 0.0, 1.0, PIO2_hi, PIO2_lo}};
   const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool nx = std::signbit(x), ny = std::signbit(y);
   double r;
   if (ay == 0) {
-    r = std::signbit(x) ? PI_hi : 0.0;
+    r = nx ? PI_hi : 0.0;
   } else if (ax == inf) {
-    r = ay == inf ? (std::signbit(x) ? THREE_PIO4 : PIO4_hi) : (std::signbit(x) ? PI_hi : 0.0);
+    r = ay == inf ? (nx ? THREE_PIO4 : PIO4_hi) : (nx ? PI_hi : 0.0);
   } else if (ay == inf || ax == 0) {
     r = PIO2_hi;
   } else {
-    const double a = ay / ax;
-    if (a <= 7.0 / 16) {
-      r = a + AtanTail(a);
-    } else {
-      double b, hi, lo;
-      if (a <= 11.0 / 16) {
-        b = (2.0 * a - 1.0) / (2.0 + a), hi = ATAN_HALF_hi, lo = ATAN_HALF_lo;
-      } else if (a <= 19.0 / 16) {
-        b = (a - 1.0) / (a + 1.0), hi = PIO4_hi, lo = PIO4_lo;
-      } else if (a <= 39.0 / 16) {
-        b = (a - 1.5) / (1.0 + 1.5 * a), hi = ATAN_3HALVES_hi, lo = ATAN_3HALVES_lo;
-      } else {
-        b = -ax / ay, hi = PIO2_hi, lo = PIO2_lo;
-      }
-      r = hi + (b + (AtanTail(b) + lo));
-    }
-    if (std::signbit(x)) r = PI_hi - (r - PI_lo);
+    double a = ay / ax;
+    if (a > std::ldexp(1.0, 60)) a = std::ldexp(1.0, 60);
+    int g = 0;
+    for (double bound : {7.0 / 16, 11.0 / 16, 19.0 / 16, 39.0 / 16}) g += a > bound ? 1 : 0;
+    const Row& w = kRows[g];
+    const double b = (a * w.m1 - w.m0) / (w.n0 + a * w.n1);
+    const double t = w.hi + (b + (AtanTail(b) + w.lo));
+    r = (nx ? PI_hi : 0.0) - (t * (nx ? 1.0 : -1.0) - (nx ? PI_lo : 0.0));
   }
-  return std::signbit(y) ? -r : r;
+  return r * (ny ? -1.0 : 1.0);
 }
 double TwiceAsinSqrt(double z) {
   const double s = std::sqrt(z);

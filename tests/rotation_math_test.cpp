@@ -198,6 +198,21 @@ TEST(RotationMath, SymmetriesHoldBitForBit) {
   }
 }
 
+TEST(RotationMath, TheUnreducedFastPathIsTheSameFunction) {
+  // |x| < kNoReduce skips Reduce (k = 0 there: r = x, c = 0); the result must be Reduce's.
+  std::mt19937_64 rng(619);
+  std::uniform_real_distribution<double> u(-kNoReduce, kNoReduce);
+  std::vector<double> xs = {kTiny, -kTiny, std::nextafter(kNoReduce, 0.0), -std::nextafter(kNoReduce, 0.0), 0.5, -0.25};
+  for (int i = 0; i < 50000; ++i) xs.push_back(u(rng));
+  for (double x : xs) {
+    if (std::fabs(x) < kTiny) continue;
+    ASSERT_EQ(Bits(Sin(x)), Bits(SinReduced(x))) << x;
+    ASSERT_EQ(Bits(Cos(x)), Bits(CosReduced(x))) << x;
+  }
+  // and just above it Sin is SinReduced by definition
+  EXPECT_EQ(Bits(Sin(kNoReduce)), Bits(SinReduced(kNoReduce)));
+}
+
 TEST(RotationMath, BeyondTwoToTheTwentyTheArgumentIsReducedByExactFmod) {
   for (double x : {0x1p+20 + 0.5, -0x1p+20 - 3.0, 1e7, -3.3e15, 1e300, -1.7976931348623157e308}) {
     const double m = std::fmod(x, 2.0 * kPiHi);

@@ -74,28 +74,39 @@ inline Reduced Reduce(double x) {
   return {r, c, static_cast<int>(static_cast<int64_t>(k) & 3)};
 }
 
+// Quadrant selection without a branch: the kernel q's low bit picks, then a multiplication by
+// ±1.0 (exactly the spec's negation, signs of zero included).
+inline double Quadrant(double first, double second, int q, int negate_from) {
+  const double pick[2] = {first, second};
+  return pick[q & 1] * (((q + negate_from) & 2) ? -1.0 : 1.0);
+}
+
+// Sin through Reduce, for every finite x with |x| ≥ kTiny.
+inline double SinReduced(double x) {
+  const Reduced d = Reduce(x);
+  return Quadrant(SinKernel(d.r, d.c), CosKernel(d.r, d.c), d.q, 0);
+}
+inline double CosReduced(double x) {
+  const Reduced d = Reduce(x);
+  return Quadrant(CosKernel(d.r, d.c), SinKernel(d.r, d.c), d.q, 1);
+}
+
+// |x| < kNoReduce: k = 0 in Reduce, which then gives r = x, c = 0 exactly, so the kernels
+// alone are the same function (tests/rotation_math_test.cpp checks it against SinReduced).
+inline constexpr double kNoReduce = 0.78;
+
 inline double Sin(double x) {
   if (!std::isfinite(x)) return x - x;  // NaN
   if (x < kTiny && x > -kTiny) return x;  // sin x = x rounded; keeps −0
-  const Reduced d = Reduce(x);
-  switch (d.q) {
-    case 0: return SinKernel(d.r, d.c);
-    case 1: return CosKernel(d.r, d.c);
-    case 2: return -SinKernel(d.r, d.c);
-    default: return -CosKernel(d.r, d.c);
-  }
+  if (x < kNoReduce && x > -kNoReduce) return SinKernel(x, 0.0);
+  return SinReduced(x);
 }
 
 inline double Cos(double x) {
   if (!std::isfinite(x)) return x - x;
   if (x < kTiny && x > -kTiny) return 1.0;
-  const Reduced d = Reduce(x);
-  switch (d.q) {
-    case 0: return CosKernel(d.r, d.c);
-    case 1: return -SinKernel(d.r, d.c);
-    case 2: return -CosKernel(d.r, d.c);
-    default: return SinKernel(d.r, d.c);
-  }
+  if (x < kNoReduce && x > -kNoReduce) return CosKernel(x, 0.0);
+  return CosReduced(x);
 }
 
 // *s = Sin(x), *c = Cos(x) bit for bit, one reduction.
@@ -109,14 +120,15 @@ inline void SinCos(double x, double* s, double* c) {
     *c = 1.0;
     return;
   }
+  if (x < kNoReduce && x > -kNoReduce) {
+    *s = SinKernel(x, 0.0);
+    *c = CosKernel(x, 0.0);
+    return;
+  }
   const Reduced d = Reduce(x);
   const double sk = SinKernel(d.r, d.c), ck = CosKernel(d.r, d.c);
-  switch (d.q) {
-    case 0: *s = sk; *c = ck; break;
-    case 1: *s = ck; *c = -sk; break;
-    case 2: *s = -sk; *c = -ck; break;
-    default: *s = -ck; *c = sk; break;
-  }
+  *s = Quadrant(sk, ck, d.q, 0);
+  *c = Quadrant(ck, sk, d.q, 1);
 }
 
 // atan b − b = (b·z)·T(z), z = b·b, |b| ≤ 7/16
@@ -136,46 +148,41 @@ inline double AtanTail(double b) {
   return (b * z) * p;
 }
 
+// The five argument regions of Atan2 (a = |y| / |x|, bounds 7/16, 11/16, 19/16, 39/16):
+// b = (a·kM1 − kM0) / (kN0 + a·kN1), atan a = kHi + (b + (AtanTail(b) + kLo)). Region 0 is
+// b = a, region 4 b = −1/a. Tables instead of branches: the region is data, not control.
+inline constexpr double kAtanM1[5] = {1.0, 2.0, 1.0, 1.0, 0.0};
+inline constexpr double kAtanM0[5] = {0.0, 1.0, 1.0, 1.5, 1.0};
+inline constexpr double kAtanN0[5] = {1.0, 2.0, 1.0, 1.0, 0.0};
+inline constexpr double kAtanN1[5] = {0.0, 1.0, 1.0, 1.5, 1.0};
+inline constexpr double kAtanHi[5] = {0.0, kAtanHalfHi, kPiO4Hi, kAtan3HalvesHi, kPiO2Hi};
+inline constexpr double kAtanLo[5] = {0.0, kAtanHalfLo, kPiO4Lo, kAtan3HalvesLo, kPiO2Lo};
+inline constexpr double kAtanBase[2] = {0.0, kPiHi};   // by signbit(x)
+inline constexpr double kAtanSlope[2] = {-1.0, 1.0};   // by signbit(x)
+inline constexpr double kAtanLoPi[2] = {0.0, kPiLo};   // by signbit(x)
+inline constexpr double kSign[2] = {1.0, -1.0};        // by a sign bit
+
 inline double Atan2(double y, double x) {
   if (std::isnan(x) || std::isnan(y)) return x + y;
   const double ax = std::fabs(x), ay = std::fabs(y);
-  const bool x_neg = std::signbit(x), y_neg = std::signbit(y);
+  const int x_neg = std::signbit(x) ? 1 : 0, y_neg = std::signbit(y) ? 1 : 0;
   double r;
   if (ay == 0) {
-    r = x_neg ? kPiHi : 0.0;
+    r = kAtanBase[x_neg];
   } else if (ax == std::numeric_limits<double>::infinity()) {
     if (ay == ax) r = x_neg ? kThreePiO4 : kPiO4Hi;
-    else r = x_neg ? kPiHi : 0.0;
+    else r = kAtanBase[x_neg];
   } else if (ay == std::numeric_limits<double>::infinity() || ax == 0) {
     r = kPiO2Hi;
   } else {
-    const double a = ay / ax;
-    if (a <= 0x1.cp-2) {  // 7/16
-      r = a + AtanTail(a);
-    } else {
-      double b, hi, lo;
-      if (a <= 0x1.6p-1) {  // 11/16
-        b = (2.0 * a - 1.0) / (2.0 + a);
-        hi = kAtanHalfHi;
-        lo = kAtanHalfLo;
-      } else if (a <= 0x1.3p+0) {  // 19/16
-        b = (a - 1.0) / (a + 1.0);
-        hi = kPiO4Hi;
-        lo = kPiO4Lo;
-      } else if (a <= 0x1.38p+1) {  // 39/16
-        b = (a - 1.5) / (1.0 + 1.5 * a);
-        hi = kAtan3HalvesHi;
-        lo = kAtan3HalvesLo;
-      } else {
-        b = -ax / ay;
-        hi = kPiO2Hi;
-        lo = kPiO2Lo;
-      }
-      r = hi + (b + (AtanTail(b) + lo));
-    }
-    if (x_neg) r = kPiHi - (r - kPiLo);
+    double a = ay / ax;
+    if (a > 0x1p+60) a = 0x1p+60;  // atan a rounds to PIO2_hi beyond; keeps a finite
+    const int g = (a > 0x1.cp-2) + (a > 0x1.6p-1) + (a > 0x1.3p+0) + (a > 0x1.38p+1);
+    const double b = (a * kAtanM1[g] - kAtanM0[g]) / (kAtanN0[g] + a * kAtanN1[g]);
+    const double t = kAtanHi[g] + (b + (AtanTail(b) + kAtanLo[g]));
+    r = kAtanBase[x_neg] - (t * kAtanSlope[x_neg] - kAtanLoPi[x_neg]);  // t, or π − t
   }
-  return y_neg ? -r : r;
+  return r * kSign[y_neg];
 }
 
 // asin √z for z in (0, 1/4], s = sqrt(z): 2·asin √z = 2·(sh + (c + (s·z)·A(z))), sh = s's

@@ -55,8 +55,7 @@ function decodeAll(stream, bytes, from = 0) {
   return frames;
 }
 
-const INTERPOLATED_TOLERANCE = 1e-12;
-let maxInterpolatedDiff = 0, interpolatedLinesInexact = 0;
+let interpolatedLines = 0;
 let passed = 0, failed = 0;
 const fail = (name, why) => { ++failed; console.log(`FAIL ${name}: ${why}`); };
 
@@ -88,25 +87,15 @@ for (const entry of manifest) {
     fail(name, `decode error: ${e.message}`);
     continue;
   }
-  // Key frames (K) and FBA planes byte for byte; interpolated frames (I) token by token with
-  // numbers within INTERPOLATED_TOLERANCE: their slerp calls sin/cos/acos, and emscripten's
-  // musl libm may round the last bit differently from glibc (measured: max |diff| printed).
+  // Every line byte for byte, interpolated frames (I) included: their slerp uses SPEC.md
+  // §6.6.8's Sin/Cos/Acos/Atan2 (binary64 + − × ÷ sqrt), not emscripten's musl libm, so the
+  // WASM decoder computes the native decoder's bits.
   const exp = expected.split('\n');
   if (exp[exp.length - 1] === '') exp.pop();
   let why = lines.length === exp.length ? '' : `${lines.length} frames, expected ${exp.length}`;
   for (let i = 0; !why && i < lines.length; ++i) {
-    if (lines[i] === exp[i]) continue;
-    const a = lines[i].split(' '), b = exp[i].split(' ');
-    const interpolated = !fba && b[1] === 'I';
-    let ok = interpolated && a.length === b.length;
-    for (let k = 0; ok && k < a.length; ++k) {
-      if (a[k] === b[k]) continue;
-      const d = Math.abs(Number(a[k]) - Number(b[k]));
-      if (!(d <= INTERPOLATED_TOLERANCE)) ok = false;
-      else maxInterpolatedDiff = Math.max(maxInterpolatedDiff, d);
-    }
-    if (!ok) why = `dump differs at line ${i + 1}:\n  expected ${String(exp[i]).slice(0, 300)}\n  got      ${String(lines[i]).slice(0, 300)}`;
-    else ++interpolatedLinesInexact;
+    if (!fba && exp[i].split(' ')[1] === 'I') ++interpolatedLines;
+    if (lines[i] !== exp[i]) why = `dump differs at line ${i + 1}:\n  expected ${String(exp[i]).slice(0, 300)}\n  got      ${String(lines[i]).slice(0, 300)}`;
   }
   if (!why && sampleWhy) why = sampleWhy;
   if (why) {
@@ -139,6 +128,6 @@ for (const entry of manifest) {
   ++passed;
   console.log(`ok   ${name} (${lines.length} frames)`);
 }
-console.log(`interpolated frames not byte-exact: ${interpolatedLinesInexact} lines, max |difference| ${maxInterpolatedDiff.toExponential(3)} (tolerance ${INTERPOLATED_TOLERANCE}); key frames and FBA byte-exact`);
+console.log(`every frame byte-exact, ${interpolatedLines} interpolated lines among them`);
 console.log(`${passed} passed, ${failed} failed`);
 process.exit(failed === 0 && passed > 0 ? 0 : 1);
