@@ -32,7 +32,7 @@ inline constexpr double kAtanHalfHi = 0x1.dac670561bb4fp-2, kAtanHalfLo = 0x1.a2
 inline constexpr double kAtan3HalvesHi = 0x1.f730bd281f69bp-1, kAtan3HalvesLo = 0x1.007887af0cbbdp-56;
 
 // sin(r + c) = r + ((r·z)·S(z) + (c − (z·0.5)·c)), z = r·r, |r| ≲ π/4, |c| ≤ ulp(r)
-inline double SinKernel(double r, double c) {
+[[gnu::always_inline]] inline double SinKernel(double r, double c) {
   const double z = r * r;
   const double p = -0x1.5555555555555p-3 +
                    z * (0x1.1111111110b8fp-7 +
@@ -42,7 +42,7 @@ inline double SinKernel(double r, double c) {
 }
 
 // cos(r + c) = w + ((((1 − w) − h) + (z·z)·C(z)) − r·c), h = z·0.5, w = 1 − h
-inline double CosKernel(double r, double c) {
+[[gnu::always_inline]] inline double CosKernel(double r, double c) {
   const double z = r * r;
   const double p = 0x1.5555555555555p-5 +
                    z * (-0x1.6c16c16c16955p-10 +
@@ -59,7 +59,7 @@ struct Reduced {
 };
 
 // Reduce(x) for finite x (the caller maps inf and NaN to NaN).
-inline Reduced Reduce(double x) {
+[[gnu::always_inline]] inline Reduced Reduce(double x) {
   if (!(x <= kReduceLimit && x >= -kReduceLimit)) x = std::fmod(x, 2.0 * kPiHi);  // exact
   const double k = (x * kTwoOverPi + kRound) - kRound;
   const double r1 = x - k * kP1;  // exact
@@ -76,17 +76,17 @@ inline Reduced Reduce(double x) {
 
 // Quadrant selection without a branch: the kernel q's low bit picks, then a multiplication by
 // ±1.0 (exactly the spec's negation, signs of zero included).
-inline double Quadrant(double first, double second, int q, int negate_from) {
+[[gnu::always_inline]] inline double Quadrant(double first, double second, int q, int negate_from) {
   const double pick[2] = {first, second};
   return pick[q & 1] * (((q + negate_from) & 2) ? -1.0 : 1.0);
 }
 
 // Sin through Reduce, for every finite x with |x| ≥ kTiny.
-inline double SinReduced(double x) {
+[[gnu::always_inline]] inline double SinReduced(double x) {
   const Reduced d = Reduce(x);
   return Quadrant(SinKernel(d.r, d.c), CosKernel(d.r, d.c), d.q, 0);
 }
-inline double CosReduced(double x) {
+[[gnu::always_inline]] inline double CosReduced(double x) {
   const Reduced d = Reduce(x);
   return Quadrant(CosKernel(d.r, d.c), SinKernel(d.r, d.c), d.q, 1);
 }
@@ -95,14 +95,14 @@ inline double CosReduced(double x) {
 // alone are the same function (tests/rotation_math_test.cpp checks it against SinReduced).
 inline constexpr double kNoReduce = 0.78;
 
-inline double Sin(double x) {
+[[gnu::always_inline]] inline double Sin(double x) {
   if (!std::isfinite(x)) return x - x;  // NaN
   if (x < kTiny && x > -kTiny) return x;  // sin x = x rounded; keeps −0
   if (x < kNoReduce && x > -kNoReduce) return SinKernel(x, 0.0);
   return SinReduced(x);
 }
 
-inline double Cos(double x) {
+[[gnu::always_inline]] inline double Cos(double x) {
   if (!std::isfinite(x)) return x - x;
   if (x < kTiny && x > -kTiny) return 1.0;
   if (x < kNoReduce && x > -kNoReduce) return CosKernel(x, 0.0);
@@ -110,7 +110,7 @@ inline double Cos(double x) {
 }
 
 // *s = Sin(x), *c = Cos(x) bit for bit, one reduction.
-inline void SinCos(double x, double* s, double* c) {
+[[gnu::always_inline]] inline void SinCos(double x, double* s, double* c) {
   if (!std::isfinite(x)) {
     *s = *c = x - x;
     return;
@@ -132,7 +132,7 @@ inline void SinCos(double x, double* s, double* c) {
 }
 
 // atan b − b = (b·z)·T(z), z = b·b, |b| ≤ 7/16
-inline double AtanTail(double b) {
+[[gnu::always_inline]] inline double AtanTail(double b) {
   const double z = b * b;
   const double p =
       -0x1.5555555555555p-2 +
@@ -162,7 +162,7 @@ inline constexpr double kAtanSlope[2] = {-1.0, 1.0};   // by signbit(x)
 inline constexpr double kAtanLoPi[2] = {0.0, kPiLo};   // by signbit(x)
 inline constexpr double kSign[2] = {1.0, -1.0};        // by a sign bit
 
-inline double Atan2(double y, double x) {
+[[gnu::always_inline]] inline double Atan2(double y, double x) {
   if (std::isnan(x) || std::isnan(y)) return x + y;
   const double ax = std::fabs(x), ay = std::fabs(y);
   const int x_neg = std::signbit(x) ? 1 : 0, y_neg = std::signbit(y) ? 1 : 0;
@@ -187,7 +187,7 @@ inline double Atan2(double y, double x) {
 
 // asin √z for z in (0, 1/4], s = sqrt(z): 2·asin √z = 2·(sh + (c + (s·z)·A(z))), sh = s's
 // upper 26 bits (Veltkamp split), c = (z − sh·sh) / (s + sh).
-inline double TwiceAsinSqrt(double z) {
+[[gnu::always_inline]] inline double TwiceAsinSqrt(double z) {
   const double s = std::sqrt(z);
   const double v = s * 134217729.0;  // 2^27 + 1
   const double sh = v - (v - s);
@@ -206,7 +206,7 @@ inline double TwiceAsinSqrt(double z) {
   return 2.0 * (sh + (c + (s * z) * p));
 }
 
-inline double Acos(double d) {
+[[gnu::always_inline]] inline double Acos(double d) {
   if (std::isnan(d)) return d + d;
   if (d > 1.0 || d < -1.0) return std::numeric_limits<double>::quiet_NaN();
   if (d == 1.0) return 0.0;
