@@ -13,7 +13,7 @@
 //
 //   sin r = r + r·z·S(z),          S(z) = Σ_{n≥1} (−1)^n z^(n−1) / (2n+1)!      zmax 0.62
 //   cos r = 1 − z/2 + z·z·C(z),    C(z) = Σ_{n≥2} (−1)^n z^(n−2) / (2n)!        zmax 0.62
-//   atan b = b + b·z·T(z),         T(z) = Σ_{n≥1} (−1)^n z^(n−1) / (2n+1)       zmax (7/16)^2
+//   atan b = b + b·z·T(z),         T(z) = Σ_{n≥1} (−1)^n z^(n−1) / (2n+1)       zmax 0.036 (|b| ≤ 3/16)
 //   asin s = s + s·z·A(z),         A(z) = Σ_{n≥1} (2n)!/(4^n (n!)^2 (2n+1)) z^(n−1)  zmax 1/4
 #include <cmath>
 #include <cstdio>
@@ -130,7 +130,7 @@ void PrintHiLo(const char* name, F128 v) {
 int main() {
   Print("S", Fit(SinTerm, 0.62L, 6));
   Print("C", Fit(CosTerm, 0.62L, 6));
-  Print("T", Fit(AtanTerm, 49.0L / 256.0L, 12));
+  Print("T", Fit(AtanTerm, 0.036L, 8));
   Print("A", Fit(AsinTerm, 0.25L, 12));
   // Cody–Waite π/2 = P1 + P2 + P3 + P4: three times 33 bits (so k·P1, k·P2, k·P3 are exact
   // for |k| < 2^20), then the next 53 bits rounded.
@@ -141,8 +141,17 @@ int main() {
   PrintHiLo("PIO2", pio2);
   PrintHiLo("PI", 2 * pio2);
   PrintHiLo("PIO4", pio2 / 2);
-  PrintHiLo("ATAN_HALF", Atan128(0.5));
-  PrintHiLo("ATAN_3HALVES", pio2 - Atan128(static_cast<F128>(2) / 3));
+  // Atan2's K table: for c = g/8 (g = 0, 2..8; g = 1 is c = 0 too, so that no small result
+  // is a difference of two larger terms) atan c, π/2 − atan c, π − atan c, π/2 + atan c.
+  for (int g = 0; g <= 8; ++g) {
+    const F128 at = g == 8 ? pio2 / 2 : Atan128(static_cast<F128>(g == 1 ? 0 : g) / 8);
+    const F128 k[4] = {at, pio2 - at, 2 * pio2 - at, pio2 + at};
+    for (int j = 0; j < 4; ++j) {
+      char name[16];
+      std::snprintf(name, sizeof name, "K%d_%d", j, g);
+      PrintHiLo(name, k[j]);
+    }
+  }
   const double two_over_pi = static_cast<double>(1 / pio2);
   std::printf("TWO_OVER_PI = %a  # %.17g\n", two_over_pi, two_over_pi);
   const double three_pio4 = static_cast<double>(3 * pio2 / 2);

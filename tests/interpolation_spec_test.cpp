@@ -32,15 +32,20 @@ constexpr double PIO2_hi = 0x1.921fb54442d18p+0, PIO2_lo = 0x1.1a62633145c07p-54
 constexpr double PI_hi = 0x1.921fb54442d18p+1, PI_lo = 0x1.1a62633145c07p-53;
 constexpr double PIO4_hi = 0x1.921fb54442d18p-1, PIO4_lo = 0x1.1a62633145c07p-55;
 constexpr double THREE_PIO4 = 0x1.2d97c7f3321d2p+1;
-constexpr double ATAN_HALF_hi = 0x1.dac670561bb4fp-2, ATAN_HALF_lo = 0x1.a2b7f222f65e2p-56;
-constexpr double ATAN_3HALVES_hi = 0x1.f730bd281f69bp-1, ATAN_3HALVES_lo = 0x1.007887af0cbbdp-56;
 constexpr double S[] = {-0x1.5555555555555p-3, 0x1.1111111110b8fp-7, -0x1.a01a019e7b5d5p-13,
                         0x1.71de378bcc9c1p-19, -0x1.ae5fffd81755bp-26, 0x1.5e07167c67231p-33};
 constexpr double C[] = {0x1.5555555555555p-5, -0x1.6c16c16c16955p-10, 0x1.a01a019f4a7f7p-16,
                         -0x1.27e4fa127110ap-22, 0x1.1eeb634a813acp-29, -0x1.9079998856e1bp-37};
-constexpr double T[] = {-0x1.5555555555555p-2, 0x1.99999999998c5p-3, -0x1.2492492485514p-3, 0x1.c71c71bd2c65fp-4,
-                        -0x1.745d154cb0affp-4, 0x1.3b1375d35f6a5p-4, -0x1.110c9d417a0d6p-4, 0x1.e17087f0cbbbfp-5,
-                        -0x1.ab59ec37040bp-5,  0x1.7002752b88ab3p-5, -0x1.0f650a1288673p-5, 0x1.e41ffffc5297ep-7};
+constexpr double T[] = {-0x1.5555555555555p-2, 0x1.999999999979bp-3, -0x1.249249244979cp-3, 0x1.c71c71485df76p-4,
+                        -0x1.745ce103839ecp-4, 0x1.3b070b7ed0397p-4, -0x1.0f6cc46a53343p-4, 0x1.a851135295149p-5};
+constexpr double KHI[4][9] = {{0x0p+0, 0x0p+0, 0x1.f5b75f92c80ddp-3, 0x1.6f61941e4def1p-2, 0x1.dac670561bb4fp-2, 0x1.1e00babdefeb4p-1, 0x1.4978fa3269ee1p-1, 0x1.700a7c5784634p-1, 0x1.921fb54442d18p-1},
+                              {0x1.921fb54442d18p+0, 0x1.921fb54442d18p+0, 0x1.5368c951e9cfdp+0, 0x1.3647503caf55cp+0, 0x1.1b6e192ebbe44p+0, 0x1.031f57e54adbep+0, 0x1.dac670561bb4fp-1, 0x1.b434ee31013fdp-1, 0x1.921fb54442d18p-1},
+                              {0x1.921fb54442d18p+1, 0x1.921fb54442d18p+1, 0x1.72c43f4b1650ap+1, 0x1.643382c07913ap+1, 0x1.56c6e7397f5aep+1, 0x1.4a9f8694c6d6bp+1, 0x1.3fc176b7a856p+1, 0x1.361d162e61b8bp+1, 0x1.2d97c7f3321d2p+1},
+                              {0x1.921fb54442d18p+0, 0x1.921fb54442d18p+0, 0x1.d0d6a1369bd34p+0, 0x1.edf81a4bd64d4p+0, 0x1.0468a8ace4df6p+1, 0x1.109009519d639p+1, 0x1.1b6e192ebbe44p+1, 0x1.251279b802819p+1, 0x1.2d97c7f3321d2p+1}};
+constexpr double KLO[4][9] = {{0x0p+0, 0x0p+0, 0x1.8ab6e3cf7afbdp-57, -0x1.c63aae6f6e918p-56, 0x1.a2b7f222f65e2p-56, -0x1.928df287a668fp-58, 0x1.2419a87f2a458p-56, -0x1.8c34d25aadef6p-56, 0x1.1a62633145c07p-55},
+                              {0x1.1a62633145c07p-54, 0x1.1a62633145c07p-54, -0x1.96f47948a99f1p-54, 0x1.17e21d9a42c9ap-55, 0x1.b1b466a88828ep-54, 0x1.338b4259c027p-54, 0x1.a2b7f222f65e2p-55, -0x1.0520d0701d877p-55, 0x1.1a62633145c07p-55},
+                              {0x1.1a62633145c07p-53, 0x1.1a62633145c07p-53, 0x1.c1b6f4f44e10bp-53, 0x1.a65371fe67254p-54, 0x1.660b64ece6f4bp-53, 0x1.26f6d2c582f3bp-53, -0x1.441a3bd3f1083p-58, 0x1.4be8fd7c9b7e6p-53, 0x1.a79394c9e8a0ap-54},
+                              {0x1.1a62633145c07p-54, 0x1.1a62633145c07p-54, -0x1.a23602a65700cp-57, 0x1.a8d3b7956a1c1p-54, 0x1.0620bf7406affp-55, 0x1.01398408cb59ep-54, 0x1.b1b466a88828ep-53, 0x1.6eaa5d3534893p-55, 0x1.a79394c9e8a0ap-54}};
 constexpr double A[] = {0x1.555555555554fp-3, 0x1.3333333336da5p-4, 0x1.6db6db684b70cp-5, 0x1.f1c71f9524cfap-6,
                         0x1.6e8b2b3b2d353p-6, 0x1.1c593c7a6bda7p-6, 0x1.c87265cee3568p-7, 0x1.8522de9a6dad7p-7,
                         0x1.ff5fbc09d40f8p-8, 0x1.06b9da85cc237p-6, -0x1.6039b0b746e95p-7, 0x1.cd864face5e8p-6};
@@ -68,12 +73,15 @@ RCQ Reduce(double x) {
   return {r, c, q};
 }
 double SinK(double r, double c) {
-  const double z = r * r;
-  return r + ((r * z) * H(z, S) + (c - (z * 0.5) * c));
+  const double z = r * r, z2 = z * z;
+  const double p = ((S[0] + z * S[1]) + z2 * (S[2] + z * S[3])) + (z2 * z2) * (S[4] + z * S[5]);
+  return r + ((r * z) * p + (c - (z * 0.5) * c));
 }
 double CosK(double r, double c) {
-  const double z = r * r, h = z * 0.5, w = 1.0 - h;
-  return w + ((((1.0 - w) - h) + (z * z) * H(z, C)) - r * c);
+  const double z = r * r, z2 = z * z;
+  const double p = ((C[0] + z * C[1]) + z2 * (C[2] + z * C[3])) + (z2 * z2) * (C[4] + z * C[5]);
+  const double h = z * 0.5, w = 1.0 - h;
+  return w + ((((1.0 - w) - h) + z2 * p) - r * c);
 }
 double Sin(double x) {
   if (std::isnan(x) || std::isinf(x)) return std::numeric_limits<double>::quiet_NaN();
@@ -88,20 +96,13 @@ double Cos(double x) {
   return d.q == 0 ? CosK(d.r, d.c) : d.q == 1 ? -SinK(d.r, d.c) : d.q == 2 ? -CosK(d.r, d.c) : SinK(d.r, d.c);
 }
 double AtanTail(double b) {
-  const double z = b * b;
-  return (b * z) * H(z, T);
+  const double z = b * b, z2 = z * z, z4 = z2 * z2;
+  const double p = ((T[0] + z * T[1]) + z2 * (T[2] + z * T[3])) + z4 * ((T[4] + z * T[5]) + z2 * (T[6] + z * T[7]));
+  return (b * z) * p;
 }
 double Atan2(double y, double x) {
   if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  struct Row {
-    double m1, m0, n0, n1, hi, lo;
-  };
-  static constexpr Row kRows[5] = {{1.0, 0.0, 1.0, 0.0, 0.0, 0.0},
-                                   {2.0, 1.0, 2.0, 1.0, ATAN_HALF_hi, ATAN_HALF_lo},
-                                   {1.0, 1.0, 1.0, 1.0, PIO4_hi, PIO4_lo},
-                                   {1.0, 1.5, 1.0, 1.5, ATAN_3HALVES_hi, ATAN_3HALVES_lo},
-                                   {0.0, 1.0, 0.0, 1.0, PIO2_hi, PIO2_lo}};
   const double ax = std::fabs(x), ay = std::fabs(y);
   const bool nx = std::signbit(x), ny = std::signbit(y);
   double r;
@@ -112,14 +113,15 @@ double Atan2(double y, double x) {
   } else if (ay == inf || ax == 0) {
     r = PIO2_hi;
   } else {
-    double a = ay / ax;
-    if (a > std::ldexp(1.0, 60)) a = std::ldexp(1.0, 60);
-    int g = 0;
-    for (double bound : {7.0 / 16, 11.0 / 16, 19.0 / 16, 39.0 / 16}) g += a > bound ? 1 : 0;
-    const Row& w = kRows[g];
-    const double b = (a * w.m1 - w.m0) / (w.n0 + a * w.n1);
-    const double t = w.hi + (b + (AtanTail(b) + w.lo));
-    r = (nx ? PI_hi : 0.0) - (t * (nx ? 1.0 : -1.0) - (nx ? PI_lo : 0.0));
+    const bool w = ay > ax;
+    const double a = w ? ax / ay : ay / ax;
+    const int g = static_cast<int>(std::trunc(a * 8.0 + 0.5));
+    static constexpr double kC[9] = {0.0, 0.0, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0};
+    const double c = kC[g];
+    const double b = (a - c) / (1.0 + a * c);
+    const int j = 2 * (nx ? 1 : 0) + (w ? 1 : 0);
+    const double sigma = j == 1 || j == 2 ? -1.0 : 1.0;
+    r = KHI[j][g] + (b * sigma + (AtanTail(b) * sigma + KLO[j][g]));
   }
   return r * (ny ? -1.0 : 1.0);
 }

@@ -34,8 +34,9 @@ std::map<std::string, std::string> Printed() {
 
 TEST(TrigCoefficients, TheGeneratorPrintsWhatTheSpecAndTheCodecContain) {
   const auto values = Printed();
-  // 6 + 6 + 12 + 12 polynomial coefficients, 4 parts of π/2, 5 hi/lo pairs, 2/π, 3π/4
-  ASSERT_EQ(values.size(), 36u + 4u + 10u + 2u);
+  // 6 + 6 + 8 + 12 polynomial coefficients, 4 parts of π/2, 3 hi/lo pairs of π, Atan2's
+  // 4 × 9 hi/lo pairs, 2/π, 3π/4
+  ASSERT_EQ(values.size(), 32u + 4u + 6u + 72u + 2u);
   const std::string spec = tool_test::FileText(std::string(BONESTREAM_SOURCE_DIR) + "/conformance/SPEC.md");
   const std::string code = tool_test::FileText(std::string(BONESTREAM_SOURCE_DIR) + "/codec/src/rotation_math.hpp");
   const size_t section = spec.find("#### 6.6.8");
@@ -43,11 +44,12 @@ TEST(TrigCoefficients, TheGeneratorPrintsWhatTheSpecAndTheCodecContain) {
   for (const auto& [name, hex] : values) {
     EXPECT_NE(spec.find(hex, section), std::string::npos) << name << " " << hex << " not in SPEC.md §6.6.8";
     EXPECT_NE(code.find(hex), std::string::npos) << name << " " << hex << " not in rotation_math.hpp";
-    EXPECT_EQ(std::strtod(hex.c_str(), nullptr) == 0, false) << name;
+    const bool zero_entry = name.starts_with("K0_0") || name.starts_with("K0_1");  // atan 0 = 0
+    EXPECT_EQ(std::strtod(hex.c_str(), nullptr) == 0, zero_entry) << name;
   }
   EXPECT_EQ(std::strtod(values.at("P1").c_str(), nullptr), kP1);
   EXPECT_EQ(std::strtod(values.at("P4").c_str(), nullptr), kP4);
-  EXPECT_EQ(std::strtod(values.at("ATAN_3HALVES_lo").c_str(), nullptr), kAtan3HalvesLo);
+  EXPECT_EQ(std::strtod(values.at("K2_5_lo").c_str(), nullptr), kAtanKLo[2][5]);
 }
 
 TEST(TrigCoefficients, PiConstantsAgreeWithLongDouble) {
@@ -58,8 +60,14 @@ TEST(TrigCoefficients, PiConstantsAgreeWithLongDouble) {
   EXPECT_LT(fabsl((static_cast<long double>(kPiO2Hi) + kPiO2Lo) - half_pi), 1e-18L);
   EXPECT_LT(fabsl((static_cast<long double>(kPiHi) + kPiLo) - kPiL), 1e-18L);
   EXPECT_LT(fabsl((static_cast<long double>(kPiO4Hi) + kPiO4Lo) - kPiL / 4), 1e-18L);
-  EXPECT_LT(fabsl((static_cast<long double>(kAtanHalfHi) + kAtanHalfLo) - atanl(0.5L)), 1e-18L);
-  EXPECT_LT(fabsl((static_cast<long double>(kAtan3HalvesHi) + kAtan3HalvesLo) - atanl(1.5L)), 1e-18L);
+  for (int g = 0; g <= 8; ++g) {  // Atan2's table: atan c, π/2 − atan c, π − atan c, π/2 + atan c
+    const long double at = atanl(static_cast<long double>(kAtanC[g]));
+    const long double want[4] = {at, kPiL / 2 - at, kPiL - at, kPiL / 2 + at};
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_LT(fabsl((static_cast<long double>(kAtanKHi[j][g]) + kAtanKLo[j][g]) - want[j]), 4e-19L) << j << " " << g;
+      EXPECT_EQ(kAtanKHi[j][g], static_cast<double>(want[j])) << j << " " << g;
+    }
+  }
   EXPECT_EQ(kTwoOverPi, static_cast<double>(2 / kPiL));
   // k·P1, k·P2, k·P3 exact for |k| < 2^20: at most 33 significant bits each
   for (double p : {kP1, kP2, kP3}) {

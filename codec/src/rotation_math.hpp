@@ -28,29 +28,25 @@ inline constexpr double kPiO2Hi = 0x1.921fb54442d18p+0, kPiO2Lo = 0x1.1a62633145
 inline constexpr double kPiHi = 0x1.921fb54442d18p+1, kPiLo = 0x1.1a62633145c07p-53;
 inline constexpr double kPiO4Hi = 0x1.921fb54442d18p-1, kPiO4Lo = 0x1.1a62633145c07p-55;
 inline constexpr double kThreePiO4 = 0x1.2d97c7f3321d2p+1;
-inline constexpr double kAtanHalfHi = 0x1.dac670561bb4fp-2, kAtanHalfLo = 0x1.a2b7f222f65e2p-56;
-inline constexpr double kAtan3HalvesHi = 0x1.f730bd281f69bp-1, kAtan3HalvesLo = 0x1.007887af0cbbdp-56;
 
 // sin(r + c) = r + ((r·z)·S(z) + (c − (z·0.5)·c)), z = r·r, |r| ≲ π/4, |c| ≤ ulp(r)
 [[gnu::always_inline]] inline double SinKernel(double r, double c) {
   const double z = r * r;
-  const double p = -0x1.5555555555555p-3 +
-                   z * (0x1.1111111110b8fp-7 +
-                        z * (-0x1.a01a019e7b5d5p-13 +
-                             z * (0x1.71de378bcc9c1p-19 + z * (-0x1.ae5fffd81755bp-26 + z * 0x1.5e07167c67231p-33))));
+  const double z2 = z * z;
+  // Estrin: ((S1 + z·S2) + z2·(S3 + z·S4)) + (z2·z2)·(S5 + z·S6)
+  const double p = ((-0x1.5555555555555p-3 + z * 0x1.1111111110b8fp-7) + z2 * (-0x1.a01a019e7b5d5p-13 + z * 0x1.71de378bcc9c1p-19)) + (z2 * z2) * (-0x1.ae5fffd81755bp-26 + z * 0x1.5e07167c67231p-33);
   return r + ((r * z) * p + (c - (z * 0.5) * c));
 }
 
 // cos(r + c) = w + ((((1 − w) − h) + (z·z)·C(z)) − r·c), h = z·0.5, w = 1 − h
 [[gnu::always_inline]] inline double CosKernel(double r, double c) {
   const double z = r * r;
-  const double p = 0x1.5555555555555p-5 +
-                   z * (-0x1.6c16c16c16955p-10 +
-                        z * (0x1.a01a019f4a7f7p-16 +
-                             z * (-0x1.27e4fa127110ap-22 + z * (0x1.1eeb634a813acp-29 + z * -0x1.9079998856e1bp-37))));
+  const double z2 = z * z;
+  // Estrin: ((C1 + z·C2) + z2·(C3 + z·C4)) + (z2·z2)·(C5 + z·C6)
+  const double p = ((0x1.5555555555555p-5 + z * -0x1.6c16c16c16955p-10) + z2 * (0x1.a01a019f4a7f7p-16 + z * -0x1.27e4fa127110ap-22)) + (z2 * z2) * (0x1.1eeb634a813acp-29 + z * -0x1.9079998856e1bp-37);
   const double h = z * 0.5;
   const double w = 1.0 - h;
-  return w + ((((1.0 - w) - h) + (z * z) * p) - r * c);
+  return w + ((((1.0 - w) - h) + z2 * p) - r * c);
 }
 
 struct Reduced {
@@ -131,58 +127,57 @@ inline constexpr double kNoReduce = 0.78;
   *c = Quadrant(ck, sk, d.q, 1);
 }
 
-// atan b − b = (b·z)·T(z), z = b·b, |b| ≤ 7/16
+// Atan2's K table (SPEC.md §6.6.8): row j = 2·signbit(x) + swapped, column g = round(8a):
+// atan c, π/2 − atan c, π − atan c, π/2 + atan c for c = kAtanC[g], as hi + lo.
+inline constexpr double kAtanKHi[4][9] = {
+    {0x0p+0, 0x0p+0, 0x1.f5b75f92c80ddp-3, 0x1.6f61941e4def1p-2, 0x1.dac670561bb4fp-2, 0x1.1e00babdefeb4p-1, 0x1.4978fa3269ee1p-1, 0x1.700a7c5784634p-1, 0x1.921fb54442d18p-1},
+    {0x1.921fb54442d18p+0, 0x1.921fb54442d18p+0, 0x1.5368c951e9cfdp+0, 0x1.3647503caf55cp+0, 0x1.1b6e192ebbe44p+0, 0x1.031f57e54adbep+0, 0x1.dac670561bb4fp-1, 0x1.b434ee31013fdp-1, 0x1.921fb54442d18p-1},
+    {0x1.921fb54442d18p+1, 0x1.921fb54442d18p+1, 0x1.72c43f4b1650ap+1, 0x1.643382c07913ap+1, 0x1.56c6e7397f5aep+1, 0x1.4a9f8694c6d6bp+1, 0x1.3fc176b7a856p+1, 0x1.361d162e61b8bp+1, 0x1.2d97c7f3321d2p+1},
+    {0x1.921fb54442d18p+0, 0x1.921fb54442d18p+0, 0x1.d0d6a1369bd34p+0, 0x1.edf81a4bd64d4p+0, 0x1.0468a8ace4df6p+1, 0x1.109009519d639p+1, 0x1.1b6e192ebbe44p+1, 0x1.251279b802819p+1, 0x1.2d97c7f3321d2p+1}};
+inline constexpr double kAtanKLo[4][9] = {
+    {0x0p+0, 0x0p+0, 0x1.8ab6e3cf7afbdp-57, -0x1.c63aae6f6e918p-56, 0x1.a2b7f222f65e2p-56, -0x1.928df287a668fp-58, 0x1.2419a87f2a458p-56, -0x1.8c34d25aadef6p-56, 0x1.1a62633145c07p-55},
+    {0x1.1a62633145c07p-54, 0x1.1a62633145c07p-54, -0x1.96f47948a99f1p-54, 0x1.17e21d9a42c9ap-55, 0x1.b1b466a88828ep-54, 0x1.338b4259c027p-54, 0x1.a2b7f222f65e2p-55, -0x1.0520d0701d877p-55, 0x1.1a62633145c07p-55},
+    {0x1.1a62633145c07p-53, 0x1.1a62633145c07p-53, 0x1.c1b6f4f44e10bp-53, 0x1.a65371fe67254p-54, 0x1.660b64ece6f4bp-53, 0x1.26f6d2c582f3bp-53, -0x1.441a3bd3f1083p-58, 0x1.4be8fd7c9b7e6p-53, 0x1.a79394c9e8a0ap-54},
+    {0x1.1a62633145c07p-54, 0x1.1a62633145c07p-54, -0x1.a23602a65700cp-57, 0x1.a8d3b7956a1c1p-54, 0x1.0620bf7406affp-55, 0x1.01398408cb59ep-54, 0x1.b1b466a88828ep-53, 0x1.6eaa5d3534893p-55, 0x1.a79394c9e8a0ap-54}};
+inline constexpr double kAtanSigma[4] = {1.0, -1.0, -1.0, 1.0};
+// c = g/8, except g = 1: c = 0 (b = a), so that no small result is a difference of larger terms
+inline constexpr double kAtanC[9] = {0.0, 0.0, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0};
+inline constexpr double kSign[2] = {1.0, -1.0};  // by a sign bit
+
+// atan b − b = (b·z)·T(z), z = b·b, |b| ≤ 3/16
 [[gnu::always_inline]] inline double AtanTail(double b) {
   const double z = b * b;
-  const double p =
-      -0x1.5555555555555p-2 +
-      z * (0x1.99999999998c5p-3 +
-           z * (-0x1.2492492485514p-3 +
-                z * (0x1.c71c71bd2c65fp-4 +
-                     z * (-0x1.745d154cb0affp-4 +
-                          z * (0x1.3b1375d35f6a5p-4 +
-                               z * (-0x1.110c9d417a0d6p-4 +
-                                    z * (0x1.e17087f0cbbbfp-5 +
-                                         z * (-0x1.ab59ec37040bp-5 +
-                                              z * (0x1.7002752b88ab3p-5 + z * (-0x1.0f650a1288673p-5 + z * 0x1.e41ffffc5297ep-7))))))))));
+  const double z2 = z * z, z4 = z2 * z2;
+  // Estrin: ((T1 + z·T2) + z2·(T3 + z·T4)) + z4·(((T5 + z·T6) + z2·(T7 + z·T8)))
+  const double p = ((-0x1.5555555555555p-2 + z * 0x1.999999999979bp-3) + z2 * (-0x1.249249244979cp-3 + z * 0x1.c71c71485df76p-4)) +
+                   z4 * ((-0x1.745ce103839ecp-4 + z * 0x1.3b070b7ed0397p-4) + z2 * (-0x1.0f6cc46a53343p-4 + z * 0x1.a851135295149p-5));
   return (b * z) * p;
 }
-
-// The five argument regions of Atan2 (a = |y| / |x|, bounds 7/16, 11/16, 19/16, 39/16):
-// b = (a·kM1 − kM0) / (kN0 + a·kN1), atan a = kHi + (b + (AtanTail(b) + kLo)). Region 0 is
-// b = a, region 4 b = −1/a. Tables instead of branches: the region is data, not control.
-inline constexpr double kAtanM1[5] = {1.0, 2.0, 1.0, 1.0, 0.0};
-inline constexpr double kAtanM0[5] = {0.0, 1.0, 1.0, 1.5, 1.0};
-inline constexpr double kAtanN0[5] = {1.0, 2.0, 1.0, 1.0, 0.0};
-inline constexpr double kAtanN1[5] = {0.0, 1.0, 1.0, 1.5, 1.0};
-inline constexpr double kAtanHi[5] = {0.0, kAtanHalfHi, kPiO4Hi, kAtan3HalvesHi, kPiO2Hi};
-inline constexpr double kAtanLo[5] = {0.0, kAtanHalfLo, kPiO4Lo, kAtan3HalvesLo, kPiO2Lo};
-inline constexpr double kAtanBase[2] = {0.0, kPiHi};   // by signbit(x)
-inline constexpr double kAtanSlope[2] = {-1.0, 1.0};   // by signbit(x)
-inline constexpr double kAtanLoPi[2] = {0.0, kPiLo};   // by signbit(x)
-inline constexpr double kSign[2] = {1.0, -1.0};        // by a sign bit
 
 [[gnu::always_inline]] inline double Atan2(double y, double x) {
   if (std::isnan(x) || std::isnan(y)) return x + y;
   const double ax = std::fabs(x), ay = std::fabs(y);
-  const int x_neg = std::signbit(x) ? 1 : 0, y_neg = std::signbit(y) ? 1 : 0;
+  const int nx = std::signbit(x) ? 1 : 0, ny = std::signbit(y) ? 1 : 0;
   double r;
   if (ay == 0) {
-    r = kAtanBase[x_neg];
+    r = nx ? kPiHi : 0.0;
   } else if (ax == std::numeric_limits<double>::infinity()) {
-    if (ay == ax) r = x_neg ? kThreePiO4 : kPiO4Hi;
-    else r = kAtanBase[x_neg];
+    if (ay == ax) r = nx ? kThreePiO4 : kPiO4Hi;
+    else r = nx ? kPiHi : 0.0;
   } else if (ay == std::numeric_limits<double>::infinity() || ax == 0) {
     r = kPiO2Hi;
   } else {
-    double a = ay / ax;
-    if (a > 0x1p+60) a = 0x1p+60;  // atan a rounds to PIO2_hi beyond; keeps a finite
-    const int g = (a > 0x1.cp-2) + (a > 0x1.6p-1) + (a > 0x1.3p+0) + (a > 0x1.38p+1);
-    const double b = (a * kAtanM1[g] - kAtanM0[g]) / (kAtanN0[g] + a * kAtanN1[g]);
-    const double t = kAtanHi[g] + (b + (AtanTail(b) + kAtanLo[g]));
-    r = kAtanBase[x_neg] - (t * kAtanSlope[x_neg] - kAtanLoPi[x_neg]);  // t, or π − t
+    const int w = ay > ax ? 1 : 0;  // swapped: atan(ay/ax) = π/2 − atan(ax/ay)
+    const double pair[2] = {ay, ax};
+    const double a = pair[w] / pair[1 - w];  // in [0, 1]
+    const int g = static_cast<int>(a * 8.0 + 0.5);  // 0..8, truncated
+    const double c = kAtanC[g];
+    const double b = (a - c) / (1.0 + a * c);
+    const int j = 2 * nx + w;
+    const double s = kAtanSigma[j];
+    r = kAtanKHi[j][g] + (b * s + (AtanTail(b) * s + kAtanKLo[j][g]));
   }
-  return r * kSign[y_neg];
+  return r * kSign[ny];
 }
 
 // asin √z for z in (0, 1/4], s = sqrt(z): 2·asin √z = 2·(sh + (c + (s·z)·A(z))), sh = s's
