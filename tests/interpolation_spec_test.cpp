@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 using Q = std::array<double, 4>;
 using M3 = std::array<std::array<double, 3>, 3>;
 
-// §6.6.8, from the text: constants, H (Horner), Reduce, Sin, Cos, Atan2, Acos.
+// §6.6.8, from the text: constants, Reduce, Sin, Cos, Atan2, Acos.
 namespace spec {
 
 constexpr double P1 = 0x1.921fb544p+0, P2 = 0x1.0b4611a6p-34, P3 = 0x1.3198a2ep-69, P4 = 0x1.b839a252049cp-104;
@@ -50,11 +50,10 @@ constexpr double A[] = {0x1.555555555554fp-3, 0x1.3333333336da5p-4, 0x1.6db6db68
                         0x1.6e8b2b3b2d353p-6, 0x1.1c593c7a6bda7p-6, 0x1.c87265cee3568p-7, 0x1.8522de9a6dad7p-7,
                         0x1.ff5fbc09d40f8p-8, 0x1.06b9da85cc237p-6, -0x1.6039b0b746e95p-7, 0x1.cd864face5e8p-6};
 
-template <size_t n>
-double H(double z, const double (&c)[n]) {  // p = cn; p = c(n−1) + z·p; …; p = c1 + z·p
-  double p = c[n - 1];
-  for (size_t i = n - 1; i-- > 0;) p = c[i] + z * p;
-  return p;
+double AsinPoly(double z) {
+  const double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  auto quad = [&](int i) { return (A[i] + z * A[i + 1]) + z2 * (A[i + 2] + z * A[i + 3]); };
+  return (quad(0) + z4 * quad(4)) + z8 * quad(8);
 }
 
 struct RCQ {
@@ -129,7 +128,7 @@ double TwiceAsinSqrt(double z) {
   const double s = std::sqrt(z);
   const double v = s * 134217729.0, sh = v - (v - s);
   const double c = (z - sh * sh) / (s + sh);
-  return 2.0 * (sh + (c + (s * z) * H(z, A)));
+  return 2.0 * (sh + (c + (s * z) * AsinPoly(z)));
 }
 double Acos(double d) {
   if (std::isnan(d) || d > 1.0 || d < -1.0) return std::numeric_limits<double>::quiet_NaN();
@@ -138,7 +137,7 @@ double Acos(double d) {
   if (d > 0.5) return TwiceAsinSqrt((1.0 - d) * 0.5);
   if (d < -0.5) return PI_hi - (TwiceAsinSqrt((1.0 + d) * 0.5) - PI_lo);
   const double z = d * d;
-  return PIO2_hi - (d + ((d * z) * H(z, A) - PIO2_lo));
+  return PIO2_hi - (d + ((d * z) * AsinPoly(z) - PIO2_lo));
 }
 
 }  // namespace spec

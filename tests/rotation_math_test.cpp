@@ -105,9 +105,10 @@ TEST(RotationMath, Atan2WithinTwoUlpsOfLongDoubleInEveryQuadrant) {
     check(y, x);
     check(std::ldexp(y, -static_cast<int>(rng() % 60)), x);  // near the axes and ±π
     check(y, std::ldexp(x, -static_cast<int>(rng() % 60)));
-    // around the branch points 7/16, 11/16, 19/16, 39/16 of y / x
-    static constexpr double kBreaks[4] = {0x1.cp-2, 0x1.6p-1, 0x1.3p+0, 0x1.38p+1};
-    const double b = kBreaks[rng() % 4] * (1.0 + unit(rng) * 1e-3);
+    // around the table's bounds (2g − 1)/16 of min/max(|y|, |x|), and |y| = |x|
+    const double bound = static_cast<double>(2 * (rng() % 9) + 1) / 16.0;
+    const double ratio = rng() % 2 ? bound : 1.0 / bound;
+    const double b = ratio * (1.0 + unit(rng) * 1e-3);
     check(b * std::fabs(x) * (y < 0 ? -1 : 1), x);
   }
   for (double big : {1e300, 1e-300, 4.9e-324}) {

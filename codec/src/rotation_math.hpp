@@ -3,9 +3,9 @@
 // operation by operation as the text specifies, so that every decoder following it computes
 // the same bits on every C library and compiler (no FMA: the codec compiles with
 // -ffp-contract=off). Inline: the interpolation loops (codec/src/euler.cpp) call them per bone
-// and frame. Accuracy (tests/rotation_math_test.cpp, against long double libm): within 1 ulp
-// measured for |x| ≤ 2^20 (Sin, Cos) and everywhere (Acos, Atan2). The coefficients are those
-// conformance/derive_trig_coefficients.cpp prints.
+// and frame. Accuracy against long double libm (tests/rotation_math_test.cpp): Sin, Cos within
+// 0.94 ulp for |x| ≤ 2^20, Acos 1.12 ulp, Atan2 1.45 ulp (measured maxima). The constants are
+// those conformance/derive_trig_coefficients.cpp prints.
 #pragma once
 
 #include <cmath>
@@ -180,6 +180,16 @@ inline constexpr double kSign[2] = {1.0, -1.0};  // by a sign bit
   return r * kSign[ny];
 }
 
+// asin s − s = (s·z)·A(z), z = s·s ≤ 1/4, A in Estrin form:
+// ((q0 + z4·q1) + z8·q2), q0 = (A1 + z·A2) + z2·(A3 + z·A4), q1 and q2 likewise of A5..A8, A9..A12
+[[gnu::always_inline]] inline double AsinPoly(double z) {
+  const double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const double q0 = (0x1.555555555554fp-3 + z * 0x1.3333333336da5p-4) + z2 * (0x1.6db6db684b70cp-5 + z * 0x1.f1c71f9524cfap-6);
+  const double q1 = (0x1.6e8b2b3b2d353p-6 + z * 0x1.1c593c7a6bda7p-6) + z2 * (0x1.c87265cee3568p-7 + z * 0x1.8522de9a6dad7p-7);
+  const double q2 = (0x1.ff5fbc09d40f8p-8 + z * 0x1.06b9da85cc237p-6) + z2 * (-0x1.6039b0b746e95p-7 + z * 0x1.cd864face5e8p-6);
+  return (q0 + z4 * q1) + z8 * q2;
+}
+
 // asin √z for z in (0, 1/4], s = sqrt(z): 2·asin √z = 2·(sh + (c + (s·z)·A(z))), sh = s's
 // upper 26 bits (Veltkamp split), c = (z − sh·sh) / (s + sh).
 [[gnu::always_inline]] inline double TwiceAsinSqrt(double z) {
@@ -187,17 +197,7 @@ inline constexpr double kSign[2] = {1.0, -1.0};  // by a sign bit
   const double v = s * 134217729.0;  // 2^27 + 1
   const double sh = v - (v - s);
   const double c = (z - sh * sh) / (s + sh);
-  const double p =
-      0x1.555555555554fp-3 +
-      z * (0x1.3333333336da5p-4 +
-           z * (0x1.6db6db684b70cp-5 +
-                z * (0x1.f1c71f9524cfap-6 +
-                     z * (0x1.6e8b2b3b2d353p-6 +
-                          z * (0x1.1c593c7a6bda7p-6 +
-                               z * (0x1.c87265cee3568p-7 +
-                                    z * (0x1.8522de9a6dad7p-7 +
-                                         z * (0x1.ff5fbc09d40f8p-8 +
-                                              z * (0x1.06b9da85cc237p-6 + z * (-0x1.6039b0b746e95p-7 + z * 0x1.cd864face5e8p-6))))))))));
+  const double p = AsinPoly(z);
   return 2.0 * (sh + (c + (s * z) * p));
 }
 
@@ -210,17 +210,7 @@ inline constexpr double kSign[2] = {1.0, -1.0};  // by a sign bit
   if (d < -0.5) return kPiHi - (TwiceAsinSqrt((1.0 + d) * 0.5) - kPiLo);
   // acos d = π/2 − asin d, asin d = d + (d·z)·A(z), z = d·d
   const double z = d * d;
-  const double p =
-      0x1.555555555554fp-3 +
-      z * (0x1.3333333336da5p-4 +
-           z * (0x1.6db6db684b70cp-5 +
-                z * (0x1.f1c71f9524cfap-6 +
-                     z * (0x1.6e8b2b3b2d353p-6 +
-                          z * (0x1.1c593c7a6bda7p-6 +
-                               z * (0x1.c87265cee3568p-7 +
-                                    z * (0x1.8522de9a6dad7p-7 +
-                                         z * (0x1.ff5fbc09d40f8p-8 +
-                                              z * (0x1.06b9da85cc237p-6 + z * (-0x1.6039b0b746e95p-7 + z * 0x1.cd864face5e8p-6))))))))));
+  const double p = AsinPoly(z);
   return kPiO2Hi - (d + ((d * z) * p - kPiO2Lo));
 }
 
