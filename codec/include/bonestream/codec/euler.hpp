@@ -2,7 +2,9 @@
 // matrices, in plain double arrays (codec/ uses no math library). Order codes and the
 // meaning of the angle triple are those of scene/rotation.hpp (Shoemake's codes; the triple
 // in the order the name spells; static "ABCs": R = R_C R_B R_A; rotating "ABCr":
-// R = R_A R_B R_C; column vectors). The BBA decoder needs them to slerp key frames.
+// R = R_A R_B R_C; column vectors). The BBA decoder needs them to slerp key frames. Every
+// function here is SPEC.md §6.6's arithmetic, with §6.6.8's Sin/Cos/Acos/Atan2 in place of the
+// C library's: the same bits on every platform (tests/interpolation_spec_test.cpp).
 #pragma once
 
 #include <array>
