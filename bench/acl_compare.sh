@@ -113,11 +113,16 @@ for spec in "01_01 120fps:$cmu" "01_01 30fps:$work/01_01_30fps.bvh"; do
     e=$(jq -r '.acl.error.max_err' "$work/a.json")
     jq -r --arg l "$label" --arg p "$p" '[$l, "ACL", $p, .acl.kbps, .acl.error.max_err, .acl.error.err_pct_height] | @tsv' "$work/a.json" >> "$rd.new"
     echo "acl_compare: RD $label precision $p -> max err $e; bap_encode --max-error $e" >&2
-    if "$bin/bap_encode" "$file" -o "$work/b.bba" --max-error "$e" --stats "$work/s.json" -q 2>"$work/err"; then
-      jq -r --arg l "$label" --arg e "$e" '[$l, "bonestream", ("max-error " + $e), .kbps, .max_err, .err_pct_height] | @tsv' "$work/s.json" >> "$rd.new"
-    else
-      echo "acl_compare: bap_encode failed at $e: $(cat "$work/err")" >&2
-    fi
+    # bonestream's default (FBA coder, slerp) and its fast profile (rANS, linear interpolation)
+    for series in "bonestream" "bonestream fast"; do
+      extra=()
+      [ "$series" = "bonestream fast" ] && extra=(--entropy-coder rans --interpolation linear)
+      if "$bin/bap_encode" "$file" -o "$work/b.bba" --max-error "$e" "${extra[@]}" --stats "$work/s.json" -q 2>"$work/err"; then
+        jq -r --arg l "$label" --arg s "$series" --arg e "$e" '[$l, $s, ("max-error " + $e), .kbps, .max_err, .err_pct_height] | @tsv' "$work/s.json" >> "$rd.new"
+      else
+        echo "acl_compare: bap_encode ($series) failed at $e: $(cat "$work/err")" >&2
+      fi
+    done
   done
 done
 # Grouped by clip and codec (stable: precisions stay in order), so that each curve is one run of rows.

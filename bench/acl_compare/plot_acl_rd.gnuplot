@@ -16,8 +16,10 @@ sel(c, k) = (strcol(1) eq c && strcol(2) eq k)
 set multiplot layout 1,2 title "ACL (default settings, precision varied) vs bonestream (--max-error = ACL's error at each point)"
 set title "CMU 01_01, 120 fps" noenhanced
 plot data using (sel("01_01 120fps", "ACL") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 5 title "ACL", \
-     data using (sel("01_01 120fps", "bonestream") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 7 title "bonestream"
+     data using (sel("01_01 120fps", "bonestream") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 7 title "bonestream (FBA coder, slerp)", \
+     data using (sel("01_01 120fps", "bonestream fast") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 9 title "bonestream fast profile (rANS, linear)"
 set title "CMU 01_01 decimated to 30 fps" noenhanced
 plot data using (sel("01_01 30fps", "ACL") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 5 title "ACL", \
-     data using (sel("01_01 30fps", "bonestream") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 7 title "bonestream"
+     data using (sel("01_01 30fps", "bonestream") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 7 title "bonestream (FBA coder, slerp)", \
+     data using (sel("01_01 30fps", "bonestream fast") ? $4 : NaN):5 every ::1 with linespoints lw 2 pt 9 title "bonestream fast profile (rANS, linear)"
 unset multiplot
