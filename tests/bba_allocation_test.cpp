@@ -13,6 +13,7 @@
 #include "bonestream/codec/bba_decoder.hpp"
 #include "bonestream/codec/bba_stream.hpp"
 #include "bonestream/codec/bit_writer.hpp"
+#include "hand_bba_header.hpp"
 #include "bonestream/scene/bba_rate_control.hpp"
 #include "rate_search.hpp"
 
@@ -31,56 +32,7 @@ BbaHeader SmallHeader() {
   return h;
 }
 
-void WriteF64(BitWriter& w, double v) {
-  uint64_t u;
-  std::memcpy(&u, &v, 8);
-  w.WriteBits(static_cast<uint32_t>(u >> 32), 32);
-  w.WriteBits(static_cast<uint32_t>(u), 32);
-}
-
-// SPEC.md §4 / §4.1 field by field, with `extensions` written after the muscle set:
-// each {type, payload bits, payload value list written as ue(v)}.
-struct Ext {
-  uint32_t type;
-  std::vector<uint32_t> ue_values;
-  int extra_bits = 0;  // payload bits beyond the values (a wrong length)
-};
-std::vector<uint8_t> HandHeader(const BbaHeader& h, uint32_t version, const std::vector<Ext>& extensions) {
-  BitWriter w;
-  w.WriteBits(version, 8);
-  WriteF64(w, h.frame_rate);
-  w.WriteBits(0, 2);  // predictive
-  w.WriteBits(static_cast<uint32_t>(h.quant), 5);
-  w.WriteBits(static_cast<uint32_t>(h.prediction_order), 2);
-  w.WriteUe(h.intra_period);
-  for (double s : h.step) WriteF64(w, s);
-  for (const auto& r : h.ranges) {
-    w.WriteSe(static_cast<int32_t>(r.intra.min));
-    w.WriteUe(static_cast<uint32_t>(r.intra.max - r.intra.min));
-    w.WriteSe(static_cast<int32_t>(r.predicted.min));
-    w.WriteUe(static_cast<uint32_t>(r.predicted.max - r.predicted.min));
-  }
-  w.WriteBits(static_cast<uint32_t>(h.bones.size()), 11);
-  for (const auto& b : h.bones) {
-    w.WriteBits(b.id, 10);
-    w.WriteBits(b.rotation_order, 5);
-  }
-  w.WriteBits(0, 11);  // no muscles
-  if (version == 2) {
-    w.WriteUe(static_cast<uint32_t>(extensions.size()));
-    for (const Ext& e : extensions) {
-      // ue(v) of v is 2*floor(log2(v+1))+1 bits
-      uint32_t bits = static_cast<uint32_t>(e.extra_bits);
-      for (uint32_t v : e.ue_values) bits += 2 * static_cast<uint32_t>(std::floor(std::log2(v + 1.0))) + 1;
-      w.WriteUe(e.type);
-      w.WriteUe(bits);
-      for (uint32_t v : e.ue_values) w.WriteUe(v);
-      for (int i = 0; i < e.extra_bits; ++i) w.WriteBits(0, 1);
-    }
-  }
-  w.AlignZero();
-  return w.TakeBytes();
-}
+using hand_header::HandHeader;
 
 }  // namespace
 
