@@ -50,6 +50,19 @@ Status CheckLinearInterpolation(const std::vector<BbaDecodedFrame>& out, std::se
   return Status::Ok();
 }
 
+// Encodes `frames` under `h` into m->bytes and decodes them: the decoded frames equal the
+// source at the key frames, every interpolated one is the lerp, and the gaps are `gaps`.
+Result<std::vector<BbaDecodedFrame>> EncodeLinear(const BbaHeader& h, const std::vector<BbaSourceFrame>& frames,
+                                                  const std::set<uint32_t>& gaps, Made* m) {
+  BS_ASSIGN_OR_RETURN(m->bytes, EncodeFile(h, frames, Keep()));
+  BS_ASSIGN_OR_RETURN(auto out, DecodeAll(m->bytes));
+  BS_RETURN_IF_ERROR(CheckAgainstSource(h, frames, out));
+  std::set<uint32_t> met;
+  BS_RETURN_IF_ERROR(CheckLinearInterpolation(out, &met));
+  if (met != gaps) return MakeError(ErrorCode::kCorrupt, "the gaps are not the planned ones");
+  return out;
+}
+
 // Three bones (rotation orders XYZs, ZXYr, ZYZs) and a muscle, key frames 0 2 5 9 14 22 23
 // 24: gaps of 1, 2, 3, 4 and 7 frames. Bone 0's first angle rises past pi: the source gives
 // it wrapped (3.3 - 2 pi), the encoder unwraps it (SPEC.md §7), and the interpolated angles
@@ -87,12 +100,7 @@ Result<Made> LinearKeyframes() {
     frames.push_back(f);
   }
   Made m;
-  BS_ASSIGN_OR_RETURN(m.bytes, EncodeFile(h, frames, Keep()));
-  BS_ASSIGN_OR_RETURN(auto out, DecodeAll(m.bytes));
-  BS_RETURN_IF_ERROR(CheckAgainstSource(h, frames, out));
-  std::set<uint32_t> gaps;
-  BS_RETURN_IF_ERROR(CheckLinearInterpolation(out, &gaps));
-  if (gaps != std::set<uint32_t>{1, 2, 3, 4, 7}) return MakeError(ErrorCode::kCorrupt, "the gaps are not of 1, 2, 3, 4 and 7 frames");
+  BS_ASSIGN_OR_RETURN(auto out, EncodeLinear(h, frames, {1, 2, 3, 4, 7}, &m));
   bool crossed = false;  // an interpolated angle past pi, between key angles on both sides of it
   for (const auto& f : out) crossed = crossed || (f.interpolated && f.bones[0][kRa] > std::numbers::pi + 1e-3);
   if (!crossed) return MakeError(ErrorCode::kCorrupt, "no interpolated angle crosses pi");
@@ -121,12 +129,7 @@ Result<Made> RansLinearKeyframes() {
     frames.push_back(f);
   }
   Made m;
-  BS_ASSIGN_OR_RETURN(m.bytes, EncodeFile(h, frames, Keep()));
-  BS_ASSIGN_OR_RETURN(auto out, DecodeAll(m.bytes));
-  BS_RETURN_IF_ERROR(CheckAgainstSource(h, frames, out));
-  std::set<uint32_t> gaps;
-  BS_RETURN_IF_ERROR(CheckLinearInterpolation(out, &gaps));
-  if (gaps != std::set<uint32_t>{1, 2, 3}) return MakeError(ErrorCode::kCorrupt, "the gaps are not of 1, 2 and 3 frames");
+  BS_ASSIGN_OR_RETURN(auto out, EncodeLinear(h, frames, {1, 2, 3}, &m));
   BbaHeader fba_header = h;
   fba_header.entropy_coder = BbaEntropyCoder::kFba;
   BS_ASSIGN_OR_RETURN(auto fba_bytes, EncodeFile(fba_header, frames, Keep()));
