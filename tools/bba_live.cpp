@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--latency", latency, "encoder latency: low (every unit out with its frame) or normal (one intra period late; DCT: 16 frames)")
       ->check(CLI::IsMember({"low", "normal"}));
   app.add_option("--mode", mode, "coding mode: predictive or dct (dct needs --latency normal)")->check(CLI::IsMember({"predictive", "dct"}));
+  std::string coder = "fba";
+  app.add_option("--entropy-coder", coder, "predictive: fba (MPEG-4 arithmetic coder, default) or rans (the fast profile's coder; "
+                                           "--latency normal chains its states through each intra period, low writes them in every unit)")
+      ->check(CLI::IsMember({"fba", "rans"}));
   app.add_option("--q", settings.quant, "global quantizer Q, 0..31")->check(CLI::Range(0, 31));
   app.add_option("--intra-period", settings.intra_period, "frames between intra units (-1: one second): how long a late joiner may wait at most")
       ->check(CLI::Range(-1, 1 << 30));
@@ -91,6 +95,8 @@ int main(int argc, char** argv) {
   rules.OnlyWith(embed_opt, in_ext == "gltf" || in_ext == "glb", "only a glTF input carries a skinned model");
   rules.Refuse(mode == "dct" && latency == "low", "--mode dct", "DCT segments are coded when 16 frames are known: use --latency normal",
                ErrorCode::kInvalidArgument);
+  rules.Refuse(mode == "dct" && coder == "rans", "--entropy-coder rans", "the rANS coder is for the predictive mode (SPEC.md §10.1)",
+               ErrorCode::kInvalidArgument);
   for (auto* o : {segment_opt, buffer_opt}) rules.OnlyWith(o, !dash_dir.empty(), "it shapes the DASH output (--dash)");
   if (!rules.ok()) return rules.exit_code();
   transport::MqttUrl mqtt_url;
@@ -107,6 +113,7 @@ int main(int argc, char** argv) {
   plan.AddOutput(stats_path, "--stats");
   if (Status st = plan.Check(); !st.ok()) return ReportError(kTool, st.error());
   settings.mode = mode == "dct" ? codec::BbaCodingMode::kDct : codec::BbaCodingMode::kPredictive;
+  settings.entropy_coder = coder == "rans" ? codec::BbaEntropyCoder::kRansChained : codec::BbaEntropyCoder::kFba;
 
   // the source: a whole clip, or the header of a BVH on standard input and its first frame
   SkeletalClip clip;

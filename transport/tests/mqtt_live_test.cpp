@@ -120,6 +120,28 @@ TEST_F(MqttLive, ReceiverFromTheStartDecodesWhatBbaDecodeGives) {
   EXPECT_GT(stats["wire_bytes"].get<double>(), stats["unit_bytes"].get<double>());
 }
 
+// The fast profile's coder live (entropy_coder 2, states chained within each intra period at
+// --latency normal, explicit in every unit at low): the same levels as the FBA coder, so the
+// receiver's frames are the FBA reference's, exactly (SPEC.md §10: only the bits differ).
+TEST_F(MqttLive, RansStreamsGiveTheFramesOfTheFbaStream) {
+  const nlohmann::json ref = Reference();
+  for (const char* latency : {"normal", "low"}) {
+    const std::string topic = std::string("t/rans_") + latency;
+    for (const char* f : {"recv.err", "recv.json"}) std::filesystem::remove(Path(f));  // not the last run's
+    ChildProcess recv;
+    StartReceiver(&recv, topic);
+    EXPECT_EQ(RunCommand(Bin("bba_live") + " " + Clip() + " --mqtt " + g_broker->Url(topic) + " --rate 4 -q --entropy-coder rans --latency " +
+                         latency + " --record " + Path("rans.bba")),
+              0);
+    ASSERT_EQ(recv.Wait(60000), 0) << ReadText(Path("recv.err"));
+    const nlohmann::json got = ReadJson(Path("recv.json"));
+    EXPECT_EQ(got["frames"], ref["frames"]) << latency;
+    EXPECT_TRUE(got["concealed"].empty()) << latency;
+    EXPECT_EQ(RunCommand(Bin("bba_info") + " " + Path("rans.bba") + " | grep -q 'states chained'"), 0) << latency;
+  }
+  EXPECT_EQ(RunCommand(Bin("bba_live") + " " + Clip() + " --mqtt " + g_broker->Url("x") + " --mode dct --latency normal --entropy-coder rans 2>/dev/null"), 2);
+}
+
 TEST_F(MqttLive, LateJoinerStartsAtTheRetainedIntraUnit) {
   const nlohmann::json ref = Reference();
   ChildProcess live;
