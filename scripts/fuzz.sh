@@ -14,6 +14,11 @@ ROOT=$(pwd)
 SECONDS_EACH=${FUZZ_SECONDS:-60}
 BUILD=${FUZZ_BUILD:-build-fuzz}
 TARGETS=${FUZZ_TARGETS:-"bba fba bvh bap_text gltf sb_text sbm mp4 rans"}
+# ASan's quarantine of freed memory (256 MiB by default) grows the process past the 2 GiB
+# -rss_limit_mb below on long runs of inputs that allocate a lot and free it (the mp4 target:
+# 1.5 GiB after 30 s, then an "out-of-memory" at exit with no input at fault); 64 MiB keeps
+# use-after-free detection for recent frees and the mp4 target at ~0.3 GiB.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=64}
 SHARED="$ROOT/../shared/data"
 
 if ! command -v clang++ >/dev/null; then
