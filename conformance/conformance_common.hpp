@@ -213,9 +213,9 @@ inline Result<std::string> BbaFeatures(const codec::BbaFile& file, const std::ve
   }
   f.insert("bones=" + std::to_string(h.bones.size()));
   f.insert("muscles=" + std::to_string(h.muscles.size()));
-  if (h.entropy_coder == BbaEntropyCoder::kRans) f.insert("entropy_coder=rans");
-  if (h.entropy_coder == BbaEntropyCoder::kRansChained) f.insert("entropy_coder=rans-chained");
-  if (h.interpolation == BbaInterpolation::kLinear) f.insert("interpolation=linear");
+  // the defaults (FBA coder, slerp) are not features
+  if (h.entropy_coder != BbaEntropyCoder::kFba) f.insert(std::string("entropy_coder=") + EntropyCoderName(h.entropy_coder));
+  if (h.interpolation != BbaInterpolation::kSlerp) f.insert(std::string("interpolation=") + InterpolationName(h.interpolation));
   std::set<int> orders;
   for (const auto& b : h.bones) orders.insert(b.rotation_order);
   if (!h.bones.empty()) f.insert("rotation_orders=" + std::to_string(orders.size()));

@@ -43,7 +43,7 @@ nlohmann::json ReportJson(const BbaEncodeReport& r) {
           {"height", r.error.height},
           {"q", r.file.header.quant},
           {"mode", r.file.header.mode == codec::BbaCodingMode::kDct ? "dct" : "predictive"},
-          {"interpolation", r.file.header.interpolation == codec::BbaInterpolation::kLinear ? "linear" : "slerp"},
+          {"interpolation", codec::InterpolationName(r.file.header.interpolation)},
           {"intra_frames", r.stats.intra_frames},
           {"predicted_frames", r.stats.predicted_frames},
           {"escapes", r.stats.escapes}};

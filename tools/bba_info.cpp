@@ -138,12 +138,10 @@ int main(int argc, char** argv) {
                    {"q", h.quant},
                    {"intra_period", h.intra_period},
                    {"prediction_order", h.prediction_order},
-                   {"entropy_coder", h.entropy_coder == codec::BbaEntropyCoder::kRansChained ? "rans-chained"
-                                    : h.entropy_coder == codec::BbaEntropyCoder::kRans      ? "rans"
-                                                                                             : "fba"},
+                   {"entropy_coder", codec::EntropyCoderName(h.entropy_coder)},
                    {"bones", h.bones.size()},
                    {"muscles", h.muscles.size()}};
-  doc["header"]["interpolation"] = h.interpolation == codec::BbaInterpolation::kLinear ? "linear" : "slerp";
+  doc["header"]["interpolation"] = codec::InterpolationName(h.interpolation);
   if (!h.bone_step_shift.empty()) doc["header"]["bone_step_shift"] = h.bone_step_shift;
   nlohmann::json classes = nlohmann::json::array();
   for (int c = 0; c < codec::kBbaClasses; ++c) {

@@ -547,9 +547,7 @@ int main(int argc, char** argv) {
     b["error"] = bba_err.Json(skel, height);
     b["compare_motions_max_err"] = bba_compare_max;  // the project's own CompareMotions: must equal error.max_err
     b["decode_warm"] = speed(bba_round, bba_frames_out);
-    b["entropy_coder"] = bba.header.entropy_coder == codec::BbaEntropyCoder::kRansChained ? "rans-chained"
-                         : bba.header.entropy_coder == codec::BbaEntropyCoder::kRans      ? "rans"
-                                                                                          : "fba";
+    b["entropy_coder"] = codec::EntropyCoderName(bba.header.entropy_coder);
     doc["bonestream"] = b;
     doc["size_ratio_file"] = static_cast<double>(bba_bytes) / static_cast<double>(acl_bytes);
     const double am = Median(acl_round), bm = Median(bba_round);

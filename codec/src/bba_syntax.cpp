@@ -42,6 +42,10 @@ std::vector<int> ValueClasses(const BbaFrameMask& mask) {
   return classes;
 }
 
+double UnwrapAngle(double v, double previous) {
+  return v + 2 * std::numbers::pi * std::round((previous - v) / (2 * std::numbers::pi));
+}
+
 namespace bba {
 
 std::vector<uint32_t> ValueKeys(const BbaFrameMask& mask) {
@@ -136,7 +140,7 @@ void SizeMuscles(BbaDecodedFrame& f, const BbaFrameMask& mask) {
 
 double Unwrap(std::map<uint32_t, double>& previous, uint32_t key, double v) {
   auto it = previous.find(key);
-  if (it != previous.end()) v += 2 * std::numbers::pi * std::round((it->second - v) / (2 * std::numbers::pi));
+  if (it != previous.end()) v = UnwrapAngle(v, it->second);
   previous[key] = v;
   return v;
 }

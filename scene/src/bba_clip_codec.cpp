@@ -134,9 +134,7 @@ class GapCheck {
           // the encoder unwraps each angle track against the last key sent (SPEC.md §7), so
           // the decoder lerps b's angle as the multiple of 2 pi nearest a's (a slerp does
           // not depend on it)
-          for (int c : {codec::kRa, codec::kRb, codec::kRc, codec::kSoAngle}) {
-            to[c] += 2 * std::numbers::pi * std::round((from[c] - to[c]) / (2 * std::numbers::pi));
-          }
+          for (int c : {codec::kRa, codec::kRb, codec::kRc, codec::kSoAngle}) to[c] = codec::UnwrapAngle(to[c], from[c]);
         }
         pose_[j] = codec::InterpolateBoneValues(from, to, t, skeleton_.bones[j].rotation_order, interpolation_);
       }

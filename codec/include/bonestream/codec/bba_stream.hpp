@@ -38,6 +38,12 @@ constexpr bool IsRans(BbaEntropyCoder c) { return c == BbaEntropyCoder::kRans ||
 // profile: no library function, bit-exact on every platform).
 enum class BbaInterpolation : uint8_t { kSlerp = 0, kLinear = 1 };
 
+// The names tools and reports give them (bba_info and bap_encode --stats JSON, acl_compare).
+constexpr const char* EntropyCoderName(BbaEntropyCoder c) {
+  return c == BbaEntropyCoder::kRansChained ? "rans-chained" : c == BbaEntropyCoder::kRans ? "rans" : "fba";
+}
+constexpr const char* InterpolationName(BbaInterpolation i) { return i == BbaInterpolation::kLinear ? "linear" : "slerp"; }
+
 // Quantization classes: one base step (and one default range) per class.
 enum BbaClass : int {
   kClassTranslation = 0,
@@ -280,6 +286,10 @@ Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaUnitView
 inline Result<BbaUnitSummary> InspectBbaUnit(const BbaHeader& header, const BbaAccessUnit& unit) {
   return InspectBbaUnit(header, ViewOf(unit));
 }
+
+// The angle the encoder sends for `v` after `previous` on the same track (SPEC.md §7's
+// unwrapping): v plus the multiple of 2 pi that brings it nearest `previous`.
+double UnwrapAngle(double v, double previous);
 
 // Key-frame interpolation as the decoder performs it (SPEC.md §6.5). kSlerp: linear for
 // translation, scale and center; slerp (shortest arc) of the rotation in the bone's

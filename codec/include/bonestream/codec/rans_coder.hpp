@@ -308,26 +308,27 @@ class RansDecoder {
   }
   // After the last symbol: both states must be back at 2^23 and every byte read, none past
   // the end.
-  End Finish() const {
-    if (over_ > 0 || p_ > end_) return End::kTruncated;
-    if (x_ != kRansLow || y_ != kRansLow) return End::kBadState;
-    if (p_ != end_) return End::kTrailing;
-    return End::kOk;
-  }
+  End Finish() const { return EndOfSegment(true); }
   // After the last symbol of a segment whose final states carry into the next one (chained,
   // SPEC.md §10.2): every byte read, none past the end; states[] = X[0], X[1] after `values`
   // values (each NextValue swapped the two).
   End FinishCarry(size_t values, uint32_t states[kRansStates]) const {
     states[0] = values % 2 == 0 ? x_ : y_;
     states[1] = values % 2 == 0 ? y_ : x_;
-    if (over_ > 0 || p_ > end_) return End::kTruncated;
-    if (p_ != end_) return End::kTrailing;
-    return End::kOk;
+    return EndOfSegment(false);
   }
   // Bytes read so far from the start of the segment (for messages).
   size_t consumed(const uint8_t* data) const { return static_cast<size_t>(p_ - data) + over_; }
 
  private:
+  // The end of a segment: read past its end (truncated) first, then (when `final_states`)
+  // the states back at 2^23, then bytes left unread (SPEC.md §10.2).
+  End EndOfSegment(bool final_states) const {
+    if (over_ > 0 || p_ > end_) return End::kTruncated;
+    if (final_states && (x_ != kRansLow || y_ != kRansLow)) return End::kBadState;
+    if (p_ != end_) return End::kTrailing;
+    return End::kOk;
+  }
   BONESTREAM_RANS_INLINE uint32_t NextByte() {
     if (p_ < end_) return *p_++;  // (p_ may be past end_ after fast calls on padding)
     ++over_;
